@@ -79,8 +79,30 @@ int run_publisher(size_t clouds, double cloud_rate, size_t cloud_points, size_t 
   }
   cloud.ring().assign(cloud_points, 7);
   cloud.unit().assign(cloud_points, 1);
-  std::printf("cloud: %zu points, %.2f MB serialized\n", cloud_points,
-              msg::PointCloud::getCdrSerializedSize(cloud) / 1e6);
+  {
+    // The in-process floor: Fast CDR serialization and deserialization of one cloud.
+    msg::PointCloudPubSubType type;
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(
+        static_cast<uint32_t>(msg::PointCloud::getCdrSerializedSize(cloud) + 64));
+    std::vector<double> ser, de;
+    for (int i = 0; i < 20; ++i) {
+      msg::PointCloud out;
+      payload.length = 0;
+      payload.pos = 0;
+      int64_t t0 = mono_ns();
+      type.serialize(&cloud, &payload);
+      int64_t t1 = mono_ns();
+      type.deserialize(&payload, &out);
+      int64_t t2 = mono_ns();
+      ser.push_back((t1 - t0) * 1e-3);
+      de.push_back((t2 - t1) * 1e-3);
+    }
+    std::sort(ser.begin(), ser.end());
+    std::sort(de.begin(), de.end());
+    std::printf("cloud: %zu points, %.2f MB serialized; in-process serialize p50 %.0f us, deserialize p50 %.0f us\n",
+                cloud_points, payload.length / 1e6, ser[ser.size() / 2], de[de.size() / 2]);
+    std::fflush(stdout);
+  }
   // Clouds and IMU messages in separate phases, each at its own rate.
   auto next = std::chrono::steady_clock::now();
   for (size_t i = 0; i < clouds; ++i) {

@@ -8,3 +8,9 @@ milepost_gtest(milepost_multiprocess_test
   LIBS milepost_common
   PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
 add_dependencies(milepost_multiprocess_test milepost-test-exchange milepost-demo-node)
+
+milepost_gtest(milepost_node_tools_test
+  SOURCES node_tools_test.cpp
+  LIBS milepost_common
+  PROPERTIES TIMEOUT 240)
+add_dependencies(milepost_node_tools_test milepost-demo-node milepost-topic)

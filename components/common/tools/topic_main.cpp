@@ -196,6 +196,7 @@ int cmd_rate(const cli::ArgParser& args, bool bandwidth) {
   };
   tool.node->every(args.get_double("period"), report);
   tool.node->spin();
+  if (args.has("duration")) report();  // the final figures, whatever the period
   int rc = 0;
   if (min_rate > 0) {
     for (const auto& [topic, w] : windows) {
