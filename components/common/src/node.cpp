@@ -1,5 +1,6 @@
 #include "milepost/common/node.hpp"
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -13,8 +14,22 @@ namespace milepost {
 
 namespace dds = eprosima::fastdds::dds;
 
+namespace {
+// Point clouds are megabytes: keep freed blocks in the heap instead of returning them to the
+// kernel, so a steady stream of clouds does not fault fresh pages in for every message.
+void keep_large_blocks_in_heap() {
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
+    return true;
+  }();
+  (void)done;
+}
+}  // namespace
+
 Node::Node(std::string name, NodeOptions options)
     : name_(std::move(name)), started_(std::chrono::steady_clock::now()) {
+  keep_large_blocks_in_heap();
   const int domain = resolve_domain_id(options.domain_id);
   participant_ = std::make_unique<Participant>(name_, domain, options.profile_file, options.listener);
   if (options.heartbeat) {
@@ -33,7 +48,7 @@ Node::~Node() {
 }
 
 dds::DataWriter* Node::create_writer(const std::string& topic, dds::TypeSupport type,
-                                     QosPreset preset) {
+                                     const QosSpec& preset) {
   dds::Topic* t = participant_->topic(topic, type);
   auto* pub = participant_->publisher();
   dds::DataWriter* writer = pub->create_datawriter(t, writer_qos(preset, pub->get_default_datawriter_qos()));
@@ -42,7 +57,7 @@ dds::DataWriter* Node::create_writer(const std::string& topic, dds::TypeSupport 
 }
 
 dds::DataReader* Node::create_reader(const std::string& topic, dds::TypeSupport type,
-                                     QosPreset preset, dds::DataReaderListener* listener) {
+                                     const QosSpec& preset, dds::DataReaderListener* listener) {
   dds::Topic* t = participant_->topic(topic, type);
   auto* sub = participant_->subscriber();
   dds::DataReader* reader = sub->create_datareader(
@@ -52,17 +67,59 @@ dds::DataReader* Node::create_reader(const std::string& topic, dds::TypeSupport 
   return reader;
 }
 
+namespace {
+// The type support this participant registered under `type_name` when it is generated code
+// (not raw): one name has one type support per participant, so raw endpoints on such a type
+// convert between bytes and the generated type.
+dds::TypeSupport typed_support(dds::DomainParticipant* participant, const std::string& type_name) {
+  dds::TypeSupport t = participant->find_type(type_name);
+  if (t.empty() || dynamic_cast<RawPubSubType*>(t.get()) != nullptr) return dds::TypeSupport();
+  return t;
+}
+}  // namespace
+
 std::shared_ptr<Publisher<RawSample>> Node::advertise_raw(const std::string& topic,
                                                           const std::string& type_name,
-                                                          QosPreset preset) {
-  return make_publisher<RawSample>(topic, dds::TypeSupport(new RawPubSubType(type_name)), preset);
+                                                          const QosSpec& qos) {
+  dds::TypeSupport typed = typed_support(participant_->get(), type_name);
+  if (typed.empty()) {
+    return make_publisher<RawSample>(topic, dds::TypeSupport(new RawPubSubType(type_name)), qos);
+  }
+  auto hook = [typed](dds::DataWriter* writer, const RawSample& s) mutable {
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(s.data.size()));
+    std::copy(s.data.begin(), s.data.end(), payload.data);
+    payload.length = static_cast<uint32_t>(s.data.size());
+    void* obj = typed->createData();
+    const bool ok = typed->deserialize(&payload, obj) && writer->write(obj);
+    typed->deleteData(obj);
+    return ok;
+  };
+  return make_publisher<RawSample>(topic, typed, qos, hook);
 }
 
 std::shared_ptr<Subscription<RawSample>> Node::subscribe_raw(
-    const std::string& topic, const std::string& type_name, QosPreset preset,
+    const std::string& topic, const std::string& type_name, const QosSpec& qos,
     std::function<void(const RawSample&, const ReceiveInfo&)> callback, size_t max_pending) {
-  return make_subscription<RawSample>(topic, dds::TypeSupport(new RawPubSubType(type_name)), preset,
-                                      std::move(callback), max_pending);
+  dds::TypeSupport typed = typed_support(participant_->get(), type_name);
+  if (typed.empty()) {
+    return make_subscription<RawSample>(topic, dds::TypeSupport(new RawPubSubType(type_name)), qos,
+                                        std::move(callback), max_pending);
+  }
+  auto take = [typed](dds::DataReader* reader, RawSample& s, dds::SampleInfo& info) mutable {
+    void* obj = typed->createData();
+    auto rc = reader->take_next_sample(obj, &info);
+    if (rc == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK && info.valid_data) {
+      eprosima::fastrtps::rtps::SerializedPayload_t payload(typed->getSerializedSizeProvider(obj)());
+      if (typed->serialize(obj, &payload)) {
+        s.data.assign(payload.data, payload.data + payload.length);
+      } else {
+        info.valid_data = false;
+      }
+    }
+    typed->deleteData(obj);
+    return rc;
+  };
+  return make_subscription<RawSample>(topic, typed, qos, std::move(callback), max_pending, take);
 }
 
 int Node::every(double period_s, Executor::Task task) {

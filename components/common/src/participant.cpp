@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "milepost/common/log.hpp"
+#include "milepost/common/raw_topic.hpp"
 
 namespace milepost {
 
@@ -19,6 +20,13 @@ std::string dds_profile_path() {
     return env;
   }
   return MILEPOST_DDS_PROFILE_DEFAULT;
+}
+
+std::string dds_participant_profile() {
+  if (const char* env = std::getenv("MILEPOST_DDS_PARTICIPANT"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return "milepost_participant";
 }
 
 namespace {
@@ -44,9 +52,10 @@ Participant::Participant(const std::string& name, int domain_id, const std::stri
   auto* factory = dds::DomainParticipantFactory::get_instance();
   load_profile_once(profile_file.empty() ? dds_profile_path() : profile_file);
   dds::DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(kParticipantProfile, qos) != ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error(std::string("DDS profile has no participant profile '") +
-                             kParticipantProfile + "'");
+  const std::string profile = dds_participant_profile();
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("the DDS profile file has no participant profile '" + profile +
+                             "' (MILEPOST_DDS_PARTICIPANT)");
   }
   qos.name(name);
   participant_ = factory->create_participant(domain_id, qos, listener, dds::StatusMask::none());
@@ -77,7 +86,16 @@ dds::Topic* Participant::topic(const std::string& topic_name, dds::TypeSupport t
     }
     return it->second;
   }
-  if (participant_->find_type(type.get_type_name()).empty()) {
+  const dds::TypeSupport known = participant_->find_type(type.get_type_name());
+  if (!known.empty() && known.get() != type.get() &&
+      (dynamic_cast<RawPubSubType*>(known.get()) != nullptr) !=
+          (dynamic_cast<RawPubSubType*>(type.get()) != nullptr)) {
+    // One type name has one type support per participant: generated code must come first.
+    throw std::runtime_error("type " + type.get_type_name() +
+                             " is already used as raw bytes in this participant; create its typed "
+                             "endpoints before its raw ones");
+  }
+  if (known.empty()) {
     if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("cannot register type " + type.get_type_name());
     }

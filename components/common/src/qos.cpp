@@ -47,14 +47,22 @@ void apply(const QosSpec& spec, Qos& qos) {
 }
 }  // namespace
 
-dds::DataWriterQos writer_qos(QosPreset preset, dds::DataWriterQos base) {
-  apply(qos_spec(preset), base);
+dds::DataWriterQos writer_qos(const QosSpec& spec, dds::DataWriterQos base) {
+  apply(spec, base);
   return base;
 }
 
-dds::DataReaderQos reader_qos(QosPreset preset, dds::DataReaderQos base) {
-  apply(qos_spec(preset), base);
+dds::DataReaderQos reader_qos(const QosSpec& spec, dds::DataReaderQos base) {
+  apply(spec, base);
   return base;
+}
+
+dds::DataWriterQos writer_qos(QosPreset preset, dds::DataWriterQos base) {
+  return writer_qos(qos_spec(preset), std::move(base));
+}
+
+dds::DataReaderQos reader_qos(QosPreset preset, dds::DataReaderQos base) {
+  return reader_qos(qos_spec(preset), std::move(base));
 }
 
 }  // namespace milepost

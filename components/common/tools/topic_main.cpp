@@ -64,7 +64,7 @@ void subscribe_when_discovered(
       }
       const std::string topic = *it, type_name = *type;
       tool.node->subscribe_raw(
-          topic, type_name, QosPreset::Sensor,
+          topic, type_name, QosSpec{false, false, 100},
           [topic, type_name, on_sample](const RawSample& s, const ReceiveInfo& ri) {
             on_sample(topic, type_name, s, ri);
           },

@@ -43,12 +43,16 @@ struct ReceiveInfo {
 template <typename T>
 class Publisher {
  public:
-  Publisher(eprosima::fastdds::dds::DataWriter* writer, std::string topic)
-      : writer_(writer), topic_(std::move(topic)) {}
+  // How a sample reaches the writer; by default as it is. A raw publisher on a type this
+  // participant already knows as generated code converts the bytes to that type first.
+  using WriteHook = std::function<bool(eprosima::fastdds::dds::DataWriter*, const T&)>;
+
+  Publisher(eprosima::fastdds::dds::DataWriter* writer, std::string topic, WriteHook hook = {})
+      : writer_(writer), topic_(std::move(topic)), hook_(std::move(hook)) {}
 
   // Non-blocking for best-effort; a reliable writer may block briefly when readers lag.
   bool publish(const T& sample) {
-    const bool ok = writer_->write(const_cast<T*>(&sample));
+    const bool ok = hook_ ? hook_(writer_, sample) : writer_->write(const_cast<T*>(&sample));
     (ok ? published_ : failed_).fetch_add(1, std::memory_order_relaxed);
     return ok;
   }
@@ -73,6 +77,7 @@ class Publisher {
  private:
   eprosima::fastdds::dds::DataWriter* writer_;
   std::string topic_;
+  WriteHook hook_;
   std::atomic<uint64_t> published_{0}, failed_{0};
 };
 
@@ -83,22 +88,31 @@ class Subscription : public eprosima::fastdds::dds::DataReaderListener,
                      public std::enable_shared_from_this<Subscription<T>> {
  public:
   using Callback = std::function<void(const T&, const ReceiveInfo&)>;
+  // How a sample is taken from the reader; by default straight into T. A raw subscription on a
+  // type this participant already knows as generated code takes it typed and serializes it.
+  using TakeHook = std::function<eprosima::fastrtps::types::ReturnCode_t(
+      eprosima::fastdds::dds::DataReader*, T&, eprosima::fastdds::dds::SampleInfo&)>;
 
-  Subscription(Executor& executor, std::string topic, Callback callback, size_t max_pending)
+  Subscription(Executor& executor, std::string topic, Callback callback, size_t max_pending,
+               TakeHook take = {})
       : executor_(executor),
         topic_(std::move(topic)),
         callback_(std::move(callback)),
+        take_(std::move(take)),
         max_pending_(max_pending == 0 ? 1 : max_pending) {}
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     for (;;) {
-      auto sample = std::make_shared<T>();
+      std::shared_ptr<T> sample = reuse_or_new();
       eprosima::fastdds::dds::SampleInfo info;
-      if (reader->take_next_sample(sample.get(), &info) !=
-          eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      const auto rc = take_ ? take_(reader, *sample, info) : reader->take_next_sample(sample.get(), &info);
+      if (rc != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
         break;
       }
-      if (!info.valid_data) continue;
+      if (!info.valid_data) {
+        recycle(std::move(sample));
+        continue;
+      }
       ReceiveInfo ri;
       ri.source_timestamp_ns = info.source_timestamp.to_ns();
       ri.reception_timestamp_ns = info.reception_timestamp.to_ns();
@@ -143,15 +157,38 @@ class Subscription : public eprosima::fastdds::dds::DataReaderListener,
       pending_.pop_front();
     }
     callback_(*p.sample, p.info);
+    recycle(std::move(p.sample));
   }
+
+  // Samples are reused once the callback is done with them: deserializing into a sample whose
+  // sequences already have capacity costs no allocation (and no page faults for large clouds).
+  std::shared_ptr<T> reuse_or_new() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!spare_.empty()) {
+        auto s = std::move(spare_.back());
+        spare_.pop_back();
+        return s;
+      }
+    }
+    return std::make_shared<T>();
+  }
+  void recycle(std::shared_ptr<T> sample) {
+    if (sample.use_count() != 1) return;  // the callback kept it
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (spare_.size() < kMaxSpare) spare_.push_back(std::move(sample));
+  }
+  static constexpr size_t kMaxSpare = 4;
 
   Executor& executor_;
   std::string topic_;
   Callback callback_;
+  TakeHook take_;
   size_t max_pending_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
   std::deque<Pending> pending_;
+  std::vector<std::shared_ptr<T>> spare_;
   std::atomic<uint64_t> received_{0}, dropped_{0};
 };
 
@@ -179,7 +216,7 @@ class Node {
   }
   std::shared_ptr<Publisher<RawSample>> advertise_raw(const std::string& topic,
                                                       const std::string& type_name,
-                                                      QosPreset preset);
+                                                      const QosSpec& qos);
   // max_pending = 0: the preset's history depth.
   template <typename T>
   std::shared_ptr<Subscription<T>> subscribe(const std::string& topic, QosPreset preset,
@@ -198,7 +235,7 @@ class Node {
                                 std::move(callback), max_pending);
   }
   std::shared_ptr<Subscription<RawSample>> subscribe_raw(
-      const std::string& topic, const std::string& type_name, QosPreset preset,
+      const std::string& topic, const std::string& type_name, const QosSpec& qos,
       std::function<void(const RawSample&, const ReceiveInfo&)> callback, size_t max_pending = 0);
 
   // A periodic task on the executor thread.
@@ -224,25 +261,41 @@ class Node {
   std::shared_ptr<Publisher<T>> make_publisher(const std::string& topic,
                                                eprosima::fastdds::dds::TypeSupport type,
                                                QosPreset preset) {
-    auto* writer = create_writer(topic, type, preset);
-    return std::make_shared<Publisher<T>>(writer, topic);
+    return make_publisher<T>(topic, std::move(type), qos_spec(preset));
+  }
+  template <typename T>
+  std::shared_ptr<Publisher<T>> make_publisher(const std::string& topic,
+                                               eprosima::fastdds::dds::TypeSupport type,
+                                               const QosSpec& qos,
+                                               typename Publisher<T>::WriteHook hook = {}) {
+    auto* writer = create_writer(topic, type, qos);
+    return std::make_shared<Publisher<T>>(writer, topic, std::move(hook));
   }
   template <typename T>
   std::shared_ptr<Subscription<T>> make_subscription(
       const std::string& topic, eprosima::fastdds::dds::TypeSupport type, QosPreset preset,
       typename Subscription<T>::Callback callback, size_t max_pending) {
-    if (max_pending == 0) max_pending = static_cast<size_t>(qos_spec(preset).depth);
-    auto sub = std::make_shared<Subscription<T>>(executor_, topic, std::move(callback), max_pending);
-    sub->set_reader(create_reader(topic, type, preset, sub.get()));
+    return make_subscription<T>(topic, std::move(type), qos_spec(preset), std::move(callback),
+                                max_pending);
+  }
+  template <typename T>
+  std::shared_ptr<Subscription<T>> make_subscription(
+      const std::string& topic, eprosima::fastdds::dds::TypeSupport type, const QosSpec& qos,
+      typename Subscription<T>::Callback callback, size_t max_pending,
+      typename Subscription<T>::TakeHook take = {}) {
+    if (max_pending == 0) max_pending = static_cast<size_t>(qos.depth);
+    auto sub = std::make_shared<Subscription<T>>(executor_, topic, std::move(callback), max_pending,
+                                                 std::move(take));
+    sub->set_reader(create_reader(topic, type, qos, sub.get()));
     keep_alive_.push_back(sub);
     return sub;
   }
   eprosima::fastdds::dds::DataWriter* create_writer(const std::string& topic,
                                                     eprosima::fastdds::dds::TypeSupport type,
-                                                    QosPreset preset);
+                                                    const QosSpec& qos);
   eprosima::fastdds::dds::DataReader* create_reader(const std::string& topic,
                                                     eprosima::fastdds::dds::TypeSupport type,
-                                                    QosPreset preset,
+                                                    const QosSpec& qos,
                                                     eprosima::fastdds::dds::DataReaderListener* l);
   void publish_heartbeat();
 

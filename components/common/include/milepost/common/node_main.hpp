@@ -22,6 +22,8 @@ struct NodeMainSpec {
   std::string summary;
   // Extra options of this node beyond the shared ones (optional).
   std::function<void(cli::ArgParser&)> extra_options;
+  // Sees discovery events of the node's participant (optional, not owned).
+  eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 };
 
 namespace detail {
@@ -55,6 +57,7 @@ int run_node(int argc, char** argv, const NodeMainSpec& spec,
     shutdown::install();
     NodeOptions options;
     options.domain_id = domain;
+    options.listener = spec.listener;
     Node node(name, options);
     return body(node, cfg, args);
   });

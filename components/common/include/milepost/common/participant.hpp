@@ -16,7 +16,9 @@ namespace milepost {
 // MILEPOST_DDS_PROFILE if set, else the profile installed with the sources (docker/).
 std::string dds_profile_path();
 
-constexpr const char* kParticipantProfile = "milepost_participant";
+// MILEPOST_DDS_PARTICIPANT if set, else "milepost_participant" (shared memory only; see the
+// profile file for "milepost_participant_udp").
+std::string dds_participant_profile();
 
 class Participant {
  public:

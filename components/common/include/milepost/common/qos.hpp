@@ -24,7 +24,11 @@ const char* qos_name(QosPreset preset);
 // "sensor", "state", "latched"; false for anything else.
 bool parse_qos(const std::string& text, QosPreset& out);
 
-// Applies a preset on top of a base QoS (the profile's defaults).
+// Applies a preset (or an explicit spec) on top of a base QoS (the profile's defaults).
+eprosima::fastdds::dds::DataWriterQos writer_qos(const QosSpec& spec,
+                                                 eprosima::fastdds::dds::DataWriterQos base);
+eprosima::fastdds::dds::DataReaderQos reader_qos(const QosSpec& spec,
+                                                 eprosima::fastdds::dds::DataReaderQos base);
 eprosima::fastdds::dds::DataWriterQos writer_qos(QosPreset preset,
                                                  eprosima::fastdds::dds::DataWriterQos base);
 eprosima::fastdds::dds::DataReaderQos reader_qos(QosPreset preset,
