@@ -1,0 +1,178 @@
+// milepost-replay: publishes recorded topics with their recorded timing, under their recorded
+// types and QoS, with no per-type code. Exits 0 at the end of the recording, so it can be the
+// required process of a launch graph.
+#include <atomic>
+#include <iomanip>
+#include <thread>
+
+#include "milepost/common/node_main.hpp"
+#include "milepost/record/replay.hpp"
+
+namespace milepost::record {
+namespace {
+
+struct ReplayConfig {
+  double rate = 1.0;  // 0: as fast as the subscribers keep up
+  double start_offset_s = 0.0;
+  double duration_s = 0.0;
+  std::vector<std::string> topics;
+  std::vector<std::string> remap;
+  bool loop = false;
+  bool wait_for_subscribers = false;
+  double wait_timeout_s = 30.0;
+  std::string qos = "recorded";
+  double progress_period_s = 5.0;
+
+  static void describe(config::Schema<ReplayConfig>& s) {
+    s.field("rate", &ReplayConfig::rate, "playback rate (1 = recorded timing; 0 = as fast as subscribers keep up)")
+        .range(0.0, 1000.0);
+    s.field("start_offset_s", &ReplayConfig::start_offset_s, "skip this much of the recording").range(0.0, 1e9);
+    s.field("duration_s", &ReplayConfig::duration_s, "play this much (0: to the end)").range(0.0, 1e9);
+    s.field("topics", &ReplayConfig::topics, "recorded topics to play; empty: all");
+    s.field("remap", &ReplayConfig::remap, "list of /from:=/to").check(
+        [](const std::vector<std::string>& v) -> std::string {
+          for (const auto& r : v) {
+            try {
+              parse_remap(r);
+            } catch (const std::exception& e) {
+              return e.what();
+            }
+          }
+          return {};
+        },
+        "/from:=/to entries");
+    s.field("loop", &ReplayConfig::loop, "start again at the end");
+    s.field("wait_for_subscribers", &ReplayConfig::wait_for_subscribers, "start once every topic has a subscriber");
+    s.field("wait_timeout_s", &ReplayConfig::wait_timeout_s, "give up waiting for subscribers after this long").range(0.1, 1e6);
+    s.field("qos", &ReplayConfig::qos, "writer QoS: as recorded, or reliable for every topic").one_of({"recorded", "reliable"});
+    s.field("progress_period_s", &ReplayConfig::progress_period_s, "progress line period").range(0.1, 3600.0);
+  }
+};
+
+int replay(Node& node, const ReplayConfig& cfg, const std::vector<std::string>& files) {
+  ReplaySelection sel;
+  sel.topics = cfg.topics;
+  for (const auto& r : cfg.remap) sel.remap.insert(parse_remap(r));
+  sel.start_offset_s = cfg.start_offset_s;
+  sel.duration_s = cfg.duration_s;
+  sel.force_reliable = cfg.qos == "reliable";
+  ReplaySource source(files, sel);
+  if (source.topics().empty()) throw std::runtime_error("the recording has no topic to play");
+
+  std::vector<std::shared_ptr<Publisher<RawSample>>> writers;
+  for (const auto& t : source.topics()) {
+    writers.push_back(node.advertise_raw(t.topic, t.dds_type, t.qos));
+    LOG_INFO << "playing " << t.recorded_topic << (t.topic != t.recorded_topic ? " as " + t.topic : "") << " ["
+             << t.dds_type << ", " << (t.qos.reliable ? "reliable" : "best-effort")
+             << (t.qos.transient_local ? ", transient-local" : "") << "]";
+  }
+  if (cfg.wait_for_subscribers) {
+    for (size_t i = 0; i < writers.size(); ++i) {
+      if (!writers[i]->wait_for_subscribers(1, std::chrono::milliseconds(static_cast<int64_t>(cfg.wait_timeout_s * 1000)))) {
+        throw std::runtime_error("no subscriber for " + writers[i]->topic() + " after " +
+                                 std::to_string(cfg.wait_timeout_s) + " s");
+      }
+    }
+  }
+
+  std::atomic<bool> stop{false};
+  std::atomic<uint64_t> published{0};
+  std::atomic<uint64_t> position_ns{0};
+  std::string failure;
+  std::thread player([&] {
+    try {
+      RawSample sample;
+      do {
+        const auto wall_start = std::chrono::steady_clock::now();
+        const uint64_t t0 = source.start_time();
+        source.for_each([&](size_t topic, const mcap::Message& m) {
+          if (stop || shutdown::requested()) return false;
+          if (cfg.rate > 0) {
+            const auto due = wall_start + std::chrono::nanoseconds(
+                                              static_cast<int64_t>((m.log_time - t0) / cfg.rate));
+            // Sleep in slices so a stop request is honoured quickly.
+            while (!stop && std::chrono::steady_clock::now() < due) {
+              std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
+            }
+          }
+          sample.data = m.data;
+          writers[topic]->publish(sample);
+          if (cfg.rate == 0 && writers[topic]->writer()->get_qos().reliability().kind ==
+                                   eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS) {
+            writers[topic]->writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+          }
+          published++;
+          position_ns = m.log_time - t0;
+          return true;
+        });
+      } while (cfg.loop && !stop && !shutdown::requested());
+      // Let reliable readers receive the end of the recording before the writers go away.
+      for (auto& w : writers) w->writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+    node.stop();
+  });
+  const double total_s = (source.end_time() - source.start_time()) * 1e-9;
+  node.every(cfg.progress_period_s, [&] {
+    LOG_INFO << "replayed " << published.load() << " messages, " << std::fixed << std::setprecision(1)
+             << position_ns.load() * 1e-9 << " / " << total_s << " s";
+  });
+  node.spin();
+  stop = true;
+  player.join();
+  if (!failure.empty()) throw std::runtime_error(failure);
+  LOG_INFO << "replayed " << published.load() << " messages";
+  return 0;
+}
+
+}  // namespace
+}  // namespace milepost::record
+
+int main(int argc, char** argv) {
+  using namespace milepost;
+  using namespace milepost::record;
+  // Shortcuts for the usual keys; each becomes --set KEY=VALUE and is validated like the file.
+  const std::vector<std::pair<std::string, std::string>> aliases = {
+      {"rate", "rate"}, {"start-offset", "start_offset_s"}, {"duration", "duration_s"},
+      {"topics", "topics"}, {"remap", "remap"}, {"qos", "qos"}};
+  std::vector<std::string> args(argv, argv + argc);
+  std::vector<std::string> rewritten{args[0]};
+  for (size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    bool done = false;
+    for (const auto& [flag, key] : aliases) {
+      if (a == "--" + flag && i + 1 < args.size()) {
+        std::string v = args[++i];
+        if (key == "rate" && v == "max") v = "0";
+        if (key == "topics" || key == "remap") v = "[" + v + "]";
+        rewritten.push_back("--set");
+        rewritten.push_back(key + "=" + v);
+        done = true;
+        break;
+      }
+    }
+    if (done) continue;
+    if (a == "--loop" || a == "--wait-for-subscribers") {
+      rewritten.push_back("--set");
+      rewritten.push_back(std::string(a == "--loop" ? "loop" : "wait_for_subscribers") + "=true");
+      continue;
+    }
+    rewritten.push_back(a);
+  }
+  std::vector<char*> argv2;
+  for (auto& a : rewritten) argv2.push_back(a.data());
+  NodeMainSpec spec;
+  spec.program = "milepost-replay";
+  spec.component = "replayer";
+  spec.summary =
+      "Publishes recorded MCAP topics with their recorded timing, types and QoS.\n"
+      "Shortcuts: --rate R|max, --start-offset S, --duration S, --topics a,b, --remap /a:=/b,\n"
+      "--loop, --wait-for-subscribers, --qos recorded|reliable (each the same as --set KEY=VALUE).\n"
+      "Exits 0 at the end of the recording.";
+  spec.extra_options = [](cli::ArgParser& a) { a.positional("FILE", "MCAP recordings", true, true); };
+  return run_node<ReplayConfig>(static_cast<int>(argv2.size()), argv2.data(), spec,
+                                [](Node& node, const ReplayConfig& cfg, const cli::ArgParser& a) {
+                                  return replay(node, cfg, a.positionals());
+                                });
+}
