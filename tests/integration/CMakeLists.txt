@@ -14,3 +14,17 @@ milepost_gtest(milepost_node_tools_test
   LIBS milepost_common
   PROPERTIES TIMEOUT 240)
 add_dependencies(milepost_node_tools_test milepost-demo-node milepost-topic)
+
+# Timing within 5 ms needs the machine to itself.
+milepost_gtest(milepost_record_replay_test
+  SOURCES record_replay_test.cpp
+  LIBS milepost_mcap
+  PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
+add_dependencies(milepost_record_replay_test milepost-demo-node milepost-record milepost-replay milepost-mcap)
+
+# Our recordings read by the MCAP project's TypeScript reader and decoded by Foxglove's OMG IDL
+# decoder (tests/js, which the test installs from the pinned lockfile when node_modules is missing).
+milepost_gtest(milepost_independent_reader_test
+  SOURCES independent_reader_test.cpp
+  LIBS milepost_record
+  PROPERTIES TIMEOUT 300)

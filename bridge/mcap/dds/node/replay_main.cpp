@@ -2,7 +2,11 @@
 // types and QoS, with no per-type code. Exits 0 at the end of the recording, so it can be the
 // required process of a launch graph.
 #include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
 #include <iomanip>
+#include <mutex>
 #include <thread>
 
 #include "milepost/common/node_main.hpp"
@@ -20,6 +24,7 @@ struct ReplayConfig {
   bool loop = false;
   bool wait_for_subscribers = false;
   double wait_timeout_s = 30.0;
+  double start_delay_s = 0.0;
   std::string qos = "recorded";
   double progress_period_s = 5.0;
 
@@ -44,6 +49,9 @@ struct ReplayConfig {
     s.field("loop", &ReplayConfig::loop, "start again at the end");
     s.field("wait_for_subscribers", &ReplayConfig::wait_for_subscribers, "start once every topic has a subscriber");
     s.field("wait_timeout_s", &ReplayConfig::wait_timeout_s, "give up waiting for subscribers after this long").range(0.1, 1e6);
+    s.field("start_delay_s", &ReplayConfig::start_delay_s,
+            "pause before the first message (with wait_for_subscribers at least 0.5 s)")
+        .range(0.0, 3600.0);
     s.field("qos", &ReplayConfig::qos, "writer QoS: as recorded, or reliable for every topic").one_of({"recorded", "reliable"});
     s.field("progress_period_s", &ReplayConfig::progress_period_s, "progress line period").range(0.1, 3600.0);
   }
@@ -75,41 +83,115 @@ int replay(Node& node, const ReplayConfig& cfg, const std::vector<std::string>& 
     }
   }
 
+  // A writer counts a reader as matched as soon as it has discovered it; the reader may need a
+  // moment more to match the writer. Starting at once would deliver the first samples in a burst.
+  double delay = cfg.start_delay_s;
+  if (cfg.wait_for_subscribers) delay = std::max(delay, 0.5);
+  if (delay > 0) std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int64_t>(delay * 1000)));
+
   std::atomic<bool> stop{false};
   std::atomic<uint64_t> published{0};
   std::atomic<uint64_t> position_ns{0};
   std::string failure;
-  std::thread player([&] {
+  // Reading (decompressing chunks) runs ahead on its own thread, so a chunk boundary never
+  // delays a message: the player only waits for each message's due time and publishes it.
+  struct Item {
+    size_t topic;
+    uint64_t log_time;
+    std::vector<uint8_t> data;
+  };
+  std::mutex queue_mutex;
+  std::condition_variable queue_cv;
+  std::deque<Item> queue;
+  uint64_t queued_bytes = 0;
+  bool reading_done = false;
+  constexpr uint64_t kReadAhead = 256ULL * 1024 * 1024;
+  std::thread reader([&] {
     try {
-      RawSample sample;
       do {
-        const auto wall_start = std::chrono::steady_clock::now();
-        const uint64_t t0 = source.start_time();
         source.for_each([&](size_t topic, const mcap::Message& m) {
-          if (stop || shutdown::requested()) return false;
-          if (cfg.rate > 0) {
-            const auto due = wall_start + std::chrono::nanoseconds(
-                                              static_cast<int64_t>((m.log_time - t0) / cfg.rate));
-            // Sleep in slices so a stop request is honoured quickly.
-            while (!stop && std::chrono::steady_clock::now() < due) {
-              std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
-            }
-          }
-          sample.data = m.data;
-          writers[topic]->publish(sample);
-          if (cfg.rate == 0 && writers[topic]->writer()->get_qos().reliability().kind ==
-                                   eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS) {
-            writers[topic]->writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
-          }
-          published++;
-          position_ns = m.log_time - t0;
+          std::unique_lock<std::mutex> lock(queue_mutex);
+          queue_cv.wait(lock, [&] { return stop || queued_bytes < kReadAhead; });
+          if (stop) return false;
+          queued_bytes += m.data.size();
+          queue.push_back({topic, m.log_time, m.data});
+          queue_cv.notify_all();
           return true;
         });
-      } while (cfg.loop && !stop && !shutdown::requested());
-      // Let reliable readers receive the end of the recording before the writers go away.
-      for (auto& w : writers) w->writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+        // A loop marker: the player restarts its clock at each pass.
+        std::lock_guard<std::mutex> lock(queue_mutex);
+        queue.push_back({SIZE_MAX, 0, {}});
+        queue_cv.notify_all();
+      } while (cfg.loop && !stop);
     } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(queue_mutex);
       failure = e.what();
+    }
+    std::lock_guard<std::mutex> lock(queue_mutex);
+    reading_done = true;
+    queue_cv.notify_all();
+  });
+  std::thread player([&] {
+    RawSample sample;
+    bool new_pass = true;
+    auto wall_start = std::chrono::steady_clock::now();
+    const uint64_t t0 = source.start_time();
+    for (;;) {
+      Item item;
+      {
+        std::unique_lock<std::mutex> lock(queue_mutex);
+        const auto wait_start = std::chrono::steady_clock::now();
+        queue_cv.wait(lock, [&] { return stop || !queue.empty() || reading_done; });
+        const double wait_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wait_start).count();
+        if (wait_ms > 5.0) LOG_DEBUG << "waited " << wait_ms << " ms for the reader";
+        if (stop || queue.empty()) break;
+        item = std::move(queue.front());
+        queue.pop_front();
+        queued_bytes -= item.data.size();
+        queue_cv.notify_all();
+      }
+      if (item.topic == SIZE_MAX) {
+        new_pass = true;
+        continue;
+      }
+      if (new_pass) {
+        // Pre-roll: let the reader get a second ahead (or to the end) before the clock starts.
+        std::unique_lock<std::mutex> lock(queue_mutex);
+        queue_cv.wait(lock, [&] {
+          return stop || reading_done || queued_bytes >= kReadAhead / 2 ||
+                 (!queue.empty() && queue.back().log_time >= item.log_time + 1000000000ULL);
+        });
+        wall_start = std::chrono::steady_clock::now() -
+                     std::chrono::nanoseconds(static_cast<int64_t>((item.log_time - t0) / std::max(cfg.rate, 1e-9)));
+        if (cfg.rate == 0) wall_start = std::chrono::steady_clock::now();
+        new_pass = false;
+      }
+      if (cfg.rate > 0) {
+        const auto due = wall_start + std::chrono::nanoseconds(static_cast<int64_t>((item.log_time - t0) / cfg.rate));
+        // Sleep in slices so a stop request is honoured quickly.
+        while (!stop && std::chrono::steady_clock::now() < due) {
+          std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
+        }
+        if (stop) break;
+      }
+      sample.data = std::move(item.data);
+      auto& w = *writers[item.topic];
+      const auto write_start = std::chrono::steady_clock::now();
+      w.publish(sample);
+      const double write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - write_start).count();
+      if (write_ms > 5.0) {
+        LOG_DEBUG << "writing " << w.topic() << " took " << write_ms << " ms";
+      }
+      if (cfg.rate == 0 &&
+          w.writer()->get_qos().reliability().kind == eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS) {
+        w.writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+      }
+      published++;
+      position_ns = item.log_time - t0;
+    }
+    // Let reliable readers receive the end of the recording before the writers go away.
+    if (!stop) {
+      for (auto& w : writers) w->writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     }
     node.stop();
   });
@@ -119,8 +201,13 @@ int replay(Node& node, const ReplayConfig& cfg, const std::vector<std::string>& 
              << position_ns.load() * 1e-9 << " / " << total_s << " s";
   });
   node.spin();
-  stop = true;
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex);
+    stop = true;
+    queue_cv.notify_all();
+  }
   player.join();
+  reader.join();
   if (!failure.empty()) throw std::runtime_error(failure);
   LOG_INFO << "replayed " << published.load() << " messages";
   return 0;
