@@ -31,6 +31,7 @@ demo: build
 
 bench: build
 	$(BUILD_DIR)/bin/milepost-bench-transport
+	$(BUILD_DIR)/bin/milepost-bench-recorder
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR).configure.log

@@ -1,3 +1,8 @@
 add_executable(milepost-bench-transport bench_transport_main.cpp)
 target_link_libraries(milepost-bench-transport PRIVATE milepost_common)
 milepost_warnings(milepost-bench-transport)
+
+add_executable(milepost-bench-recorder bench_recorder_main.cpp)
+target_link_libraries(milepost-bench-recorder PRIVATE milepost_common milepost_mcap)
+milepost_warnings(milepost-bench-recorder)
+add_dependencies(milepost-bench-recorder milepost-record)

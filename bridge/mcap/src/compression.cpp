@@ -51,11 +51,13 @@ namespace {
   throw FormatError(chunk_offset, "corrupt chunk at offset " + std::to_string(chunk_offset) + ": " + what);
 }
 
-// Grows `out` towards `limit`, doubling, so a lying uncompressed_size cannot make us allocate it all.
+// Grows `out` towards `limit`: at once up to 256 MiB (chunks are a few MiB; one allocation, one
+// fill), doubling beyond, so a lying uncompressed_size cannot make us allocate it all.
 bool grow(Bytes& out, size_t used, uint64_t limit) {
   if (used < out.size()) return true;
   if (out.size() >= limit) return false;
-  const uint64_t next = std::min<uint64_t>(limit, std::max<uint64_t>(out.size() * 2, 64 * 1024));
+  constexpr uint64_t kTrusted = 256ULL * 1024 * 1024;
+  const uint64_t next = std::min<uint64_t>(limit, std::max<uint64_t>({out.size() * 2, 64 * 1024, std::min(limit, kTrusted)}));
   out.resize(static_cast<size_t>(next));
   return true;
 }

@@ -5,8 +5,9 @@
 namespace milepost::mcap {
 namespace {
 
-// Slicing-by-4: four tables let the loop consume a 32-bit word per step.
-using Tables = std::array<std::array<uint32_t, 256>, 4>;
+// Slicing-by-8: eight tables let the loop consume a 64-bit word per step (about 1 instruction
+// per byte, against 4 for slicing-by-4 and 8 for the plain table).
+using Tables = std::array<std::array<uint32_t, 256>, 8>;
 
 Tables make_tables() {
   Tables t{};
@@ -16,7 +17,7 @@ Tables make_tables() {
     t[0][i] = c;
   }
   for (uint32_t i = 0; i < 256; ++i) {
-    for (size_t s = 1; s < 4; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFFu];
+    for (size_t s = 1; s < 8; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFFu];
   }
   return t;
 }
@@ -32,12 +33,15 @@ void Crc32::update(const void* data, size_t size) {
   const auto& t = tables();
   const auto* p = static_cast<const uint8_t*>(data);
   uint32_t c = state_;
-  while (size >= 4) {
-    c ^= static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
-         (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
-    c = t[3][c & 0xFFu] ^ t[2][(c >> 8) & 0xFFu] ^ t[1][(c >> 16) & 0xFFu] ^ t[0][c >> 24];
-    p += 4;
-    size -= 4;
+  while (size >= 8) {
+    const uint32_t lo = c ^ (static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
+                             (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24));
+    const uint32_t hi = static_cast<uint32_t>(p[4]) | (static_cast<uint32_t>(p[5]) << 8) |
+                        (static_cast<uint32_t>(p[6]) << 16) | (static_cast<uint32_t>(p[7]) << 24);
+    c = t[7][lo & 0xFFu] ^ t[6][(lo >> 8) & 0xFFu] ^ t[5][(lo >> 16) & 0xFFu] ^ t[4][lo >> 24] ^
+        t[3][hi & 0xFFu] ^ t[2][(hi >> 8) & 0xFFu] ^ t[1][(hi >> 16) & 0xFFu] ^ t[0][hi >> 24];
+    p += 8;
+    size -= 8;
   }
   while (size-- > 0) c = t[0][(c ^ *p++) & 0xFFu] ^ (c >> 8);
   state_ = c;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "milepost/common/cli.hpp"
+#include "milepost/common/memory.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 #include "milepost/mcap/recover.hpp"
 #include "milepost/mcap/writer.hpp"
@@ -311,6 +312,7 @@ int cmd_recover(const std::vector<std::string>& argv) {
 
 int main(int argc, char** argv) {
   using namespace milepost;
+  keep_large_blocks_in_heap();
   return cli::run_main(kProgram, [&]() -> int {
     if (argc < 2) throw cli::UsageError("missing COMMAND (info, cat, filter, recover)");
     const std::string cmd = argv[1];

@@ -8,15 +8,13 @@
 
 #include "milepost/common/domain.hpp"
 #include "milepost/common/log.hpp"
+#include "milepost/common/memory.hpp"
 #include "milepost/common/shutdown.hpp"
 
 namespace milepost {
 
 namespace dds = eprosima::fastdds::dds;
 
-namespace {
-// Point clouds are megabytes: keep freed blocks in the heap instead of returning them to the
-// kernel, so a steady stream of clouds does not fault fresh pages in for every message.
 void keep_large_blocks_in_heap() {
   static const bool done = [] {
     mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
@@ -25,7 +23,6 @@ void keep_large_blocks_in_heap() {
   }();
   (void)done;
 }
-}  // namespace
 
 Node::Node(std::string name, NodeOptions options)
     : name_(std::move(name)), started_(std::chrono::steady_clock::now()) {

@@ -143,7 +143,9 @@ int replay(Node& node, const ReplayConfig& cfg, const std::vector<std::string>& 
         const auto wait_start = std::chrono::steady_clock::now();
         queue_cv.wait(lock, [&] { return stop || !queue.empty() || reading_done; });
         const double wait_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wait_start).count();
-        if (wait_ms > 5.0) LOG_DEBUG << "waited " << wait_ms << " ms for the reader";
+        if (wait_ms > 5.0) {
+          LOG_DEBUG << "waited " << wait_ms << " ms for the reader";
+        }
         if (stop || queue.empty()) break;
         item = std::move(queue.front());
         queue.pop_front();

@@ -34,10 +34,13 @@ class Line {
 
 }  // namespace milepost::log
 
-#define MILEPOST_LOG(lvl) \
-  if (::milepost::log::level() > (lvl)) { \
-  } else \
-    ::milepost::log::Line(lvl)
+// Usable as a statement anywhere, including an unbraced if: the switch swallows the else.
+#define MILEPOST_LOG(lvl)                                   \
+  switch (0)                                                \
+  default:                                                  \
+    if (::milepost::log::level() > (lvl)) {                 \
+    } else                                                  \
+      ::milepost::log::Line(lvl)
 #define LOG_DEBUG MILEPOST_LOG(::milepost::log::Level::Debug)
 #define LOG_INFO MILEPOST_LOG(::milepost::log::Level::Info)
 #define LOG_WARN MILEPOST_LOG(::milepost::log::Level::Warn)
