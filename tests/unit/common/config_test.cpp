@@ -154,3 +154,39 @@ TEST(Config, DescribeListsEveryKeyWithDefaultAndAllowed) {
 
 }  // namespace
 }  // namespace milepost::config
+
+namespace milepost::config {
+namespace {
+
+struct Item {
+  std::string kind = "a";
+  double start = 0.0;
+  static void describe(Schema<Item>& s) {
+    s.field("kind", &Item::kind, "kind").one_of({"a", "b"});
+    s.field("start", &Item::start, "start").min(0.0);
+  }
+};
+struct WithList {
+  std::vector<Item> items;
+  static void describe(Schema<WithList>& s) { s.section_list("items", &WithList::items, "items"); }
+};
+
+TEST(Config, ListsOfSectionsAreReadAndValidatedPerElement) {
+  const std::string path = ::testing::TempDir() + "cfg_list.yaml";
+  std::ofstream(path) << "items:\n  - kind: b\n    start: 5\n  - kind: a\n";
+  const auto cfg = load<WithList>(path);
+  ASSERT_EQ(cfg.items.size(), 2u);
+  EXPECT_EQ(cfg.items[0].kind, "b");
+  EXPECT_DOUBLE_EQ(cfg.items[0].start, 5.0);
+  std::ofstream(path) << "items:\n  - kind: b\n  - kind: c\n";
+  try {
+    load<WithList>(path);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "items[1].kind");
+    EXPECT_EQ(e.line(), 3);
+  }
+}
+
+}  // namespace
+}  // namespace milepost::config

@@ -246,6 +246,10 @@ class Schema {
   template <typename S>
   void section(const std::string& key, S T::*member, const std::string& help);
 
+  // A list of nested structs (each with its own describe()), written as a YAML list of maps.
+  template <typename S>
+  void section_list(const std::string& key, std::vector<S> T::*member, const std::string& help);
+
   // A rule over the whole struct, checked after every key is read ("" or the problem).
   void rule(std::function<std::string(const T&)> r) { rules_.push_back(std::move(r)); }
 
@@ -305,6 +309,42 @@ void Schema<T>::section(const std::string& key, S T::*member, const std::string&
   e.override_section = [member, key](T& obj, const std::string& subkey, const std::string& value,
                                      const Source& src) {
     schema_of<S>().apply_override(obj.*member, subkey, value, Source{src.file, src.prefix + key + "."});
+  };
+  entries_.push_back(std::move(e));
+}
+
+template <typename T>
+template <typename S>
+void Schema<T>::section_list(const std::string& key, std::vector<S> T::*member, const std::string& help) {
+  FieldEntry<T> e;
+  e.key = key;
+  e.help = help;
+  e.allowed = "a list of maps";
+  e.apply_section = [member, key](T& obj, const YAML::Node& n, const Source& src) {
+    if (!n.IsSequence()) {
+      throw ConfigError(src.file, n.Mark().line + 1, src.prefix + key, detail::type_error(n, "a list of maps"));
+    }
+    std::vector<S> items;
+    for (size_t i = 0; i < n.size(); ++i) {
+      const std::string where = src.prefix + key + "[" + std::to_string(i) + "]";
+      if (!n[i].IsMap()) {
+        throw ConfigError(src.file, n[i].Mark().line + 1, where, detail::type_error(n[i], "a map of keys"));
+      }
+      S item{};
+      schema_of<S>().apply(item, n[i], Source{src.file, where + "."});
+      items.push_back(std::move(item));
+    }
+    obj.*member = std::move(items);
+  };
+  e.describe_section = [member, key](const T& obj, std::vector<std::string>& lines, const std::string& prefix) {
+    const auto& items = obj.*member;
+    lines.push_back(prefix + key + " = [" + std::to_string(items.size()) + " entries]");
+    for (size_t i = 0; i < items.size(); ++i) {
+      schema_of<S>().describe(items[i], lines, prefix + key + "[" + std::to_string(i) + "].");
+    }
+  };
+  e.override_section = [key](T&, const std::string&, const std::string&, const Source& src) {
+    throw ConfigError(src.file, 0, src.prefix + key, "is a list of sections; set it in the file");
   };
   entries_.push_back(std::move(e));
 }
