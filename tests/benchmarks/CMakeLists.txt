@@ -6,3 +6,7 @@ add_executable(milepost-bench-recorder bench_recorder_main.cpp)
 target_link_libraries(milepost-bench-recorder PRIVATE milepost_common milepost_mcap)
 milepost_warnings(milepost-bench-recorder)
 add_dependencies(milepost-bench-recorder milepost-record)
+
+add_executable(milepost-bench-sim bench_sim_main.cpp)
+target_link_libraries(milepost-bench-sim PRIVATE milepost_sim_clip)
+milepost_warnings(milepost-bench-sim)

@@ -1,0 +1,44 @@
+# typical interstate 11: long homogeneous stretches
+category: highway
+description: "typical interstate 11: long homogeneous stretches"
+length_m: 3400.0
+speed_kph: 110.0
+road:
+  segments:
+    - "line 400"
+    - "clothoid 100 1200"
+    - "arc 300 1200"
+    - "clothoid 100 0"
+    - "line 300"
+    - "clothoid 100 -1500"
+    - "arc 300 -1500"
+    - "clothoid 100 0"
+  lanes: 2
+  lane_width: 3.66
+  shoulder_width: 3.0
+  median: grass
+  median_width: 20.0
+  surface: asphalt
+  markings: paint
+  grade_amplitude: 0.025
+  grade_wavelength_m: 1900.0
+  superelevation: 0.025
+  start_easting: 604750.0
+  start_northing: 3468120.0
+  start_heading_deg: 0.0
+roadside:
+  grass_height: 0.45
+  terrain_relief: 5.5
+  ditch_depth: 0.9
+  guardrails: false
+  pole_spacing_m: 0.0
+  sign_spacing_m: 1000.0
+  gantry_spacing_m: 0.0
+  overpass_spacing_m: 0.0
+  tree_density: 0.001
+  building_density: 0.0
+  mile_marker_spacing_m: 1609.344
+  urban: false
+traffic:
+  vehicles_per_km: 6.0
+  truck_share: 0.35

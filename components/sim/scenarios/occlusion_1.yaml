@@ -1,0 +1,51 @@
+# trucks beside the ego: mapping on the left, test on both sides
+category: occlusion
+description: "trucks beside the ego: mapping on the left, test on both sides"
+length_m: 3400.0
+speed_kph: 110.0
+road:
+  segments:
+    - "line 900"
+    - "clothoid 120 -1800"
+    - "arc 400 -1800"
+    - "clothoid 120 0"
+    - "line 500"
+  lanes: 3
+  lane_width: 3.66
+  shoulder_width: 3.0
+  median: barrier
+  median_width: 4.0
+  surface: asphalt
+  markings: botts_dots
+  grade_amplitude: 0.01
+  grade_wavelength_m: 1300.0
+  superelevation: 0.03
+  start_easting: 620250.0
+  start_northing: 3468240.0
+  start_heading_deg: 0.0
+roadside:
+  grass_height: 0.35
+  terrain_relief: 2.5
+  ditch_depth: 0.7
+  guardrails: false
+  pole_spacing_m: 0.0
+  sign_spacing_m: 1100.0
+  gantry_spacing_m: 0.0
+  overpass_spacing_m: 0.0
+  tree_density: 0.001
+  building_density: 0.0
+  mile_marker_spacing_m: 1609.344
+  urban: false
+traffic:
+  vehicles_per_km: 6.0
+  truck_share: 0.4
+changes:
+  - kind: occlusion
+    start_m: 300.0
+    end_m: 600.0
+    side: both
+mapping_changes:
+  - kind: occlusion
+    start_m: 300.0
+    end_m: 600.0
+    side: left
