@@ -10,7 +10,7 @@ all: build
 help:
 	@echo "make build   configure and build (preset '$(PRESET)', dir $(BUILD_DIR)/)"
 	@echo "make test    build and run every test (ctest)"
-	@echo "make demo    build and run the demo graph (launch_configs/demo.yaml)"
+	@echo "make demo    build, simulate a short clip pair with its pictures, replay it through the demo graph"
 	@echo "make bench   build and run the benchmarks"
 	@echo "make clean   remove $(BUILD_DIR)/"
 
@@ -26,12 +26,20 @@ build: configure
 test: build
 	ctest --preset $(PRESET)
 
+DEMO_SCENARIO := repavement_dots_to_paint_1
+DEMO_LENGTH_M := 400
+
 demo: build
+	$(BUILD_DIR)/bin/milepost-sim generate --scenario $(DEMO_SCENARIO) --seed 1 --length-m $(DEMO_LENGTH_M) --out $(BUILD_DIR)/demo/clip
+	$(BUILD_DIR)/bin/milepost-sim render $(BUILD_DIR)/demo/clip
+	$(BUILD_DIR)/bin/milepost-mcap info $(BUILD_DIR)/demo/clip/test.mcap
 	$(BUILD_DIR)/bin/milepost-launch launch_configs/demo.yaml
+	@echo "demo clip: $(BUILD_DIR)/demo/clip (mapping.mcap, test.mcap, scenario.yaml, birdseye.png)"
 
 bench: build
 	$(BUILD_DIR)/bin/milepost-bench-transport
 	$(BUILD_DIR)/bin/milepost-bench-recorder
+	$(BUILD_DIR)/bin/milepost-bench-sim
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR).configure.log

@@ -14,7 +14,7 @@ x-node: &node
 services:
   sensors:
     <<: *node
-    command: [milepost-demo-node, --name, sensors, --config, launch_configs/demo/sensors.yaml]
+    command: [milepost-sim-sensors, --name, sensors, --set, scenario=repavement_dots_to_paint_1, --set, length_m=2000]
   lidar_localizer:
     <<: *node
     command: [milepost-demo-node, --name, lidar_localizer, --config, launch_configs/demo/lidar_localizer.yaml]

@@ -1,14 +1,13 @@
-# The demo graph: a sensors process and the three localization processes, each its own DDS
-# participant, exchanging the topics of the contract; `monitor` shows the rates for 10 s and is
-# required, so the graph ends with it (exit 1 if a topic ran below its floor).
+# The demo graph: the sensors process replays the test drive of a simulated clip pair
+# (`make demo` generates it into build/demo/clip first), and the three localization slots, each
+# its own DDS participant, exchange the topics of the contract; `monitor` shows the rates for
+# 10 s and is required, so the graph ends with it (exit 1 if a topic ran below its floor).
+# `milepost-launch launch_configs/demo.yaml --set sensors.rate=0.5` slows the replay down.
 stop_timeout_s: 5
 processes:
   - name: sensors
-    executable: milepost-demo-node
-    args: [--name, sensors]
-    config: demo/sensors.yaml
-    restart: on-failure
-    max_restarts: 2
+    executable: milepost-replay
+    args: ["${LAUNCH_DIR}/../build/demo/clip/test.mcap", --name, sensors]
   - name: lidar_localizer
     executable: milepost-demo-node
     args: [--name, lidar_localizer]

@@ -157,10 +157,15 @@ int run_render(int argc, char** argv) {
   cli::ArgParser a(std::string(kProgram) + " render", "Writes CLIP_DIR/birdseye.png: intensity and elevation of each drive, trajectory, changed stretches.");
   a.positional("CLIP_DIR", "a directory written by generate or catalog");
   a.option("stride", "N", "use every N-th scan", std::string("1"));
+  a.option("max-width", "PX", "width of the picture along the road, pixels", std::string("6000"));
+  a.option("out", "FILE.png", "where to write the picture (default: CLIP_DIR/birdseye.png)");
   if (!a.parse(argc, argv, 2)) return 0;
   sim::PictureOptions po;
   po.scan_stride = static_cast<int>(a.get_int("stride"));
   if (po.scan_stride < 1) throw cli::UsageError("--stride must be >= 1");
+  po.max_width_px = a.get_double("max-width");
+  if (po.max_width_px < 200 || po.max_width_px > 100000) throw cli::UsageError("--max-width must be in 200 .. 100000");
+  po.output = a.get_optional("out").value_or("");
   std::printf("%s\n", sim::render_clip(a.positionals().at(0), po).c_str());
   return 0;
 }

@@ -104,6 +104,7 @@ struct Layers {
 Layers render_drive(const DriveRecord& d, const StripFrame& f, const PictureOptions& opt) {
   const int w = f.width(), h = f.height();
   cv::Mat i_sum(h, w, CV_32F, cv::Scalar(0)), i_cnt(h, w, CV_32F, cv::Scalar(0));
+  cv::Mat i_max(h, w, CV_32F, cv::Scalar(0));
   cv::Mat z_max(h, w, CV_32F, cv::Scalar(-1e9f));
   auto accumulate = [&](const msg::PointCloud& c) {
     const TimeNs stamp = from_msg_time(c.header().stamp());
@@ -126,6 +127,7 @@ Layers render_drive(const DriveRecord& d, const StripFrame& f, const PictureOpti
       if (pb.z() < 0.3) {
         i_sum.at<float>(px) += c.intensity()[i];
         i_cnt.at<float>(px) += 1.0f;
+        i_max.at<float>(px) = std::max(i_max.at<float>(px), c.intensity()[i]);
       }
       float& z = z_max.at<float>(px);
       z = std::max(z, static_cast<float>(pw.z() - pose.position.z()));
@@ -149,7 +151,13 @@ Layers render_drive(const DriveRecord& d, const StripFrame& f, const PictureOpti
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const float n = i_cnt.at<float>(y, x);
-      if (n > 0) gray.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(i_sum.at<float>(y, x) / n);
+      if (n > 0) {
+        // A pixel is coarser than a lane line at overview scales: show the brightest return
+        // (markings stay visible) blended with the mean (pavement texture), with a square-root
+        // stretch so asphalt (10-30) and paint (100-200) both read.
+        const float v = 0.5f * (i_max.at<float>(y, x) + i_sum.at<float>(y, x) / n);
+        gray.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(255.0f * std::sqrt(std::min(v, 255.0f) / 255.0f));
+      }
       const float z = z_max.at<float>(y, x);
       if (z > -1e8f) {
         // -3 m .. +6 m around the truck's own height
@@ -242,7 +250,7 @@ std::string render_clip(const std::string& clip_dir, const PictureOptions& optio
   strips.pop_back();
   cv::Mat picture;
   cv::vconcat(strips, picture);
-  const std::string out = (fs::path(clip_dir) / "birdseye.png").string();
+  const std::string out = options.output.empty() ? (fs::path(clip_dir) / "birdseye.png").string() : options.output;
   if (!cv::imwrite(out, picture)) throw std::runtime_error("cannot write " + out);
   return out;
 }

@@ -12,6 +12,7 @@ struct PictureOptions {
   double min_resolution_m = 0.2;
   int scan_stride = 1;          // use every n-th scan
   double max_point_range_m = 40.0;
+  std::string output;           // the PNG; empty: CLIP_DIR/birdseye.png
 };
 
 // Renders CLIP_DIR/{mapping,test}.mcap (and scenario.yaml's changes) into CLIP_DIR/birdseye.png:
