@@ -31,7 +31,6 @@ DEMO_LENGTH_M := 400
 
 demo: build
 	$(BUILD_DIR)/bin/milepost-sim generate --scenario $(DEMO_SCENARIO) --seed 1 --length-m $(DEMO_LENGTH_M) --out $(BUILD_DIR)/demo/clip
-	$(BUILD_DIR)/bin/milepost-sim render $(BUILD_DIR)/demo/clip
 	$(BUILD_DIR)/bin/milepost-mcap info $(BUILD_DIR)/demo/clip/test.mcap
 	$(BUILD_DIR)/bin/milepost-launch launch_configs/demo.yaml
 	@echo "demo clip: $(BUILD_DIR)/demo/clip (mapping.mcap, test.mcap, scenario.yaml, birdseye.png)"

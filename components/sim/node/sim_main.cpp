@@ -105,11 +105,13 @@ sim::ClipOptions generation_options(const cli::ArgParser& a) {
 int run_generate(int argc, char** argv) {
   cli::ArgParser a(std::string(kProgram) + " generate", "Generates one clip pair (mapping.mcap, test.mcap, scenario.yaml).");
   a.option("scenario", "S", "scenario name in the catalog, or a path to a scenario file");
+  a.option("trajectory", "FILE", "a KITTI pose file: the road follows its path (the scenario's road.trajectory_file)");
   add_generation_options(a, false);
   if (!a.parse(argc, argv, 2)) return 0;
   sim::ClipOptions o = generation_options(a);
   o.out_dir = a.get("out");
-  const sim::Scenario scenario = find_scenario(a.get("scenario"));
+  sim::Scenario scenario = find_scenario(a.get("scenario"));
+  if (auto t = a.get_optional("trajectory")) scenario.road.trajectory_file = *t;
   ProgressLine progress(scenario.name + " ");
   o.progress = [&](const sim::ClipProgress& p) { progress(p); };
   const sim::ClipResult r = sim::generate_clip_pair(scenario, o);

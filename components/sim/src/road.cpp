@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -48,6 +49,79 @@ std::vector<Piece> curvature_profile(const std::vector<std::string>& segments, d
   return pieces;
 }
 
+}  // namespace
+
+std::vector<Eigen::Vector2d> read_kitti_path(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open the trajectory file " + path);
+  std::vector<Eigen::Vector2d> points;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::istringstream row(line);
+    double m[12];
+    for (double& v : m) row >> v;
+    if (!row) {
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": a KITTI pose line needs 12 numbers");
+    }
+    // Camera frame: z forward, x right -> ground plane: forward, left.
+    points.emplace_back(m[11], -m[3]);
+  }
+  if (points.size() < 2) throw std::runtime_error(path + ": a trajectory needs at least 2 poses");
+  return points;
+}
+
+std::vector<double> path_curvature(const std::vector<Eigen::Vector2d>& points, double step) {
+  // Resample by arc length, smooth the heading over +-5 m, differentiate.
+  std::vector<Eigen::Vector2d> even{points.front()};
+  double carry = 0.0;
+  for (size_t i = 1; i < points.size(); ++i) {
+    Eigen::Vector2d a = points[i - 1];
+    const Eigen::Vector2d b = points[i];
+    double seg = (b - a).norm();
+    while (carry + seg >= step) {
+      const double t = (step - carry) / seg;
+      a = a + t * (b - a);
+      even.push_back(a);
+      seg = (b - a).norm();
+      carry = 0.0;
+    }
+    carry += seg;
+  }
+  const size_t n = even.size();
+  if (n < 12) throw std::runtime_error("a trajectory must be at least 12 m long");
+  const size_t w = static_cast<size_t>(std::max(1.0, 5.0 / step));
+  std::vector<double> heading(n);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t a = i > w ? i - w : 0, b = std::min(n - 1, i + w);
+    const Eigen::Vector2d d = even[b] - even[a];
+    heading[i] = std::atan2(d.y(), d.x());
+    if (i > 0) heading[i] = heading[i - 1] + std::remainder(heading[i] - heading[i - 1], 2.0 * kPi);
+  }
+  std::vector<double> k(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t a = i > w ? i - w : 0, b = std::min(n - 1, i + w);
+    k[i] = (heading[b] - heading[a]) / (static_cast<double>(b - a) * step);
+  }
+  return k;
+}
+
+namespace {
+
+std::vector<Piece> trajectory_profile(const std::string& file) {
+  constexpr double kResample = 1.0;
+  const std::vector<double> k = path_curvature(read_kitti_path(file), kResample);
+  std::vector<Piece> pieces;
+  for (size_t i = 0; i + 1 < k.size(); ++i) {
+    pieces.push_back({static_cast<double>(i) * kResample, kResample, k[i], k[i + 1]});
+  }
+  // Straight beyond the end of the trajectory.
+  pieces.push_back({static_cast<double>(k.size() - 1) * kResample, 1e9, 0.0, 0.0});
+  return pieces;
+}
+
 double profile_curvature(const std::vector<Piece>& pieces, double s) {
   if (s < 0.0) return 0.0;
   auto it = std::upper_bound(pieces.begin(), pieces.end(), s,
@@ -62,7 +136,8 @@ double profile_curvature(const std::vector<Piece>& pieces, double s) {
 RoadLine::RoadLine(const RoadSpec& spec, double length_m)
     : spec_(spec), length_(length_m), lanes_(spec.lanes),
       origin_(spec.start_easting, spec.start_northing, kStartZ) {
-  const auto pieces = curvature_profile(spec.segments, length_ + kMargin + 1.0);
+  const auto pieces = spec.trajectory_file.empty() ? curvature_profile(spec.segments, length_ + kMargin + 1.0)
+                                                   : trajectory_profile(spec.trajectory_file);
   const double h0 = spec.start_heading_deg * kPi / 180.0;
   const size_t n = static_cast<size_t>(std::ceil((s_max() - s_min()) / kStep)) + 1;
   samples_.resize(n);

@@ -2,12 +2,18 @@
 // The road reference line (the median's center line) sampled every 0.5 m, and the driving
 // direction's lanes on its right. Positions are kept relative to the UTM origin so the sampled
 // geometry keeps millimetre precision; the public interface returns world (UTM) coordinates.
+#include <string>
 #include <vector>
 
 #include "milepost/sim/scenario.hpp"
 #include "milepost/sim/types.hpp"
 
 namespace milepost::sim {
+
+// The ground-plane path of a KITTI pose file (forward, left), and its curvature resampled every
+// `step` metres of arc length (heading smoothed over +-5 m). Throws naming the file and line.
+std::vector<Eigen::Vector2d> read_kitti_path(const std::string& path);
+std::vector<double> path_curvature(const std::vector<Eigen::Vector2d>& points, double step);
 
 class RoadLine : public LanePath {
  public:

@@ -30,6 +30,8 @@ std::string check_segment(const std::string& text) {
 }  // namespace
 
 void RoadSpec::describe(config::Schema<RoadSpec>& s) {
+  s.field("trajectory_file", &RoadSpec::trajectory_file,
+          "KITTI pose file whose path the road follows instead of segments (empty: segments)");
   s.field("segments", &RoadSpec::segments, "reference line: 'line L', 'arc L R', 'clothoid L R_END' (m, left positive)")
       .check(
           [](const std::vector<std::string>& v) -> std::string {
@@ -114,6 +116,9 @@ Scenario load_scenario(const std::string& path) {
   Scenario sc = config::load<Scenario>(path);
   const std::filesystem::path p(path);
   sc.name = p.stem().string();
+  if (!sc.road.trajectory_file.empty() && std::filesystem::path(sc.road.trajectory_file).is_relative()) {
+    sc.road.trajectory_file = (p.parent_path() / sc.road.trajectory_file).string();
+  }
   const std::string prefix = sc.category + "_";
   if (sc.name.rfind(prefix, 0) != 0) {
     throw config::ConfigError(path, 0, "category",

@@ -535,3 +535,71 @@ TEST(Benchmark, RaycastRate) {
 
 }  // namespace
 }  // namespace milepost::sim
+
+namespace milepost::sim {
+namespace {
+
+// A KITTI pose file of a 200 m straight then a 300 m left arc of radius 400 m (camera frame:
+// z forward, x right), every 0.5 m.
+std::vector<Eigen::Vector2d> write_kitti(const std::string& path) {
+  std::ofstream out(path);
+  std::vector<Eigen::Vector2d> ground;  // forward, left
+  for (double s = 0.0; s <= 500.0; s += 0.5) {
+    Eigen::Vector2d p;
+    if (s <= 200.0) {
+      p = {s, 0.0};
+    } else {
+      const double a = (s - 200.0) / 400.0;
+      p = {200.0 + 400.0 * std::sin(a), 400.0 * (1.0 - std::cos(a))};
+    }
+    ground.push_back(p);
+    // camera x = -left, y = 0 (flat), z = forward
+    out << "1 0 0 " << -p.y() << " 0 1 0 0 0 0 1 " << p.x() << "\n";
+  }
+  return ground;
+}
+
+TEST(KittiTrajectory, RoadFollowsThePathOfAPoseFile) {
+  const std::string file = ::testing::TempDir() + "route.kitti.txt";
+  const auto ground = write_kitti(file);
+  Scenario sc = catalog("highway_1");
+  sc.road.trajectory_file = file;
+  WorldOptions o;
+  o.drive = DriveKind::Mapping;
+  o.seed = 3;
+  o.length_m = 480.0;
+  const auto world = World::build(sc, o);
+  const LanePath& path = world->path();
+  EXPECT_NEAR(path.frame_at(100.0, 0.0).curvature, 0.0, 1e-4);
+  EXPECT_NEAR(path.frame_at(350.0, 0.0).curvature, 1.0 / 400.0, 1e-4);
+  // The reference line is the trajectory, rotated to the start heading and placed at the start.
+  const double h0 = sc.road.start_heading_deg * M_PI / 180.0;
+  const Eigen::Rotation2Dd rot(h0);
+  const RoadFrame start = path.frame_at(0.0, 0.0);
+  double worst = 0.0;
+  for (double s = 0.0; s <= 480.0; s += 10.0) {
+    const Eigen::Vector2d expected = start.position.head<2>() + rot * ground[static_cast<size_t>(s * 2)];
+    worst = std::max(worst, (path.frame_at(s, 0.0).position.head<2>() - expected).norm());
+  }
+  EXPECT_LT(worst, 0.5) << "the road leaves the trajectory by " << worst << " m";
+}
+
+TEST(KittiTrajectory, BadPoseFilesAreClearErrors) {
+  const std::string file = ::testing::TempDir() + "bad.kitti.txt";
+  std::ofstream(file) << "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1\n";
+  Scenario sc = catalog("highway_1");
+  sc.road.trajectory_file = file;
+  WorldOptions o;
+  o.length_m = 100.0;
+  try {
+    World::build(sc, o);
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(file + ":2"), std::string::npos) << e.what();
+  }
+  sc.road.trajectory_file = "/nonexistent/route.txt";
+  EXPECT_THROW(World::build(sc, o), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace milepost::sim

@@ -13,6 +13,12 @@ struct RoadSpec {
   // Reference-line geometry, repeated to the clip length: a list of segments, each
   // "line LENGTH", "arc LENGTH RADIUS" (left positive) or "clothoid LENGTH RADIUS_END".
   std::vector<std::string> segments = {"line 600", "clothoid 150 2500", "arc 500 2500", "clothoid 150 0", "line 600"};
+  // A KITTI-format pose file (12 numbers per line: the 3x4 camera-to-world matrix, camera x
+  // right, y down, z forward). When set, the road follows that trajectory's path instead of
+  // `segments` (its curvature, rotated to start_heading_deg, placed at start_easting/northing),
+  // so a real route can be replayed as a simulated drive; beyond its end the road goes straight.
+  // A relative path is relative to the scenario file.
+  std::string trajectory_file;
   int lanes = 2;                  // per direction
   double lane_width = 3.66;
   double shoulder_width = 3.0;
