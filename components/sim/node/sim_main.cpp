@@ -87,6 +87,7 @@ void add_generation_options(cli::ArgParser& a, bool catalog) {
            std::string("0"));
   a.option("out", "DIR", catalog ? "output directory (one subdirectory per scenario)" : "output directory");
   a.option("preset", "NAME", "LiDAR rig: default (4 x 32 rings) or paper (4 x 128 rings)", std::string("default"));
+  a.option("imu-grade", "GRADE", "INS grade: navigation, tactical or automotive", std::string("tactical"));
   a.flag("no-pictures", "skip the bird's-eye picture of each clip");
 }
 
@@ -96,6 +97,10 @@ sim::ClipOptions generation_options(const cli::ArgParser& a) {
   o.length_m = a.get_double("length-m");
   if (o.length_m < 0) throw cli::UsageError("--length-m must be >= 0");
   o.rig_preset = a.get("preset");
+  o.imu_grade = a.get("imu-grade");
+  if (o.imu_grade != "navigation" && o.imu_grade != "tactical" && o.imu_grade != "automotive") {
+    throw cli::UsageError("--imu-grade accepts navigation, tactical or automotive, not '" + o.imu_grade + "'");
+  }
   if (o.rig_preset != "default" && o.rig_preset != "paper") {
     throw cli::UsageError("--preset accepts default or paper, not '" + o.rig_preset + "'");
   }

@@ -230,7 +230,7 @@ DriveSummary record_drive(DriveData& d, const LidarRig& rig, const std::string& 
   DriveSummary summary;
   summary.file = path;
   DriveRecording rec(path);
-  const ImuSpec imu_spec;
+  const ImuSpec& imu_spec = d.imu_spec;
   const GnssSpec gnss_spec;
   const auto& truth = d.log.truth;
   const auto& cmds = d.log.commands;
@@ -358,7 +358,8 @@ DriveData prepare_drive(const Scenario& scenario, DriveKind kind, const ClipOpti
     spec.lane_changes = {{0.3 * length, 1}, {0.65 * length, 0}};
   }
   d.log = simulate_drive(path, TruckParams{}, spec);
-  d.imu = simulate_imu(d.log.truth, ImuSpec{}, mix_seed(options.seed, test ? 12 : 11));
+  d.imu_spec = ImuSpec::grade(options.imu_grade);
+  d.imu = simulate_imu(d.log.truth, d.imu_spec, mix_seed(options.seed, test ? 12 : 11));
   d.gnss = simulate_gnss(d.log.truth, GnssSpec{}, mix_seed(options.seed, test ? 22 : 21));
   d.scan_seed = mix_seed(options.seed, test ? 32 : 31);
   if (!d.log.truth.empty()) {

@@ -1,6 +1,7 @@
 // IMU and GNSS from the true motion. The IMU reads the truth's own derivatives (computed by the
 // truck simulator from its 1 kHz pose), so strapdown integration of a noise-free IMU returns the
 // recorded trajectory; the noise model is white noise plus a bias random walk per axis.
+#include <stdexcept>
 #include "milepost/sim/sensors.hpp"
 
 #include <GeographicLib/UTMUPS.hpp>
@@ -97,6 +98,30 @@ std::vector<GnssSample> simulate_gnss(const std::vector<TruthState>& truth, cons
     out.push_back(g);
   }
   return out;
+}
+
+ImuSpec ImuSpec::grade(const std::string& name) {
+  ImuSpec s;
+  if (name == "tactical") return s;
+  if (name == "navigation") {
+    s.gyro_noise = 5e-5;
+    s.accel_noise = 0.005;
+    s.gyro_bias_walk = 2e-7;
+    s.accel_bias_walk = 5e-5;
+    s.gyro_bias_init = 2e-5;
+    s.accel_bias_init = 0.002;
+    return s;
+  }
+  if (name == "automotive") {
+    s.gyro_noise = 0.002;
+    s.accel_noise = 0.05;
+    s.gyro_bias_walk = 2e-5;
+    s.accel_bias_walk = 1e-3;
+    s.gyro_bias_init = 0.002;
+    s.accel_bias_init = 0.05;
+    return s;
+  }
+  throw std::invalid_argument("IMU grade '" + name + "': allowed navigation, tactical, automotive");
 }
 
 }  // namespace milepost::sim

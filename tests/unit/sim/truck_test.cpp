@@ -567,3 +567,20 @@ TEST(Truck, DriveOfOneKilometreRunsFast) {
 
 }  // namespace
 }  // namespace milepost::sim
+
+namespace milepost::sim {
+namespace {
+
+TEST(ImuGrade, GradesOrderTheirNoiseAndRejectUnknownNames) {
+  const ImuSpec nav = ImuSpec::grade("navigation"), tac = ImuSpec::grade("tactical"),
+                car = ImuSpec::grade("automotive");
+  EXPECT_LT(nav.gyro_noise, tac.gyro_noise);
+  EXPECT_LT(tac.gyro_noise, car.gyro_noise);
+  EXPECT_LT(nav.accel_bias_walk, tac.accel_bias_walk);
+  EXPECT_LT(tac.accel_bias_walk, car.accel_bias_walk);
+  EXPECT_DOUBLE_EQ(tac.gyro_noise, ImuSpec{}.gyro_noise);
+  EXPECT_THROW(ImuSpec::grade("consumer-ish"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace milepost::sim

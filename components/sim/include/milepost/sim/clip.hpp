@@ -29,6 +29,7 @@ struct ClipOptions {
   uint64_t seed = 1;
   double length_m = 0.0;          // 0: the scenario's own length
   std::string rig_preset = "default";
+  std::string imu_grade = "tactical";  // ImuSpec::grade
   std::string out_dir = ".";
   std::function<void(const ClipProgress&)> progress;  // optional, called after each scan
 };
@@ -51,6 +52,7 @@ struct DriveData {
   std::unique_ptr<World> world;
   DriveLog log;
   std::vector<ImuSample> imu;
+  ImuSpec imu_spec;  // what the IMU messages' covariances say
   std::vector<GnssSample> gnss;
   std::vector<TimeNs> scan_stamps;  // 10 Hz, each with a full sweep of truth before it
   uint64_t scan_seed = 0;

@@ -1,6 +1,7 @@
 #pragma once
 // IMU, GNSS and VCU models, each from the true motion. Deterministic for a given seed.
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "milepost/sim/types.hpp"
@@ -15,6 +16,9 @@ struct ImuSpec {
   double accel_bias_walk = 2e-4;       // m/s^2 per sqrt(s)
   double gyro_bias_init = 0.0002;      // rad/s, std dev of the initial bias
   double accel_bias_init = 0.01;       // m/s^2
+  // The grades of INS a truck may carry: "navigation" (fibre-optic gyros), "tactical" (the
+  // defaults above, a good MEMS INS) and "automotive" (consumer MEMS). Throws for other names.
+  static ImuSpec grade(const std::string& name);
 };
 
 struct ImuSample {
