@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/syscall.h>
@@ -161,16 +162,22 @@ struct Supervisor::Graph {
       return;
     }
     const pid_t parent = ::getpid();
+    // Signals stay blocked across the fork until the child has its default dispositions: a stop
+    // signal that arrives in between then kills the child instead of running the launcher's
+    // handler in it (and the child surviving to exec).
+    sigset_t all, previous;
+    sigfillset(&all);
+    ::pthread_sigmask(SIG_SETMASK, &all, &previous);
     const pid_t pid = ::fork();
     if (pid == 0) {
       // Only async-signal-safe calls from here to execve: the launcher may have other threads.
       ::setpgid(0, 0);
-      sigset_t none;
-      sigemptyset(&none);
-      ::sigprocmask(SIG_SETMASK, &none, nullptr);
       struct sigaction dfl {};
       dfl.sa_handler = SIG_DFL;
       for (int sig : {SIGPIPE, SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGCHLD}) ::sigaction(sig, &dfl, nullptr);
+      sigset_t none;
+      sigemptyset(&none);
+      ::sigprocmask(SIG_SETMASK, &none, nullptr);
       // A launcher killed with SIGKILL cannot stop its children; the kernel does it instead.
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);
       if (::getppid() != parent) ::_exit(126);
@@ -189,6 +196,9 @@ struct Supervisor::Graph {
       ::_exit(127);
     }
     const int fork_errno = errno;
+    // Both sides set the group, so a stop sent to it right after the fork finds it.
+    if (pid > 0) ::setpgid(pid, pid);
+    ::pthread_sigmask(SIG_SETMASK, &previous, nullptr);
     ::close(devnull);
     close_fd(out[1]);
     close_fd(err[1]);

@@ -4,6 +4,8 @@
 
 #include <fstream>
 
+#include <unistd.h>
+
 namespace milepost::config {
 namespace {
 
@@ -37,8 +39,11 @@ struct SampleConfig {
   }
 };
 
+// ctest runs each test as its own process, two at a time: every file name is the test's own.
 std::string write_file(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string path = ::testing::TempDir() + std::to_string(::getpid()) + "_" +
+                           (info != nullptr ? std::string(info->name()) + "_" : std::string()) + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -172,7 +177,7 @@ struct WithList {
 };
 
 TEST(Config, ListsOfSectionsAreReadAndValidatedPerElement) {
-  const std::string path = ::testing::TempDir() + "cfg_list.yaml";
+  const std::string path = ::testing::TempDir() + std::to_string(::getpid()) + "_cfg_list.yaml";
   std::ofstream(path) << "items:\n  - kind: b\n    start: 5\n  - kind: a\n";
   const auto cfg = load<WithList>(path);
   ASSERT_EQ(cfg.items.size(), 2u);
