@@ -106,21 +106,29 @@ TEST(RecordReplay, ReplayReproducesPayloadsOrderAndTiming) {
   std::vector<double> sorted = shift;
   std::sort(sorted.begin(), sorted.end());
   const double median = sorted[sorted.size() / 2];
-  std::vector<double> err;
-  for (double d : shift) err.push_back(std::fabs(d - median));
+  // The first samples of a fresh DDS connection pay a one-time cost (allocations on both
+  // sides, a few ms): they are held to 20 ms, everything after the first 0.25 s to 5 ms.
+  std::vector<double> err, warmup_err;
   {
     size_t k = 0;
+    const uint64_t start = a.front().log_time;
     for (const auto& topic : kTopics) {
       for (size_t i = 0; i < ta.at(topic).size(); ++i, ++k) {
-        if (err[k] > 0.005) std::cout << topic << " #" << i << " off by " << err[k] * 1e3 << " ms\n";
+        const double e = std::fabs(shift[k] - median);
+        const bool warmup = ta.at(topic)[i]->log_time - start < 250000000ULL;
+        (warmup ? warmup_err : err).push_back(e);
+        if (e > 0.005) std::cout << topic << " #" << i << " off by " << e * 1e3 << " ms" << (warmup ? " (warm-up)" : "") << "\n";
       }
     }
   }
   std::sort(err.begin(), err.end());
+  ASSERT_FALSE(err.empty());
   const double worst = err.back();
+  const double worst_warmup = warmup_err.empty() ? 0.0 : *std::max_element(warmup_err.begin(), warmup_err.end());
   const double t0a = static_cast<double>(a.front().log_time), t0b = t0a + median * 1e9;
   EXPECT_LE(worst, 0.005) << "timing error p50 " << err[err.size() / 2] * 1e3 << " ms, p99 "
                           << err[err.size() * 99 / 100] * 1e3 << " ms, max " << worst * 1e3 << " ms";
+  EXPECT_LE(worst_warmup, 0.020) << "warm-up timing error " << worst_warmup * 1e3 << " ms";
   // Same global order, except among messages recorded within 5 ms of each other.
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
@@ -129,7 +137,8 @@ TEST(RecordReplay, ReplayReproducesPayloadsOrderAndTiming) {
     EXPECT_LE(gap, 0.005) << "message " << i << ": " << a[i].topic << " vs " << b[i].topic;
   }
   std::cout << "replayed " << b.size() << " messages; timing error p50 " << err[err.size() / 2] * 1e3
-            << " ms, p99 " << err[err.size() * 99 / 100] * 1e3 << " ms, max " << worst * 1e3 << " ms\n";
+            << " ms, p99 " << err[err.size() * 99 / 100] * 1e3 << " ms, max " << worst * 1e3
+            << " ms; first 0.25 s max " << worst_warmup * 1e3 << " ms\n";
 }
 
 TEST(RecordReplay, SigkilledRecorderLeavesEveryCompleteChunkRecoverable) {

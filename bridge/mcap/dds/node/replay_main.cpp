@@ -1,6 +1,10 @@
 // milepost-replay: publishes recorded topics with their recorded timing, under their recorded
 // types and QoS, with no per-type code. Exits 0 at the end of the recording, so it can be the
 // required process of a launch graph.
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -107,14 +111,18 @@ int replay(Node& node, const ReplayConfig& cfg, const std::vector<std::string>& 
   bool reading_done = false;
   constexpr uint64_t kReadAhead = 256ULL * 1024 * 1024;
   std::thread reader([&] {
+    // Reading ahead is background work: it must not take the core from the player at a due time.
+    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
     try {
       do {
         source.for_each([&](size_t topic, const mcap::Message& m) {
+          // The copy happens outside the lock: the player must never wait for it.
+          Item item{topic, m.log_time, m.data};
           std::unique_lock<std::mutex> lock(queue_mutex);
           queue_cv.wait(lock, [&] { return stop || queued_bytes < kReadAhead; });
           if (stop) return false;
-          queued_bytes += m.data.size();
-          queue.push_back({topic, m.log_time, m.data});
+          queued_bytes += item.data.size();
+          queue.push_back(std::move(item));
           queue_cv.notify_all();
           return true;
         });

@@ -1,5 +1,9 @@
 #include "milepost/record/recording.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <sstream>
 
@@ -59,7 +63,13 @@ std::string split_file_name(const std::string& output, int index) {
 }
 
 RecordingWriter::RecordingWriter(RecordingOptions options) : options_(std::move(options)) {
-  thread_ = std::thread([this] { run(); });
+  // Parse the IDL now rather than when the first sample of a topic arrives.
+  idl::TypeRegistry::builtin();
+  thread_ = std::thread([this] {
+    // Compression and disk writes yield to the threads that receive samples.
+    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
+    run();
+  });
 }
 
 RecordingWriter::~RecordingWriter() { close(); }

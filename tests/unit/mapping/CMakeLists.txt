@@ -1,0 +1,3 @@
+milepost_gtest(milepost_mapping_test
+  SOURCES ndt_voxel_test.cpp intensity_cell_test.cpp tile_format_test.cpp map_builder_test.cpp
+  LIBS milepost_mapping)
