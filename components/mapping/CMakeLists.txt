@@ -1,0 +1,25 @@
+# milepost_mapping: NDT and intensity map tiles (statistics, tile grid, on-disk format) and the
+# builder that distributes world points into tiles. A pure library: no DDS.
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(MILEPOST_MAPPING_ZSTD IMPORTED_TARGET libzstd)
+endif()
+if(TARGET PkgConfig::MILEPOST_MAPPING_ZSTD)
+  set(MILEPOST_MAPPING_ZSTD_LIBS PkgConfig::MILEPOST_MAPPING_ZSTD)
+else()
+  find_library(MILEPOST_MAPPING_ZSTD_LIBRARY zstd REQUIRED)
+  set(MILEPOST_MAPPING_ZSTD_LIBS ${MILEPOST_MAPPING_ZSTD_LIBRARY})
+endif()
+
+add_library(milepost_mapping STATIC
+  src/ndt_voxel.cpp
+  src/intensity_cell.cpp
+  src/tile.cpp
+  src/tile_format.cpp
+  src/map_builder.cpp)
+target_include_directories(milepost_mapping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(milepost_mapping
+  PUBLIC Eigen3::Eigen milepost_common
+  PRIVATE milepost_mcap ${MILEPOST_MAPPING_ZSTD_LIBS})
+milepost_warnings(milepost_mapping)
