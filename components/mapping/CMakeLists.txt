@@ -17,9 +17,11 @@ add_library(milepost_mapping STATIC
   src/intensity_cell.cpp
   src/tile.cpp
   src/tile_format.cpp
-  src/map_builder.cpp)
+  src/map_builder.cpp
+  src/manifest.cpp
+  src/tile_cache.cpp)
 target_include_directories(milepost_mapping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(milepost_mapping
   PUBLIC Eigen3::Eigen milepost_common
-  PRIVATE milepost_mcap ${MILEPOST_MAPPING_ZSTD_LIBS})
+  PRIVATE milepost_mcap yaml-cpp ${MILEPOST_MAPPING_ZSTD_LIBS})
 milepost_warnings(milepost_mapping)
