@@ -32,8 +32,12 @@ DEMO_LENGTH_M := 400
 demo: build
 	$(BUILD_DIR)/bin/milepost-sim generate --scenario $(DEMO_SCENARIO) --seed 1 --length-m $(DEMO_LENGTH_M) --out $(BUILD_DIR)/demo/clip
 	$(BUILD_DIR)/bin/milepost-mcap info $(BUILD_DIR)/demo/clip/test.mcap
+	$(BUILD_DIR)/bin/milepost-map build --drive $(BUILD_DIR)/demo/clip/mapping.mcap --out $(BUILD_DIR)/demo/map
+	$(BUILD_DIR)/bin/milepost-map info $(BUILD_DIR)/demo/map --verify
+	$(BUILD_DIR)/bin/milepost-map render $(BUILD_DIR)/demo/map --out $(BUILD_DIR)/demo/map.png --resolution 0.5
 	$(BUILD_DIR)/bin/milepost-launch launch_configs/demo.yaml
 	@echo "demo clip: $(BUILD_DIR)/demo/clip (mapping.mcap, test.mcap, scenario.yaml, birdseye.png)"
+	@echo "demo map:  $(BUILD_DIR)/demo/map (map.yaml, tiles), picture $(BUILD_DIR)/demo/map.png"
 
 bench: build
 	$(BUILD_DIR)/bin/milepost-bench-transport

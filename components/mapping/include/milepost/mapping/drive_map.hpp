@@ -1,0 +1,35 @@
+#pragma once
+// Feeds a recorded drive into a MapBuilder: every LiDAR point is placed in the world with the
+// truck's pose at the point's own measurement time (header.stamp + time_offset), interpolated from
+// the drive's poses, which deskews the sweep (KISS-ICP's "Deskew", with the reference poses in
+// place of a constant-velocity model).
+#include "milepost/mapping/map_builder.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace milepost::mapping {
+
+struct DriveMapOptions {
+  double max_range_m = 60.0;   // points farther from the sensor origin (body frame, 3D) are skipped
+  double max_height_m = 8.0;   // points higher than this above base_link (world up) are skipped
+  int scan_stride = 1;         // use every n-th scan
+};
+
+struct DriveMapStats {
+  uint64_t poses = 0;             // /ground_truth/pose messages read
+  uint64_t scans = 0;             // scans used (after the stride)
+  uint64_t points_added = 0;      // points handed to the builder
+  uint64_t points_out_of_range = 0;
+  uint64_t points_too_high = 0;
+  uint64_t points_outside_poses = 0;  // measured before the first or after the last pose
+};
+
+// Reads /ground_truth/pose and /sensors/lidar/points from the MCAP file at `mcap_path` and adds the
+// deskewed points in world (UTM) coordinates. Throws std::runtime_error naming the file when it
+// cannot be read, lacks either topic, has no messages on one or holds a message that does not decode;
+// std::invalid_argument on options out of range.
+void add_drive(MapBuilder& builder, const std::string& mcap_path, const DriveMapOptions& options,
+               DriveMapStats* stats = nullptr);
+
+}  // namespace milepost::mapping

@@ -1,0 +1,171 @@
+#include "milepost/mapping/drive_map.hpp"
+
+#include <Eigen/Geometry>
+
+#include <milepost/msg/types.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "milepost/common/time.hpp"
+#include "milepost/common/topics.hpp"
+#include "milepost/mcap/indexed_reader.hpp"
+
+namespace milepost::mapping {
+namespace {
+
+template <typename PubSubType, typename T>
+void deserialize(const mcap::Bytes& data, T& out, const std::string& what) {
+  PubSubType type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(data.size()));
+  std::memcpy(payload.data, data.data(), data.size());
+  payload.length = static_cast<uint32_t>(data.size());
+  if (!type.deserialize(&payload, &out)) throw std::runtime_error("cannot decode " + what);
+}
+
+struct StampedPose {
+  TimeNs t = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+};
+
+// The poses of a drive in time order, interpolated linearly in position and by slerp in
+// orientation; nothing is extrapolated.
+class PoseTrack {
+ public:
+  explicit PoseTrack(std::vector<StampedPose> poses) : poses_(std::move(poses)) {
+    std::stable_sort(poses_.begin(), poses_.end(),
+                     [](const StampedPose& a, const StampedPose& b) { return a.t < b.t; });
+  }
+  size_t size() const { return poses_.size(); }
+
+  bool at(TimeNs t, StampedPose* out) const {
+    if (poses_.empty() || t < poses_.front().t || t > poses_.back().t) return false;
+    auto hi = std::lower_bound(poses_.begin(), poses_.end(), t,
+                               [](const StampedPose& p, TimeNs time) { return p.t < time; });
+    if (hi->t == t || hi == poses_.begin()) {
+      *out = *hi;
+      return true;
+    }
+    const StampedPose& b = *hi;
+    const StampedPose& a = *(hi - 1);
+    const double s = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+    out->t = t;
+    out->position = a.position + s * (b.position - a.position);
+    out->orientation = a.orientation.slerp(s, b.orientation).normalized();
+    return true;
+  }
+
+ private:
+  std::vector<StampedPose> poses_;
+};
+
+bool has_topic(const mcap::IndexedReader& reader, const std::string& topic) {
+  for (const auto& [id, channel] : reader.channels()) {
+    if (channel.topic == topic) return true;
+  }
+  return false;
+}
+
+PoseTrack read_poses(mcap::IndexedReader& reader, const std::string& path) {
+  std::vector<StampedPose> poses;
+  mcap::ReadMessagesOptions opt;
+  opt.topics = {topics::kGroundTruth};
+  msg::GroundTruth gt;
+  reader.read_messages(opt, [&](const mcap::MessageView& v) {
+    deserialize<msg::GroundTruthPubSubType>(v.message.data, gt, "a " + topics::kGroundTruth + " message in " + path);
+    StampedPose p;
+    p.t = from_msg_time(gt.header().stamp());
+    const auto& pos = gt.pose().position();
+    const auto& q = gt.pose().orientation();
+    p.position = {pos.x(), pos.y(), pos.z()};
+    p.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+    if (p.orientation.norm() < 1e-9) {
+      throw std::runtime_error(path + ": a " + topics::kGroundTruth + " message has a zero quaternion");
+    }
+    p.orientation.normalize();
+    poses.push_back(p);
+    return true;
+  });
+  if (poses.empty()) throw std::runtime_error(path + ": no " + topics::kGroundTruth + " messages");
+  return PoseTrack(std::move(poses));
+}
+
+}  // namespace
+
+void add_drive(MapBuilder& builder, const std::string& mcap_path, const DriveMapOptions& options,
+               DriveMapStats* stats) {
+  if (!(options.max_range_m > 0.0) || !std::isfinite(options.max_range_m) || !std::isfinite(options.max_height_m)) {
+    throw std::invalid_argument("add_drive: max_range_m must be positive and finite, max_height_m finite");
+  }
+  if (options.scan_stride < 1) throw std::invalid_argument("add_drive: scan_stride must be at least 1");
+
+  mcap::IndexedReader reader(mcap_path);
+  for (const std::string& topic : {topics::kGroundTruth, topics::kLidarPoints}) {
+    if (!has_topic(reader, topic)) {
+      throw std::runtime_error(mcap_path + ": no " + topic + " topic (a drive needs " + topics::kGroundTruth +
+                               " and " + topics::kLidarPoints + ")");
+    }
+  }
+  const PoseTrack track = read_poses(reader, mcap_path);
+
+  DriveMapStats s;
+  const uint64_t added_before = builder.points_added();
+  s.poses = track.size();
+  const double max_range_sq = options.max_range_m * options.max_range_m;
+  mcap::ReadMessagesOptions opt;
+  opt.topics = {topics::kLidarPoints};
+  msg::PointCloud cloud;
+  uint64_t scan_index = 0;
+  reader.read_messages(opt, [&](const mcap::MessageView& v) {
+    if (scan_index++ % static_cast<uint64_t>(options.scan_stride) != 0) return true;
+    deserialize<msg::PointCloudPubSubType>(v.message.data, cloud, "a " + topics::kLidarPoints + " message in " + mcap_path);
+    const size_t n = cloud.x().size();
+    if (cloud.y().size() != n || cloud.z().size() != n || cloud.intensity().size() != n ||
+        cloud.time_offset().size() != n) {
+      throw std::runtime_error(mcap_path + ": a " + topics::kLidarPoints + " message has fields of different lengths");
+    }
+    ++s.scans;
+    const TimeNs stamp = from_msg_time(cloud.header().stamp());
+    // Points come in firing order, so neighbours usually share a time offset: the pose is
+    // interpolated once per distinct offset.
+    float last_offset = std::numeric_limits<float>::quiet_NaN();
+    bool have_pose = false;
+    StampedPose pose;
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    for (size_t i = 0; i < n; ++i) {
+      const float offset = cloud.time_offset()[i];
+      if (!(offset == last_offset)) {
+        last_offset = offset;
+        const TimeNs t = stamp + static_cast<TimeNs>(std::llround(static_cast<double>(offset) * 1e9));
+        have_pose = track.at(t, &pose);
+        if (have_pose) R = pose.orientation.toRotationMatrix();
+      }
+      if (!have_pose) {
+        ++s.points_outside_poses;
+        continue;
+      }
+      const Eigen::Vector3d body(cloud.x()[i], cloud.y()[i], cloud.z()[i]);
+      if (body.squaredNorm() > max_range_sq) {
+        ++s.points_out_of_range;
+        continue;
+      }
+      const Eigen::Vector3d world = pose.position + R * body;
+      if (world.z() - pose.position.z() > options.max_height_m) {
+        ++s.points_too_high;
+        continue;
+      }
+      builder.add_point(world.x(), world.y(), world.z(), cloud.intensity()[i]);
+    }
+    return true;
+  });
+  if (scan_index == 0) throw std::runtime_error(mcap_path + ": no " + topics::kLidarPoints + " messages");
+  s.points_added = builder.points_added() - added_before;
+  if (stats != nullptr) *stats = s;
+}
+
+}  // namespace milepost::mapping

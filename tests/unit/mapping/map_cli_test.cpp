@@ -1,0 +1,121 @@
+// The milepost-map executable: build and info --verify on a synthetic drive, exit codes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "milepost/mapping/manifest.hpp"
+#include "synthetic_drive.hpp"
+
+namespace milepost::mapping {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+
+ToolRun run_tool(const std::string& args) {
+  const std::string cmd = std::string(MILEPOST_BIN_DIR) + "/milepost-map " + args + " 2>&1";
+  ToolRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+class MapCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("milepost_map_cli_test_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    write_synthetic_drive((dir_ / "drive.mcap").string(), test::SyntheticDrive{});
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  ToolRun build() const {
+    return run_tool("build --drive " + q(dir_ / "drive.mcap") + " --out " + q(dir_ / "map") +
+                    " --build-time 2026-01-01T00:00:00Z");
+  }
+  fs::path dir_;
+};
+
+TEST_F(MapCliTest, BuildThenInfoVerifyExitsZero) {
+  const ToolRun b = build();
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("drive 1/1"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find(" tiles, "), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find(" MB on disk"), std::string::npos) << b.out;
+
+  const ToolRun i = run_tool("info " + q(dir_ / "map") + " --verify");
+  EXPECT_EQ(i.code, 0) << i.out;
+  EXPECT_NE(i.out.find("utm zone:       14N"), std::string::npos) << i.out;
+  EXPECT_NE(i.out.find("source drives:  drive.mcap"), std::string::npos) << i.out;
+  EXPECT_NE(i.out.find("verify: all"), std::string::npos) << i.out;
+
+  const MapManifest m = read_manifest((dir_ / "map").string());
+  EXPECT_EQ(m.info.build_time, "2026-01-01T00:00:00Z");
+  EXPECT_EQ(m.info.utm_zone, 14);
+}
+
+TEST_F(MapCliTest, InfoVerifyOnACorruptedTileExitsOneNamingIt) {
+  ASSERT_EQ(build().code, 0);
+  const MapManifest m = read_manifest((dir_ / "map").string());
+  ASSERT_FALSE(m.tiles.empty());
+  const fs::path tile = dir_ / "map" / m.tiles.front().file;
+  {
+    std::fstream f(tile, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(-5, std::ios::end);
+    char c = 0;
+    f.read(&c, 1);
+    f.seekp(-5, std::ios::end);
+    c = static_cast<char>(c ^ 0x5a);
+    f.write(&c, 1);
+  }
+  const ToolRun i = run_tool("info " + q(dir_ / "map") + " --verify");
+  EXPECT_EQ(i.code, 1) << i.out;
+  EXPECT_NE(i.out.find(m.tiles.front().file), std::string::npos) << i.out;
+  // Without --verify the summary still reads the manifest alone.
+  EXPECT_EQ(run_tool("info " + q(dir_ / "map")).code, 0);
+}
+
+TEST_F(MapCliTest, RenderWritesAPicture) {
+  ASSERT_EQ(build().code, 0);
+  const ToolRun r = run_tool("render " + q(dir_ / "map") + " --out " + q(dir_ / "map.png") + " --resolution 0.5");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_GT(fs::file_size(dir_ / "map.png"), 100u);
+}
+
+TEST_F(MapCliTest, UsageErrorsExitTwoAndHelpExitsZero) {
+  EXPECT_EQ(run_tool("build --out " + q(dir_ / "map")).code, 2);
+  EXPECT_EQ(run_tool("frobnicate").code, 2);
+  EXPECT_EQ(run_tool("build --drive " + q(dir_ / "drive.mcap") + " --out " + q(dir_ / "map") + " --utm-zone 99").code, 2);
+  for (const char* cmd : {"build", "info", "render"}) {
+    const ToolRun h = run_tool(std::string(cmd) + " --help");
+    EXPECT_EQ(h.code, 0) << h.out;
+    EXPECT_NE(h.out.find("usage: milepost-map " + std::string(cmd)), std::string::npos) << h.out;
+  }
+}
+
+TEST_F(MapCliTest, MissingDriveExitsOne) {
+  const ToolRun r = run_tool("build --drive " + q(dir_ / "nope.mcap") + " --out " + q(dir_ / "map"));
+  EXPECT_EQ(r.code, 1) << r.out;
+}
+
+}  // namespace
+}  // namespace milepost::mapping
