@@ -20,6 +20,8 @@
 #include <type_traits>
 #include <vector>
 
+#include <milepost/msg/serialization.hpp>
+
 #include "milepost/common/topics.hpp"
 #include "milepost/record/recording.hpp"
 #include "process_util.hpp"
@@ -303,14 +305,6 @@ struct TopicRecording {
   std::vector<std::string> expected;  // {"sequence":..,"log_time":..,"publish_time":..,"value":..}
 };
 
-template <typename T>
-std::vector<uint8_t> serialize(T& m) {
-  typename msg::TypeSupport<T>::PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&m)());
-  EXPECT_TRUE(type.serialize(&m, &payload));
-  return std::vector<uint8_t>(payload.data, payload.data + payload.length);
-}
-
 // Message `seq` of every contract topic goes to the writer in turn, so the topics interleave in
 // the chunks as in a real recording; the `expected` entries say what must come back.
 template <typename T>
@@ -325,7 +319,7 @@ void push_message(record::RecordingWriter& writer, TopicRecording& rec, uint64_t
   s.qos = qos_spec(spec->qos);
   s.publish_time = (1700000000ULL + seq) * 1000000000ULL + static_cast<uint64_t>(topic_index) * 1000;
   s.log_time = s.publish_time + 250000;
-  s.data = serialize(m);
+  s.data = msg::serialize(m);
   rec.expected.push_back(JsonObject()
                              .add("sequence", std::to_string(seq))
                              .add("log_time", "\"" + std::to_string(s.log_time) + "\"")

@@ -12,20 +12,13 @@
 #include <vector>
 
 #include "milepost/common/time.hpp"
+#include <milepost/msg/serialization.hpp>
+
 #include "milepost/common/topics.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 
 namespace milepost::mapping {
 namespace {
-
-template <typename PubSubType, typename T>
-void deserialize(const mcap::Bytes& data, T& out, const std::string& what) {
-  PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(data.size()));
-  std::memcpy(payload.data, data.data(), data.size());
-  payload.length = static_cast<uint32_t>(data.size());
-  if (!type.deserialize(&payload, &out)) throw std::runtime_error("cannot decode " + what);
-}
 
 struct StampedPose {
   TimeNs t = 0;
@@ -77,7 +70,7 @@ PoseTrack read_poses(mcap::IndexedReader& reader, const std::string& path) {
   opt.topics = {topics::kGroundTruth};
   msg::GroundTruth gt;
   reader.read_messages(opt, [&](const mcap::MessageView& v) {
-    deserialize<msg::GroundTruthPubSubType>(v.message.data, gt, "a " + topics::kGroundTruth + " message in " + path);
+    msg::deserialize(v.message.data, gt, "a " + topics::kGroundTruth + " message in " + path);
     StampedPose p;
     p.t = from_msg_time(gt.header().stamp());
     const auto& pos = gt.pose().position();
@@ -123,7 +116,7 @@ void add_drive(MapBuilder& builder, const std::string& mcap_path, const DriveMap
   uint64_t scan_index = 0;
   reader.read_messages(opt, [&](const mcap::MessageView& v) {
     if (scan_index++ % static_cast<uint64_t>(options.scan_stride) != 0) return true;
-    deserialize<msg::PointCloudPubSubType>(v.message.data, cloud, "a " + topics::kLidarPoints + " message in " + mcap_path);
+    msg::deserialize(v.message.data, cloud, "a " + topics::kLidarPoints + " message in " + mcap_path);
     const size_t n = cloud.x().size();
     if (cloud.y().size() != n || cloud.z().size() != n || cloud.intensity().size() != n ||
         cloud.time_offset().size() != n) {

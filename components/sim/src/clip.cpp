@@ -2,6 +2,8 @@
 // milepost-record writes live topics, in sensor-time order.
 #include "milepost/sim/clip.hpp"
 
+#include <milepost/msg/serialization.hpp>
+
 #include <charconv>
 #include <filesystem>
 #include <fstream>
@@ -62,17 +64,14 @@ class DriveRecording {
     writer_ = std::make_unique<mcap::Writer>(path, wo);
   }
 
-  template <typename PubSubType, typename T>
-  void write(const std::string& topic, TimeNs t, T& sample) {
-    PubSubType type;
-    eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
-    if (!type.serialize(&sample, &payload)) throw std::runtime_error("cannot serialize a " + topic + " message");
+  template <typename T>
+  void write(const std::string& topic, TimeNs t, const T& sample) {
     mcap::Message m;
     m.channel_id = channel(topic);
     m.sequence = sequences_[topic]++;
     m.log_time = static_cast<mcap::Timestamp>(t);
     m.publish_time = static_cast<mcap::Timestamp>(t);
-    m.data.assign(payload.data, payload.data + payload.length);
+    m.data = msg::serialize(sample);
     writer_->write(m);
   }
 
@@ -253,19 +252,19 @@ DriveSummary record_drive(DriveData& d, const LidarRig& rig, const std::string& 
       if (which < 0) return;
       if (which == 0) {
         auto m = to_message(truth[i_gt], i_gt);
-        rec.write<msg::GroundTruthPubSubType>(topics::kGroundTruth, truth[i_gt].t, m);
+        rec.write(topics::kGroundTruth, truth[i_gt].t, m);
         ++i_gt;
       } else if (which == 1) {
         auto m = to_message(d.imu[i_imu], imu_spec, i_imu);
-        rec.write<msg::ImuPubSubType>(topics::kImu, d.imu[i_imu].t, m);
+        rec.write(topics::kImu, d.imu[i_imu].t, m);
         ++i_imu;
       } else if (which == 2) {
         auto m = to_message(cmds[i_cmd], i_cmd);
-        rec.write<msg::VehicleCommandPubSubType>(topics::kVehicleCommand, cmds[i_cmd].t, m);
+        rec.write(topics::kVehicleCommand, cmds[i_cmd].t, m);
         ++i_cmd;
       } else {
         auto m = to_message(d.gnss[i_gnss], gnss_spec, i_gnss);
-        rec.write<msg::GnssFixPubSubType>(topics::kGnss, d.gnss[i_gnss].t, m);
+        rec.write(topics::kGnss, d.gnss[i_gnss].t, m);
         ++i_gnss;
       }
     }
@@ -285,7 +284,7 @@ DriveSummary record_drive(DriveData& d, const LidarRig& rig, const std::string& 
     if (k + 1 < n_scans) next = cast(k + 1);
     flush_until(stamp);
     auto m = to_message(scan, static_cast<uint64_t>(k));
-    rec.write<msg::PointCloudPubSubType>(topics::kLidarPoints, stamp, m);
+    rec.write(topics::kLidarPoints, stamp, m);
     summary.points += scan.points.size();
     summary.scans = k + 1;
     summary.distance_m = interpolate(truth, stamp).odometer - truth.front().odometer;

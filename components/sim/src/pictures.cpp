@@ -1,6 +1,8 @@
 // Bird's-eye pictures of a clip pair and PCD export of single scans.
 #include "milepost/sim/pictures.hpp"
 
+#include <milepost/msg/serialization.hpp>
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -23,15 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-template <typename PubSubType, typename T>
-void deserialize(const mcap::Bytes& data, T& out) {
-  PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(data.size()));
-  std::memcpy(payload.data, data.data(), data.size());
-  payload.length = static_cast<uint32_t>(data.size());
-  if (!type.deserialize(&payload, &out)) throw std::runtime_error("cannot decode a message");
-}
-
 struct DriveRecord {
   std::string name;
   std::string path;
@@ -49,7 +42,7 @@ DriveRecord read_drive(const std::string& path, const std::string& name) {
   reader.read_messages(opt, [&](const mcap::MessageView& v) {
     {
       msg::GroundTruth gt;
-      deserialize<msg::GroundTruthPubSubType>(v.message.data, gt);
+      msg::deserialize(v.message.data, gt, "a ground-truth message in " + d.path);
       TruthState s;
       s.t = from_msg_time(gt.header().stamp());
       const auto& p = gt.pose().position();
@@ -140,7 +133,7 @@ Layers render_drive(const DriveRecord& d, const StripFrame& f, const PictureOpti
   msg::PointCloud c;
   reader.read_messages(ro, [&](const mcap::MessageView& v) {
     if (cloud_index++ % std::max(1, opt.scan_stride) != 0) return true;
-    deserialize<msg::PointCloudPubSubType>(v.message.data, c);
+    msg::deserialize(v.message.data, c, "a point cloud in " + d.path);
     accumulate(c);
     return true;
   });
@@ -280,7 +273,7 @@ void export_pcd(const std::string& mcap_path, int scan_index, const std::string&
   msg::PointCloud cloud;
   reader.read_messages(opt, [&](const mcap::MessageView& v) {
     if (k++ != scan_index) return true;
-    deserialize<msg::PointCloudPubSubType>(v.message.data, cloud);
+    msg::deserialize(v.message.data, cloud, "a point cloud in " + mcap_path);
     found = true;
     return false;
   });

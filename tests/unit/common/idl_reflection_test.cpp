@@ -3,7 +3,7 @@
 #include <milepost/common/cdr_value.hpp>
 #include <milepost/common/idl_reflection.hpp>
 #include <milepost/msg/idl_text.hpp>
-#include <milepost/msg/types.hpp>
+#include <milepost/msg/serialization.hpp>
 
 #include <fastcdr/Cdr.h>
 #include <fastcdr/FastBuffer.h>
@@ -316,13 +316,6 @@ void expect_same_leaves(const Flat& expected, const Flat& decoded, const std::st
   }
 }
 
-template <class T> std::vector<uint8_t> serialize(T& m) {
-  typename msg::TypeSupport<T>::PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&m)());
-  EXPECT_TRUE(type.serialize(&m, &payload));
-  return std::vector<uint8_t>(payload.data, payload.data + payload.length);
-}
-
 // Fast CDR writing big endian, the other encapsulation a reader must accept.
 template <class T> std::vector<uint8_t> serialize_big_endian(const T& m) {
   std::vector<char> buf(T::getCdrSerializedSize(m) + 64);
@@ -347,7 +340,7 @@ template <class T> std::pair<std::string, RoundTrip> round_trip() {
             visit(fill, "", m);
             Expector expect;
             visit(expect, "", m);
-            std::vector<uint8_t> bytes = big_endian ? serialize_big_endian(m) : serialize(m);
+            std::vector<uint8_t> bytes = big_endian ? serialize_big_endian(m) : msg::serialize(m);
             ASSERT_GE(bytes.size(), 4u);
             EXPECT_EQ(bytes[1], big_endian ? 0x00 : 0x01);
             const idl::Decl& type = reg().get_struct(msg::TypeSupport<T>::name);
@@ -674,7 +667,7 @@ TEST(CdrDecode, EveryStructTypeDecodesFromBigEndian) {
 
 TEST(CdrDecode, ReadsPathsEnumLabelsAndTypedSequences) {
   msg::LidarPose m = sample_lidar_pose();
-  const std::vector<uint8_t> bytes = serialize(m);
+  const std::vector<uint8_t> bytes = msg::serialize(m);
   cdr::Value v = cdr::decode("milepost::msg::LidarPose", bytes.data(), bytes.size());
   EXPECT_EQ(v.at("header.stamp.sec").as_int(), 1700000000);
   EXPECT_EQ(v.at("header.stamp.nanosec").as_uint(), 123456789u);
@@ -703,7 +696,7 @@ TEST(CdrDecode, ReadsPathsEnumLabelsAndTypedSequences) {
   cloud.x({1.0f, 2.0f, 3.5f});
   cloud.ring({0, 31, 65535});
   cloud.unit({0, 1, 255});
-  cdr::Value c = cdr::decode(reg().get_struct("milepost/msg/PointCloud"), serialize(cloud));
+  cdr::Value c = cdr::decode(reg().get_struct("milepost/msg/PointCloud"), msg::serialize(cloud));
   EXPECT_TRUE(c.at("deskewed").as_bool());
   EXPECT_EQ(c.at("x[2]").as_double(), 3.5);
   EXPECT_EQ(c.at("ring").vector<uint16_t>(), (std::vector<uint16_t>{0, 31, 65535}));
@@ -717,7 +710,7 @@ TEST(CdrDecode, ReadsPathsEnumLabelsAndTypedSequences) {
   d.counters()[1].key("dropped");
   d.counters()[1].value(-7);
   d.uptime_s(12.5);
-  cdr::Value dv = cdr::decode(reg().get_struct("milepost::msg::Diagnostics"), serialize(d));
+  cdr::Value dv = cdr::decode(reg().get_struct("milepost::msg::Diagnostics"), msg::serialize(d));
   EXPECT_EQ(dv.at("level").enum_label(), "DIAG_STALE");
   EXPECT_EQ(dv.at("counters[1].key").as_string(), "dropped");
   EXPECT_EQ(dv.at("counters[1].value").as_int(), -7);
@@ -729,7 +722,7 @@ TEST(CdrDecode, ReadsPathsEnumLabelsAndTypedSequences) {
   g.utm_north(true);
   g.satellites(17);
   g.position_covariance()[8] = 2.25;
-  cdr::Value gv = cdr::decode(reg().get_struct("milepost::msg::GnssFix"), serialize(g));
+  cdr::Value gv = cdr::decode(reg().get_struct("milepost::msg::GnssFix"), msg::serialize(g));
   EXPECT_EQ(gv.at("fix_type").enum_label(), "GNSS_RTK_FIXED");
   EXPECT_TRUE(gv.at("utm_north").as_bool());
   EXPECT_EQ(gv.at("satellites").as_uint(), 17u);
@@ -776,9 +769,9 @@ TEST(CdrDecode, EveryTruncatedPrefixThrowsWithAnOffset) {
   cloud.unit({1, 2, 3});
   cloud.time_offset({0.1f, 0.2f, 0.3f});
   const std::vector<std::pair<std::string, std::vector<uint8_t>>> samples = {
-      {"milepost::msg::LidarPose", serialize(lidar)},
-      {"milepost::msg::Diagnostics", serialize(diag)},
-      {"milepost::msg::PointCloud", serialize(cloud)},
+      {"milepost::msg::LidarPose", msg::serialize(lidar)},
+      {"milepost::msg::Diagnostics", msg::serialize(diag)},
+      {"milepost::msg::PointCloud", msg::serialize(cloud)},
   };
   for (const auto& [name, full] : samples) {
     const idl::Decl& type = reg().get_struct(name);
@@ -801,7 +794,7 @@ TEST(CdrDecode, CorruptLengthsAndBooleansThrowBeforeAllocating) {
   msg::PointCloud cloud;
   cloud.deskewed(true);
   cloud.x({1, 2, 3});
-  const std::vector<uint8_t> good = serialize(cloud);
+  const std::vector<uint8_t> good = msg::serialize(cloud);
   const idl::Decl& type = reg().get_struct("milepost::msg::PointCloud");
   // Layout after the 4-byte header: sec 0..3, nanosec 4..7, frame_id length 8..11 (1: just the
   // NUL) and NUL at 12, padding to 16, seq 16..23, deskewed 24, padding, x count 28..31.
@@ -840,7 +833,7 @@ TEST(CdrDecode, CorruptLengthsAndBooleansThrowBeforeAllocating) {
 
   msg::Diagnostics diag;
   diag.counters().resize(1);
-  std::vector<uint8_t> d = serialize(diag);
+  std::vector<uint8_t> d = msg::serialize(diag);
   const idl::Decl& dtype = reg().get_struct("milepost::msg::Diagnostics");
   // After the header (24 bytes) come component_name 24..28, hostname 32..36, pid 40, level 44,
   // message 48..52 and the counters count at 56: patch it to 0x40000001 elements of at least
@@ -853,7 +846,7 @@ TEST(CdrDecode, CorruptLengthsAndBooleansThrowBeforeAllocating) {
 
 TEST(CdrDecode, RejectsOtherEncapsulations) {
   msg::Time t;
-  std::vector<uint8_t> bytes = serialize(t);
+  std::vector<uint8_t> bytes = msg::serialize(t);
   const idl::Decl& type = reg().get_struct("milepost::msg::Time");
   for (uint8_t kind : {0x02, 0x03, 0x07, 0x0b, 0x55}) {
     bytes[1] = kind;
@@ -929,7 +922,7 @@ TEST(CdrDecode, KeepsALargePointCloudAsTypedBuffers) {
     cloud.ring()[i] = static_cast<uint16_t>(i % 128);
     cloud.unit()[i] = static_cast<uint8_t>(i % 3);
   }
-  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::PointCloud"), serialize(cloud));
+  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::PointCloud"), msg::serialize(cloud));
   EXPECT_TRUE(v.at("x").typed);
   EXPECT_EQ(v.at("x").vector<float>(), cloud.x());
   EXPECT_EQ(v.at("ring").vector<uint16_t>(), cloud.ring());
@@ -998,7 +991,7 @@ module b {
 
 TEST(ToYaml, PrintsNestedFieldsAndEnumLabelsLikeRos2Echo) {
   msg::LidarPose m = sample_lidar_pose();
-  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::LidarPose"), serialize(m));
+  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::LidarPose"), msg::serialize(m));
   const std::string y = cdr::to_yaml(v);
   EXPECT_EQ(y.rfind("header:\n  stamp:\n    sec: 1700000000\n    nanosec: 123456789\n  frame_id: map\n  seq: 42\n", 0), 0u)
       << y;
@@ -1025,7 +1018,7 @@ TEST(ToYaml, QuotesStringsThatWouldReadBackAsSomethingElse) {
   d.counters().resize(2);
   d.counters()[0].key("42");
   d.counters()[1].key("it's");
-  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::Diagnostics"), serialize(d));
+  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::Diagnostics"), msg::serialize(d));
   const std::string y = cdr::to_yaml(v);
   YAML::Node doc = YAML::Load(y);
   EXPECT_EQ(doc["component_name"].as<std::string>(), "") << y;
@@ -1041,7 +1034,7 @@ TEST(ToYaml, TruncatesLongListsUnlessFull) {
   msg::PointCloud cloud;
   cloud.x().resize(100);
   for (size_t i = 0; i < 100; ++i) cloud.x()[i] = static_cast<float>(i);
-  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::PointCloud"), serialize(cloud));
+  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::PointCloud"), msg::serialize(cloud));
   auto x_items = [](const std::string& y) {
     size_t b = y.find("\nx:\n") + 4, e = y.find("\ny:");
     std::string block = y.substr(b, e - b + 1);
@@ -1093,7 +1086,7 @@ TEST(ToJson, IsOneLineAtFullPrecision) {
   m.covariance()[2] = std::numeric_limits<double>::quiet_NaN();
   m.fused().lateral_pdf({1.0f / 3.0f});
   m.header().frame_id("quote\" slash\\ tab\t");
-  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::LidarPose"), serialize(m));
+  cdr::Value v = cdr::decode(reg().get_struct("milepost::msg::LidarPose"), msg::serialize(m));
   const std::string j = cdr::to_json(v);
   EXPECT_EQ(j.find('\n'), std::string::npos);
   EXPECT_EQ(j.rfind(R"({"header":{"stamp":{"sec":1700000000,"nanosec":123456789},"frame_id":"quote\" slash\\ tab\t","seq":42})", 0), 0u) << j;

@@ -2,7 +2,7 @@
 // A synthetic drive for the mapping tests: a truck at 30 m/s due east (along x) at 100 m up, a flat
 // ground plane 2 m below base_link and a wall across the road at a fixed easting, seen by a LiDAR
 // whose 0.1 s sweep assigns each point its own time, so the truck moves 3 m within one scan.
-#include <milepost/msg/types.hpp>
+#include <milepost/msg/serialization.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -36,14 +36,6 @@ struct SyntheticDrive {
   TimeNs stamp(int scan) const { return t0 + from_seconds(sweep_s * (scan + 1)); }
 };
 
-template <typename PubSubType, typename T>
-mcap::Bytes serialize(T& message) {
-  PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&message)());
-  type.serialize(&message, &payload);
-  return mcap::Bytes(payload.data, payload.data + payload.length);
-}
-
 inline void write_synthetic_drive(const std::string& path, const SyntheticDrive& d) {
   mcap::Writer writer(path);
   const uint16_t pose_channel = d.write_poses ? writer.add_channel(0, topics::kGroundTruth, "cdr") : 0;
@@ -71,7 +63,7 @@ inline void write_synthetic_drive(const std::string& path, const SyntheticDrive&
       gt.pose().orientation().w(1.0);
       gt.twist().linear().x(d.speed);
       gt.odometer(d.speed * to_seconds(t - d.t0));
-      put(pose_channel, t, serialize<msg::GroundTruthPubSubType>(gt));
+      put(pose_channel, t, msg::serialize(gt));
     }
     while (d.write_lidar && next_scan < d.scans && d.stamp(next_scan) <= t) {
       const TimeNs stamp = d.stamp(next_scan++);
@@ -107,7 +99,7 @@ inline void write_synthetic_drive(const std::string& path, const SyntheticDrive&
         add(0.0, 0.0, 12.0, 10.0f, 0.0);
         add(80.0, 0.0, 0.0, 10.0f, 0.0);
       }
-      put(lidar_channel, stamp, serialize<msg::PointCloudPubSubType>(c));
+      put(lidar_channel, stamp, msg::serialize(c));
     }
   }
   writer.close();

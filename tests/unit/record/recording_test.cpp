@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-#include <milepost/msg/types.hpp>
+#include <milepost/msg/serialization.hpp>
 
 #include "milepost/mcap/indexed_reader.hpp"
 #include "milepost/record/recording.hpp"
@@ -17,10 +17,7 @@ std::vector<uint8_t> serialized_imu(uint64_t seq) {
   msg::Imu m;
   m.header().seq(seq);
   m.linear_acceleration().z(9.81 + seq);
-  msg::ImuPubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&m)());
-  type.serialize(&m, &payload);
-  return std::vector<uint8_t>(payload.data, payload.data + payload.length);
+  return msg::serialize(m);
 }
 
 IncomingSample sample(const std::string& topic, uint64_t t_ns, uint64_t seq) {
