@@ -43,38 +43,33 @@ void GraphObserver::update(const std::string& key, const rtps::GuidPrefix_t& pre
   if (callback) callback(*info);
 }
 
-void GraphObserver::on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
-  const auto& d = info.info;
-  const std::string key = guid_text(d.guid());
-  if (info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
-    update(key, d.guid().guidPrefix, std::nullopt);
-    return;
-  }
+namespace {
+// Writer and reader proxies carry the same fields under the same names.
+template <typename ProxyData>
+EndpointInfo endpoint_of(const ProxyData& d, bool is_writer, const std::string& key) {
   EndpointInfo e;
   e.topic = d.topicName().to_string();
   e.type = d.typeName().to_string();
-  e.is_writer = true;
+  e.is_writer = is_writer;
   e.reliable = d.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
   e.transient_local = d.m_qos.m_durability.kind != dds::VOLATILE_DURABILITY_QOS;
   e.guid = key;
-  update(key, d.guid().guidPrefix, e);
+  return e;
+}
+}  // namespace
+
+void GraphObserver::on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
+  const auto& d = info.info;
+  const std::string key = guid_text(d.guid());
+  const bool removed = info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER;
+  update(key, d.guid().guidPrefix, removed ? std::nullopt : std::optional(endpoint_of(d, true, key)));
 }
 
 void GraphObserver::on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) {
   const auto& d = info.info;
   const std::string key = guid_text(d.guid());
-  if (info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER) {
-    update(key, d.guid().guidPrefix, std::nullopt);
-    return;
-  }
-  EndpointInfo e;
-  e.topic = d.topicName().to_string();
-  e.type = d.typeName().to_string();
-  e.is_writer = false;
-  e.reliable = d.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
-  e.transient_local = d.m_qos.m_durability.kind != dds::VOLATILE_DURABILITY_QOS;
-  e.guid = key;
-  update(key, d.guid().guidPrefix, e);
+  const bool removed = info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER;
+  update(key, d.guid().guidPrefix, removed ? std::nullopt : std::optional(endpoint_of(d, false, key)));
 }
 
 std::vector<EndpointInfo> GraphObserver::endpoints() const {
