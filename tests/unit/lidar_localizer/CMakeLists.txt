@@ -1,0 +1,1 @@
+# tests of milepost_lidar_localizer
