@@ -1,1 +1,25 @@
-# milepost_evaluation
+# milepost_evaluation: the paper's pass/fail metrics of a localization run against ground truth
+# (truth interpolation, per-frame body-frame errors, per-clip RMSE / max / fail share, NEES,
+# availability), reading both from MCAP recordings. A pure library: no DDS, no threads.
+find_package(Eigen3 REQUIRED NO_MODULE)
+
+add_library(milepost_evaluation STATIC
+  src/chi_square.cpp
+  src/truth.cpp
+  src/estimate.cpp
+  src/clip_metrics.cpp
+  src/recording_input.cpp
+  src/report.cpp)
+target_include_directories(milepost_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(milepost_evaluation
+  PUBLIC Eigen3::Eigen milepost_common milepost_msgs
+  PRIVATE milepost_mcap yaml-cpp)
+milepost_warnings(milepost_evaluation)
+
+# milepost-eval: one clip (or several) as a table, JSON and an error plot; exit 0 pass, 1 fail,
+# 2 bad input.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_executable(milepost-eval tools/eval_main.cpp tools/error_plot.cpp)
+target_link_libraries(milepost-eval PRIVATE milepost_evaluation milepost_common ${OpenCV_LIBS})
+target_include_directories(milepost-eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+milepost_warnings(milepost-eval)

@@ -1,0 +1,120 @@
+#pragma once
+// The paper's evaluation of one clip (DESIGN.md section 3): per-frame errors
+// e = R_gt^T (p_est - p_gt) (e.x longitudinal, e.y lateral, e.z vertical) and the wrapped heading
+// difference; a frame fails when |lateral| > 0.20 m, |longitudinal| > 0.50 m or |yaw| > 0.30 deg;
+// a clip fails when any of its frames fails. Beside the pass/fail: RMSE and max |error| per axis,
+// the NEES of the reported covariance, availability and status counts.
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "milepost/common/config.hpp"
+#include "milepost/evaluation/estimate.hpp"
+#include "milepost/evaluation/truth.hpp"
+
+namespace milepost::evaluation {
+
+// Bad or unusable input (missing topic, wrong type, no overlap with the truth): the tool's exit 2.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Thresholds {
+  double lateral_m = 0.20;
+  double longitudinal_m = 0.50;
+  double yaw_deg = 0.30;
+
+  static void describe(config::Schema<Thresholds>& s);
+};
+
+struct EvaluationConfig {
+  Thresholds thresholds;
+  // Truth samples further apart than this are not interpolated between (100 Hz truth: 0.01 s).
+  double max_truth_gap_s = 0.5;
+  // Probability of the per-frame NEES bound (the chi-square quantile over the frame's dof).
+  double nees_confidence = 0.95;
+
+  static void describe(config::Schema<EvaluationConfig>& s);
+};
+
+// wrap to (-pi, pi]
+double wrap_angle(double rad);
+// heading counter-clockwise from east of the body x axis
+double yaw_of(const Eigen::Quaterniond& q);
+
+struct FrameError {
+  TimeNs stamp = 0;
+  double time_s = 0.0;      // since the first truth sample
+  double distance_m = 0.0;  // truth odometer at the stamp
+  double longitudinal_m = 0.0;
+  double lateral_m = 0.0;
+  double vertical_m = 0.0;
+  double yaw_rad = 0.0;  // wrap(yaw_est - yaw_gt)
+  Status status = Status::Ok;
+  bool fails_lateral = false;
+  bool fails_longitudinal = false;
+  bool fails_yaw = false;
+  // NEES over the reported dimensions of x / y / yaw; dof 0 when none or not positive definite.
+  double nees = 0.0;
+  int nees_dof = 0;
+
+  bool fails() const { return fails_lateral || fails_longitudinal || fails_yaw; }
+};
+
+// The error of one estimate against the truth at the same stamp.
+FrameError frame_error(const TruthSample& truth, const EstimateSample& estimate, const Thresholds& thresholds);
+
+struct AxisMetrics {
+  double rmse = 0.0;
+  double max_abs = 0.0;
+  double mean = 0.0;
+  uint64_t failed = 0;  // frames over this axis' threshold
+};
+
+struct NeesMetrics {
+  uint64_t frames = 0;   // frames with a usable covariance
+  uint64_t skipped = 0;  // frames without one
+  double mean = 0.0;
+  double expected = 0.0;  // mean dof: a consistent estimator's mean NEES
+  double normalized_mean = 0.0;  // mean of NEES / dof; 1 when consistent
+  double confidence = 0.95;
+  double within_bound_share = 0.0;  // share of frames with NEES <= chi-square quantile(confidence, dof)
+};
+
+struct StatusCounts {
+  uint64_t ok = 0;
+  uint64_t degraded = 0;
+  uint64_t lost = 0;
+};
+
+struct ClipMetrics {
+  uint64_t estimates = 0;       // estimate messages read
+  uint64_t frames = 0;          // evaluated
+  uint64_t outside_truth = 0;   // stamps before or after the truth
+  uint64_t in_truth_gap = 0;    // stamps inside a truth gap
+  uint64_t rejected = 0;        // duplicate stamps, non-finite values
+  uint64_t failed_frames = 0;
+  double fail_percent = 0.0;
+  AxisMetrics lateral, longitudinal, vertical;  // m
+  AxisMetrics yaw;                              // deg
+  NeesMetrics nees;
+  StatusCounts status;
+  double availability = 0.0;  // share of frames with status OK
+  double distance_m = 0.0;    // truth odometer from the first to the last frame
+  double duration_s = 0.0;    // first to last frame
+  bool passed = false;
+};
+
+struct ClipEvaluation {
+  ClipMetrics metrics;
+  std::vector<FrameError> frames;  // in stamp order
+};
+
+// Throws InputError when no estimate falls within the truth.
+ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateSample> estimates,
+                             const EvaluationConfig& config);
+
+}  // namespace milepost::evaluation

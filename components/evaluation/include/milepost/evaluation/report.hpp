@@ -1,0 +1,28 @@
+#pragma once
+// What milepost-eval prints and writes: the one-clip table, the per-clip summary table with the
+// totals (clips passed / total, as the paper's tables count them) and the JSON of every metric.
+#include <string>
+#include <vector>
+
+#include "milepost/evaluation/clip_metrics.hpp"
+
+namespace milepost::evaluation {
+
+struct ClipReport {
+  std::string name;
+  std::string truth_file;
+  std::string truth_topic;
+  std::string estimate_file;
+  std::string estimate_topic;
+  EstimateType estimate_type = EstimateType::LocalizationOutput;
+  ClipEvaluation evaluation;
+};
+
+// metric | value | threshold | result, ending with the clip's PASS / FAIL line.
+std::string clip_table(const ClipReport& clip, const EvaluationConfig& config);
+// One row per clip, then "clips passed: N / M".
+std::string summary_table(const std::vector<ClipReport>& clips, const EvaluationConfig& config);
+// {"thresholds": ..., "clips": [...], "totals": ...}; non-finite numbers as null.
+std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig& config);
+
+}  // namespace milepost::evaluation

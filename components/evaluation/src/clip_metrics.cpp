@@ -1,0 +1,212 @@
+#include "milepost/evaluation/clip_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "milepost/evaluation/chi_square.hpp"
+
+namespace milepost::evaluation {
+namespace {
+
+constexpr double kDegPerRad = 180.0 / M_PI;
+
+// The estimate's error in the convention of its covariance (true minus estimated), x / y / yaw.
+Eigen::Vector3d covariance_error(const TruthSample& truth, const EstimateSample& est) {
+  const Eigen::Matrix3d r_est = est.orientation.normalized().toRotationMatrix();
+  const Eigen::Vector3d dp = truth.position - est.position;
+  const Eigen::AngleAxisd dr(est.orientation.normalized().conjugate() * truth.orientation.normalized());
+  const double right_yaw = (dr.axis() * wrap_angle(dr.angle())).z();
+  switch (est.frame) {
+    case CovarianceFrame::BodyRightPerturbation: {
+      const Eigen::Vector3d body = r_est.transpose() * dp;
+      return {body.x(), body.y(), right_yaw};
+    }
+    case CovarianceFrame::WorldPositionRightAttitude:
+      return {dp.x(), dp.y(), right_yaw};
+    case CovarianceFrame::WorldHeading:
+      return {dp.x(), dp.y(), wrap_angle(yaw_of(truth.orientation) - yaw_of(est.orientation))};
+  }
+  return Eigen::Vector3d::Zero();
+}
+
+// NEES over the dimensions whose variance is reported; dof 0 when none or not positive definite.
+void nees_of(const Eigen::Vector3d& error, const Eigen::Matrix3d& cov, double& nees, int& dof) {
+  nees = 0.0;
+  dof = 0;
+  int idx[3];
+  int n = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (std::isfinite(cov(i, i)) && cov(i, i) > 0.0) idx[n++] = i;
+  }
+  if (n == 0) return;
+  Eigen::MatrixXd s(n, n);
+  Eigen::VectorXd e(n);
+  for (int r = 0; r < n; ++r) {
+    e(r) = error(idx[r]);
+    for (int c = 0; c < n; ++c) s(r, c) = cov(idx[r], idx[c]);
+  }
+  if (!s.allFinite()) return;
+  const Eigen::LLT<Eigen::MatrixXd> llt(s);
+  if (llt.info() != Eigen::Success) return;
+  nees = e.dot(llt.solve(e));
+  dof = n;
+}
+
+void accumulate(AxisMetrics& m, double value, bool failed) {
+  m.rmse += value * value;
+  m.mean += value;
+  m.max_abs = std::max(m.max_abs, std::fabs(value));
+  if (failed) ++m.failed;
+}
+
+void finish(AxisMetrics& m, uint64_t n) {
+  m.rmse = std::sqrt(m.rmse / static_cast<double>(n));
+  m.mean /= static_cast<double>(n);
+}
+
+bool finite(const EstimateSample& s) {
+  return s.position.allFinite() && s.orientation.coeffs().allFinite() && s.orientation.norm() > 1e-9;
+}
+
+}  // namespace
+
+void Thresholds::describe(config::Schema<Thresholds>& s) {
+  s.field("lateral_m", &Thresholds::lateral_m, "a frame fails when |lateral error| exceeds this, m").range(1e-6, 100.0);
+  s.field("longitudinal_m", &Thresholds::longitudinal_m, "a frame fails when |longitudinal error| exceeds this, m")
+      .range(1e-6, 100.0);
+  s.field("yaw_deg", &Thresholds::yaw_deg, "a frame fails when |yaw error| exceeds this, deg").range(1e-6, 180.0);
+}
+
+void EvaluationConfig::describe(config::Schema<EvaluationConfig>& s) {
+  s.section("thresholds", &EvaluationConfig::thresholds, "the paper's pass/fail thresholds");
+  s.field("max_truth_gap_s", &EvaluationConfig::max_truth_gap_s,
+          "truth samples further apart than this are not interpolated between, s")
+      .range(1e-6, 3600.0);
+  s.field("nees_confidence", &EvaluationConfig::nees_confidence,
+          "probability of the per-frame NEES chi-square bound")
+      .range(0.5, 0.9999);
+}
+
+double wrap_angle(double rad) {
+  double a = std::remainder(rad, 2.0 * M_PI);  // [-pi, pi]
+  if (a <= -M_PI) a += 2.0 * M_PI;
+  return a;
+}
+
+double yaw_of(const Eigen::Quaterniond& q) {
+  const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
+  return std::atan2(r(1, 0), r(0, 0));
+}
+
+FrameError frame_error(const TruthSample& truth, const EstimateSample& estimate, const Thresholds& thresholds) {
+  FrameError f;
+  f.stamp = estimate.stamp;
+  f.distance_m = truth.odometer;
+  const Eigen::Matrix3d r_gt = truth.orientation.normalized().toRotationMatrix();
+  const Eigen::Vector3d e = r_gt.transpose() * (estimate.position - truth.position);
+  f.longitudinal_m = e.x();
+  f.lateral_m = e.y();
+  f.vertical_m = e.z();
+  f.yaw_rad = wrap_angle(yaw_of(estimate.orientation) - yaw_of(truth.orientation));
+  f.status = estimate.status;
+  f.fails_lateral = std::fabs(f.lateral_m) > thresholds.lateral_m;
+  f.fails_longitudinal = std::fabs(f.longitudinal_m) > thresholds.longitudinal_m;
+  f.fails_yaw = std::fabs(f.yaw_rad) * kDegPerRad > thresholds.yaw_deg;
+  nees_of(covariance_error(truth, estimate), estimate.covariance, f.nees, f.nees_dof);
+  return f;
+}
+
+ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateSample> estimates,
+                             const EvaluationConfig& config) {
+  ClipEvaluation out;
+  ClipMetrics& m = out.metrics;
+  m.estimates = estimates.size();
+  if (truth.samples().size() < 2) {
+    throw InputError("the truth has " + std::to_string(truth.samples().size()) +
+                     " usable samples; at least 2 are needed to interpolate");
+  }
+  std::stable_sort(estimates.begin(), estimates.end(),
+                   [](const EstimateSample& a, const EstimateSample& b) { return a.stamp < b.stamp; });
+  std::map<int, double> bounds;  // dof -> chi-square quantile
+  uint64_t within = 0;
+  double normalized = 0.0, dof_sum = 0.0;
+  bool have_previous = false;
+  TimeNs previous = 0;
+  for (const EstimateSample& est : estimates) {
+    if (!finite(est) || (have_previous && est.stamp == previous)) {
+      ++m.rejected;
+      continue;
+    }
+    have_previous = true;
+    previous = est.stamp;
+    const TruthLookup look = truth.at(est.stamp);
+    if (look.coverage == TruthCoverage::Outside) {
+      ++m.outside_truth;
+      continue;
+    }
+    if (look.coverage == TruthCoverage::Gap) {
+      ++m.in_truth_gap;
+      continue;
+    }
+    FrameError f = frame_error(look.sample, est, config.thresholds);
+    f.time_s = to_seconds(est.stamp - truth.start());
+    accumulate(m.lateral, f.lateral_m, f.fails_lateral);
+    accumulate(m.longitudinal, f.longitudinal_m, f.fails_longitudinal);
+    accumulate(m.vertical, f.vertical_m, false);
+    accumulate(m.yaw, f.yaw_rad * kDegPerRad, f.fails_yaw);
+    if (f.fails()) ++m.failed_frames;
+    switch (f.status) {
+      case Status::Ok:
+        ++m.status.ok;
+        break;
+      case Status::Degraded:
+        ++m.status.degraded;
+        break;
+      case Status::Lost:
+        ++m.status.lost;
+        break;
+    }
+    if (f.nees_dof > 0) {
+      auto b = bounds.find(f.nees_dof);
+      if (b == bounds.end()) {
+        b = bounds.emplace(f.nees_dof, chi_square_quantile(config.nees_confidence, f.nees_dof)).first;
+      }
+      ++m.nees.frames;
+      m.nees.mean += f.nees;
+      dof_sum += f.nees_dof;
+      normalized += f.nees / f.nees_dof;
+      if (f.nees <= b->second) ++within;
+    } else {
+      ++m.nees.skipped;
+    }
+    out.frames.push_back(f);
+  }
+  if (out.frames.empty()) {
+    throw InputError("no estimate lies within the truth's time span (" + std::to_string(m.estimates) +
+                     " estimates: " + std::to_string(m.outside_truth) + " outside the truth, " +
+                     std::to_string(m.in_truth_gap) + " in truth gaps, " + std::to_string(m.rejected) +
+                     " rejected)");
+  }
+  m.frames = out.frames.size();
+  finish(m.lateral, m.frames);
+  finish(m.longitudinal, m.frames);
+  finish(m.vertical, m.frames);
+  finish(m.yaw, m.frames);
+  m.fail_percent = 100.0 * static_cast<double>(m.failed_frames) / static_cast<double>(m.frames);
+  m.availability = static_cast<double>(m.status.ok) / static_cast<double>(m.frames);
+  m.nees.confidence = config.nees_confidence;
+  if (m.nees.frames > 0) {
+    const double n = static_cast<double>(m.nees.frames);
+    m.nees.mean /= n;
+    m.nees.expected = dof_sum / n;
+    m.nees.normalized_mean = normalized / n;
+    m.nees.within_bound_share = static_cast<double>(within) / n;
+  }
+  m.distance_m = out.frames.back().distance_m - out.frames.front().distance_m;
+  m.duration_s = to_seconds(out.frames.back().stamp - out.frames.front().stamp);
+  m.passed = m.failed_frames == 0;
+  return out;
+}
+
+}  // namespace milepost::evaluation

@@ -1,0 +1,242 @@
+#include "milepost/evaluation/report.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace milepost::evaluation {
+namespace {
+
+std::string fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+std::string pad(const std::string& s, size_t width) {
+  return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
+}
+
+std::string lpad(const std::string& s, size_t width) {
+  return s.size() >= width ? " " + s : std::string(width - s.size(), ' ') + s;
+}
+
+std::string row(const std::string& metric, const std::string& value, const std::string& threshold,
+                const std::string& result) {
+  return pad(metric, 30) + lpad(value, 12) + "  " + pad(threshold, 14) + result + "\n";
+}
+
+const char* verdict(bool pass) { return pass ? "pass" : "FAIL"; }
+
+// JSON with fixed key order; numbers at full precision, non-finite as null.
+class Json {
+ public:
+  Json& key(const std::string& k) {
+    comma();
+    out_ << '"' << escape(k) << "\":";
+    fresh_ = true;
+    return *this;
+  }
+  Json& value(double v) {
+    comma();
+    if (std::isfinite(v)) {
+      // shortest text that reads back to the same double
+      char buf[40];
+      const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+      out_ << std::string(buf, r.ptr);
+    } else {
+      out_ << "null";
+    }
+    return *this;
+  }
+  Json& value(uint64_t v) {
+    comma();
+    out_ << v;
+    return *this;
+  }
+  Json& value(bool v) {
+    comma();
+    out_ << (v ? "true" : "false");
+    return *this;
+  }
+  Json& value(const std::string& v) {
+    comma();
+    out_ << '"' << escape(v) << '"';
+    return *this;
+  }
+  Json& open(char bracket) {
+    comma();
+    out_ << bracket;
+    fresh_ = true;
+    return *this;
+  }
+  Json& close(char bracket) {
+    out_ << bracket;
+    fresh_ = false;
+    return *this;
+  }
+  std::string str() const { return out_.str() + "\n"; }
+
+ private:
+  void comma() {
+    if (!fresh_) out_ << ',';
+    fresh_ = false;
+  }
+  static std::string escape(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+      if (c == '"' || c == '\\') {
+        o += '\\';
+        o += c;
+      } else if (static_cast<unsigned char>(c) < 0x20) {
+        char buf[8];
+        std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+        o += buf;
+      } else {
+        o += c;
+      }
+    }
+    return o;
+  }
+  std::ostringstream out_;
+  bool fresh_ = true;
+};
+
+void axis_json(Json& j, const char* name, const AxisMetrics& a, const char* unit) {
+  j.key(name).open('{');
+  j.key(std::string("rmse_") + unit).value(a.rmse);
+  j.key(std::string("max_abs_") + unit).value(a.max_abs);
+  j.key(std::string("mean_") + unit).value(a.mean);
+  j.key("failed_frames").value(a.failed);
+  j.close('}');
+}
+
+}  // namespace
+
+std::string clip_table(const ClipReport& clip, const EvaluationConfig& config) {
+  const ClipMetrics& m = clip.evaluation.metrics;
+  const Thresholds& t = config.thresholds;
+  std::ostringstream o;
+  o << "clip " << clip.name << ": " << clip.estimate_topic << " (" << type_name(clip.estimate_type) << ") in "
+    << clip.estimate_file << " against " << clip.truth_topic << " in " << clip.truth_file << "\n";
+  o << "frames: " << m.frames << " evaluated of " << m.estimates << " estimates (" << m.outside_truth
+    << " outside the truth, " << m.in_truth_gap << " in truth gaps, " << m.rejected << " rejected); "
+    << fixed(m.distance_m, 1) << " m, " << fixed(m.duration_s, 1) << " s\n\n";
+  o << row("metric", "value", "threshold", "result");
+  o << row("lateral RMSE (m)", fixed(m.lateral.rmse, 4), "", "");
+  o << row("lateral max |error| (m)", fixed(m.lateral.max_abs, 4), "<= " + fixed(t.lateral_m, 2),
+           verdict(m.lateral.failed == 0));
+  o << row("longitudinal RMSE (m)", fixed(m.longitudinal.rmse, 4), "", "");
+  o << row("longitudinal max |error| (m)", fixed(m.longitudinal.max_abs, 4), "<= " + fixed(t.longitudinal_m, 2),
+           verdict(m.longitudinal.failed == 0));
+  o << row("yaw RMSE (deg)", fixed(m.yaw.rmse, 4), "", "");
+  o << row("yaw max |error| (deg)", fixed(m.yaw.max_abs, 4), "<= " + fixed(t.yaw_deg, 2), verdict(m.yaw.failed == 0));
+  o << row("vertical RMSE (m)", fixed(m.vertical.rmse, 4), "", "");
+  o << row("vertical max |error| (m)", fixed(m.vertical.max_abs, 4), "", "");
+  o << row("failed frames (%)", fixed(m.fail_percent, 2) + " (" + std::to_string(m.failed_frames) + ")", "0",
+           verdict(m.failed_frames == 0));
+  if (m.nees.frames > 0) {
+    o << row("NEES mean", fixed(m.nees.mean, 3), "expect " + fixed(m.nees.expected, 2), "");
+    o << row("NEES within " + fixed(100.0 * m.nees.confidence, 0) + "% bound (%)",
+             fixed(100.0 * m.nees.within_bound_share, 1), "expect " + fixed(100.0 * m.nees.confidence, 0), "");
+  } else {
+    o << row("NEES", "-", "", "(no covariance reported)");
+  }
+  o << row("availability (% OK)", fixed(100.0 * m.availability, 2), "", "");
+  o << row("status OK / DEGRADED / LOST",
+           std::to_string(m.status.ok) + " / " + std::to_string(m.status.degraded) + " / " +
+               std::to_string(m.status.lost),
+           "", "");
+  o << "\nclip " << clip.name << ": " << (m.passed ? "PASS" : "FAIL") << "\n";
+  return o.str();
+}
+
+std::string summary_table(const std::vector<ClipReport>& clips, const EvaluationConfig& config) {
+  const Thresholds& t = config.thresholds;
+  size_t name_width = 4;
+  for (const ClipReport& c : clips) name_width = std::max(name_width, c.name.size());
+  std::ostringstream o;
+  o << "thresholds: lateral " << fixed(t.lateral_m, 2) << " m, longitudinal " << fixed(t.longitudinal_m, 2)
+    << " m, yaw " << fixed(t.yaw_deg, 2) << " deg\n";
+  o << pad("clip", name_width + 2) << lpad("frames", 8) << lpad("lat RMSE", 10) << lpad("lat max", 10)
+    << lpad("lon RMSE", 10) << lpad("lon max", 10) << lpad("yaw RMSE", 10) << lpad("yaw max", 10)
+    << lpad("fail %", 8) << lpad("avail %", 9) << "  result\n";
+  size_t passed = 0;
+  for (const ClipReport& c : clips) {
+    const ClipMetrics& m = c.evaluation.metrics;
+    if (m.passed) ++passed;
+    o << pad(c.name, name_width + 2) << lpad(std::to_string(m.frames), 8) << lpad(fixed(m.lateral.rmse, 3), 10)
+      << lpad(fixed(m.lateral.max_abs, 3), 10) << lpad(fixed(m.longitudinal.rmse, 3), 10)
+      << lpad(fixed(m.longitudinal.max_abs, 3), 10) << lpad(fixed(m.yaw.rmse, 3), 10)
+      << lpad(fixed(m.yaw.max_abs, 3), 10) << lpad(fixed(m.fail_percent, 2), 8)
+      << lpad(fixed(100.0 * m.availability, 1), 9) << "  " << (m.passed ? "PASS" : "FAIL") << "\n";
+  }
+  o << "clips passed: " << passed << " / " << clips.size() << "\n";
+  return o.str();
+}
+
+std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig& config) {
+  Json j;
+  j.open('{');
+  j.key("thresholds").open('{');
+  j.key("lateral_m").value(config.thresholds.lateral_m);
+  j.key("longitudinal_m").value(config.thresholds.longitudinal_m);
+  j.key("yaw_deg").value(config.thresholds.yaw_deg);
+  j.close('}');
+  j.key("clips").open('[');
+  uint64_t passed = 0;
+  for (const ClipReport& c : clips) {
+    const ClipMetrics& m = c.evaluation.metrics;
+    if (m.passed) ++passed;
+    j.open('{');
+    j.key("name").value(c.name);
+    j.key("passed").value(m.passed);
+    j.key("truth_file").value(c.truth_file);
+    j.key("truth_topic").value(c.truth_topic);
+    j.key("estimate_file").value(c.estimate_file);
+    j.key("estimate_topic").value(c.estimate_topic);
+    j.key("estimate_type").value(type_name(c.estimate_type));
+    j.key("estimates").value(m.estimates);
+    j.key("frames").value(m.frames);
+    j.key("outside_truth").value(m.outside_truth);
+    j.key("in_truth_gap").value(m.in_truth_gap);
+    j.key("rejected").value(m.rejected);
+    j.key("failed_frames").value(m.failed_frames);
+    j.key("fail_percent").value(m.fail_percent);
+    axis_json(j, "lateral", m.lateral, "m");
+    axis_json(j, "longitudinal", m.longitudinal, "m");
+    axis_json(j, "vertical", m.vertical, "m");
+    axis_json(j, "yaw", m.yaw, "deg");
+    j.key("nees").open('{');
+    j.key("frames").value(m.nees.frames);
+    j.key("skipped").value(m.nees.skipped);
+    const double none = std::nan("");
+    j.key("mean").value(m.nees.frames > 0 ? m.nees.mean : none);
+    j.key("expected").value(m.nees.frames > 0 ? m.nees.expected : none);
+    j.key("normalized_mean").value(m.nees.frames > 0 ? m.nees.normalized_mean : none);
+    j.key("confidence").value(m.nees.confidence);
+    j.key("within_bound_share").value(m.nees.frames > 0 ? m.nees.within_bound_share : none);
+    j.close('}');
+    j.key("availability").value(m.availability);
+    j.key("status").open('{');
+    j.key("ok").value(m.status.ok);
+    j.key("degraded").value(m.status.degraded);
+    j.key("lost").value(m.status.lost);
+    j.close('}');
+    j.key("distance_m").value(m.distance_m);
+    j.key("duration_s").value(m.duration_s);
+    j.close('}');
+  }
+  j.close(']');
+  j.key("totals").open('{');
+  j.key("clips").value(static_cast<uint64_t>(clips.size()));
+  j.key("passed").value(passed);
+  j.key("failed").value(static_cast<uint64_t>(clips.size()) - passed);
+  j.close('}');
+  j.close('}');
+  return j.str();
+}
+
+}  // namespace milepost::evaluation
