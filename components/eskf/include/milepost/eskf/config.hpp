@@ -1,0 +1,89 @@
+#pragma once
+// Every parameter of the ESKF, with its default. The YAML loader (milepost/common/config.hpp)
+// reads into these structs; launch_configs/eskf.yaml lists the same keys with the same values.
+#include <string>
+
+#include "milepost/common/config.hpp"
+
+namespace milepost::eskf {
+
+// IMU noise as continuous-time densities (the per-sample standard deviation at rate f is
+// density * sqrt(f)). The defaults are the simulator's "tactical" grade.
+struct ImuNoiseConfig {
+  double gyro_noise_density = 5e-5;    // rad/s/sqrt(Hz)
+  double accel_noise_density = 2e-3;   // m/s^2/sqrt(Hz)
+  double gyro_bias_walk = 2e-6;        // rad/s/sqrt(s)
+  double accel_bias_walk = 2e-4;       // m/s^2/sqrt(s)
+  double gyro_bias_init_std = 2e-4;    // rad/s
+  double accel_bias_init_std = 0.01;   // m/s^2
+  double gravity = 9.80665;            // m/s^2, along -z of the world
+  double max_dt_s = 0.05;              // a longer step between samples is counted as a gap
+  double reset_gap_s = 1.0;            // a longer step resets the filter (bootstrap again)
+
+  static void describe(config::Schema<ImuNoiseConfig>& s);
+};
+
+// How LiDAR poses enter the filter.
+struct LidarUpdateConfig {
+  bool gating = true;
+  double gate_probability = 0.9999;    // chi-square probability of the 6-dof innovation gate
+  // The frame of the position block of LidarPose.covariance: "body" (the IDL's right
+  // perturbation at the reported pose) or "world" (x, y, z of UTM).
+  std::string covariance_frame = "body";
+  double covariance_scale = 1.0;       // multiplies the localizer's covariance
+  // Used for an axis whose variance the localizer left out (zero, negative or not finite); its
+  // correlations are dropped. The localizer's search covers x, y and yaw; z, roll and pitch
+  // come from its initial optimization, which may not report a variance.
+  double default_xy_std_m = 0.2;
+  double default_z_std_m = 0.1;
+  double default_roll_pitch_std_deg = 0.3;
+  double default_yaw_std_deg = 0.3;
+  // Floors, so an over-confident pose cannot collapse the covariance.
+  double min_position_std_m = 0.005;
+  double min_angle_std_deg = 0.005;
+  bool accept_degraded = true;         // use poses the localizer marks DEGRADED
+  double max_future_s = 0.5;           // a pose ahead of the newest IMU sample waits at most this
+
+  static void describe(config::Schema<LidarUpdateConfig>& s);
+};
+
+// The start: GNSS position, heading from the first LiDAR pose or from the GNSS course.
+struct BootstrapConfig {
+  int utm_zone = 0;                    // 0: the standard zone of the first fix
+  bool use_lidar_pose = true;          // a LiDAR pose before the start gives the whole pose
+  double min_course_distance_m = 5.0;  // GNSS displacement needed for a course
+  double max_fix_age_s = 3.0;          // fixes (or poses) older than this are not combined
+  double default_horizontal_std_m = 2.0;  // when the fix has no covariance
+  double default_vertical_std_m = 4.0;
+  double roll_pitch_std_deg = 2.0;     // levelling from the accelerometer
+  double min_yaw_std_deg = 0.5;
+
+  static void describe(config::Schema<BootstrapConfig>& s);
+};
+
+// OK / DEGRADED / LOST from sensor time since the last accepted LiDAR update and from the
+// covariance (horizontal position: largest eigenvalue; yaw: attitude error about z).
+struct StatusConfig {
+  double degraded_after_s = 0.5;
+  double lost_after_s = 3.0;
+  double degraded_position_std_m = 0.3;
+  double lost_position_std_m = 2.0;
+  double degraded_yaw_std_deg = 0.5;
+  double lost_yaw_std_deg = 3.0;
+
+  static void describe(config::Schema<StatusConfig>& s);
+};
+
+struct EskfConfig {
+  bool estimate_gyro_bias = true;
+  bool estimate_accel_bias = true;
+  double history_s = 1.0;              // IMU and state history kept for delayed LiDAR poses
+  ImuNoiseConfig imu;
+  LidarUpdateConfig lidar;
+  BootstrapConfig bootstrap;
+  StatusConfig status;
+
+  static void describe(config::Schema<EskfConfig>& s);
+};
+
+}  // namespace milepost::eskf

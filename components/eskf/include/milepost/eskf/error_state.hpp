@@ -1,0 +1,72 @@
+#pragma once
+// The error-state Kalman filter's mathematics, free of messages and time bookkeeping
+// (Sola, "Quaternion kinematics for the error-state Kalman filter", 2017, section 5, with the
+// attitude error on the right: R_true = R Exp(dtheta)).
+//
+// Nominal state: p, v (world, UTM ENU), R (body to world), gyro bias bg, accelerometer bias ba.
+// Error state (15): dp, dv, dtheta, dbg, dba, in that order. A bias switched off keeps zero
+// variance and zero correlations, so it is never corrected and the filter is exactly the 9-state
+// filter of the paper.
+#include <Eigen/Core>
+
+#include "milepost/eskf/so3.hpp"
+
+namespace milepost::eskf {
+
+constexpr int kErrorDim = 15;
+constexpr int kP = 0, kV = 3, kTheta = 6, kBg = 9, kBa = 12;
+
+using ErrorCovariance = Eigen::Matrix<double, kErrorDim, kErrorDim>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+struct NominalState {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();
+};
+
+struct ProcessNoise {
+  double gyro_noise_density = 0.0;   // rad/s/sqrt(Hz)
+  double accel_noise_density = 0.0;  // m/s^2/sqrt(Hz)
+  double gyro_bias_walk = 0.0;       // rad/s/sqrt(s); 0 with the bias off
+  double accel_bias_walk = 0.0;
+  double gravity = 9.80665;
+};
+
+// One strapdown step over dt with the body rate `gyro` and specific force `accel` (raw, the
+// bias is removed here):
+//   p += v dt + 1/2 (R a + g) dt^2,  v += (R a + g) dt,  R = R Exp(w dt),
+// and P = F P F^T + Q with F the Jacobian of exactly that step (the 1/2 dt^2 terms included).
+void propagate(NominalState& x, ErrorCovariance& P, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel,
+               double dt, const ProcessNoise& q);
+// The nominal step alone (what propagate() does to x).
+void propagate_nominal(NominalState& x, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel, double dt,
+                       double gravity);
+// F of that step at the state before it: dx' = F dx to first order.
+ErrorCovariance transition_jacobian(const NominalState& x, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel,
+                                    double dt);
+
+struct PoseUpdateResult {
+  bool accepted = false;
+  double nis = 0.0;   // normalized innovation squared, y^T S^-1 y (6 dof)
+  Vector6d innovation = Vector6d::Zero();  // position (world), attitude (-Log(R_m^T R))
+};
+
+// Update from a measured pose (p_m, R_m) with covariance `cov` over [dp (world), dtheta (right
+// perturbation at R_m)]. Residual y = [p_m - p; -theta], theta = Log(R_m^T R); Jacobian
+// H = [I 0 0 0 0; 0 0 Jr^-1(theta) 0 0]. When gate_nis > 0 an innovation with NIS above it
+// is rejected and the state is left untouched. Joseph-form covariance update, then the ESKF
+// reset Jacobian G = I - [dtheta/2]x on the attitude block.
+PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Eigen::Vector3d& p_m,
+                             const Eigen::Matrix3d& R_m, const Matrix6d& cov, double gate_nis);
+
+// The chi-square quantile: the NIS below which a consistent innovation of `dof` degrees of
+// freedom falls with probability `probability`.
+double chi_square_quantile(double probability, int dof);
+// The chi-square CDF (regularized lower incomplete gamma P(dof/2, x/2)).
+double chi_square_cdf(double x, int dof);
+
+}  // namespace milepost::eskf

@@ -1,0 +1,156 @@
+#pragma once
+// The ESKF of the localization graph (DESIGN.md section 4): 100 Hz IMU prediction, LiDAR pose
+// updates applied at their scan time, GNSS only to bootstrap. Pure: messages in, state out, no
+// DDS, no threads, no wall clock; time comes from the stamps. The node (node/eskf_main.cpp) and
+// the offline runner call the same methods.
+//
+//   eskf::Eskf filter(cfg);
+//   filter.on_gnss(fix);  filter.on_imu(imu);  filter.on_lidar_pose(pose);
+//   msg::Pva out;
+//   if (filter.output(&out)) publish(out);   // the state at the newest IMU sample
+//
+// Delayed poses: every IMU step keeps its sample and the state and covariance after it for
+// `history_s`. A pose stamped at t_s inside the history rewinds to the last state before t_s,
+// replays the IMU samples with the pose applied at exactly t_s (the step that spans t_s is split
+// there), and so ends with the state a filter fed in stamp order would have. A pose older than
+// the history is rejected and counted; one newer than the newest IMU sample waits for it.
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <milepost/msg/types.hpp>
+
+#include "milepost/common/time.hpp"
+#include "milepost/eskf/config.hpp"
+#include "milepost/eskf/error_state.hpp"
+#include "milepost/eskf/gnss.hpp"
+
+namespace milepost::eskf {
+
+struct EskfCounters {
+  uint64_t imu_accepted = 0;
+  uint64_t imu_rejected_invalid = 0;       // NaN / Inf
+  uint64_t imu_rejected_duplicate = 0;     // same stamp as the previous sample
+  uint64_t imu_rejected_out_of_order = 0;  // older than the previous sample
+  uint64_t imu_gaps = 0;                   // steps longer than imu.max_dt_s
+  uint64_t resets = 0;                     // steps longer than imu.reset_gap_s
+  uint64_t lidar_received = 0;
+  uint64_t lidar_accepted = 0;
+  uint64_t lidar_rejected_gate = 0;        // chi-square gate
+  uint64_t lidar_rejected_too_old = 0;     // older than the history
+  uint64_t lidar_rejected_future = 0;      // further ahead of the IMU than lidar.max_future_s
+  uint64_t lidar_rejected_invalid = 0;     // NaN, bad quaternion, covariance not positive
+  uint64_t lidar_rejected_status = 0;      // the localizer said LOST (or DEGRADED, if not accepted)
+  uint64_t lidar_rejected_duplicate = 0;   // a second pose with the same stamp
+  uint64_t lidar_before_start = 0;         // kept for the bootstrap
+  uint64_t delayed_updates = 0;            // updates that rewound the history
+  uint64_t replayed_imu_steps = 0;
+  uint64_t gnss_received = 0;
+  uint64_t gnss_rejected_invalid = 0;      // no fix, NaN, outside UTM
+  uint64_t gnss_after_start = 0;           // ignored: GNSS only bootstraps
+
+  uint64_t lidar_rejected() const {
+    return lidar_rejected_gate + lidar_rejected_too_old + lidar_rejected_future + lidar_rejected_invalid +
+           lidar_rejected_status + lidar_rejected_duplicate;
+  }
+  // (name, value) for /diagnostics.
+  std::vector<std::pair<std::string, uint64_t>> named() const;
+};
+
+struct EskfStatus {
+  msg::LocalizationStatus status = msg::STATUS_LOST;
+  msg::StatusReason reason = msg::REASON_NOT_INITIALIZED;
+  double time_since_lidar_s = 0.0;   // since the last accepted update (or the start)
+  double position_std_m = 0.0;       // horizontal, largest axis
+  double yaw_std_deg = 0.0;
+};
+
+// How the filter was started.
+enum class BootstrapSource { None, LidarPose, GnssCourse };
+
+class Eskf {
+ public:
+  explicit Eskf(EskfConfig config = {});
+
+  // Each returns true when the message was used (a rejection is counted in counters()).
+  bool on_imu(const msg::Imu& imu);
+  bool on_lidar_pose(const msg::LidarPose& pose);
+  bool on_gnss(const msg::GnssFix& fix);
+
+  // The same without messages. `cov` is over [dp world, dtheta right] (6x6).
+  bool on_imu(TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
+  bool on_pose(TimeNs t, const Eigen::Vector3d& p, const Eigen::Matrix3d& R, const Matrix6d& cov);
+
+  // The state at the newest IMU sample; false before the start.
+  bool output(msg::Pva* out) const;
+  // The state at time t within the history (linear in position, geodesic in attitude): the
+  // localizer's prior at a scan time. False outside the history or before the start.
+  bool state_at(TimeNs t, NominalState* out) const;
+
+  bool started() const { return !history_.empty(); }
+  BootstrapSource bootstrap_source() const { return bootstrap_source_; }
+  TimeNs time() const;                       // of the newest state; 0 before the start
+  const NominalState& state() const;         // valid when started()
+  const ErrorCovariance& covariance() const;
+  EskfStatus status() const;
+  const EskfCounters& counters() const { return counters_; }
+  const EskfConfig& config() const { return config_; }
+  double gate_nis() const { return gate_nis_; }
+  // The UTM zone of the world frame (0 until the first fix or a configured zone).
+  int utm_zone() const { return utm_zone_; }
+
+  // Starts from a known state (tests, or a runner that knows where it is).
+  void start(TimeNs t, const NominalState& x, const ErrorCovariance& P, const Eigen::Vector3d& gyro,
+             const Eigen::Vector3d& accel);
+  void reset();
+
+ private:
+  struct Step {
+    TimeNs t = 0;
+    Eigen::Vector3d gyro, accel;  // the raw sample at t
+    NominalState x;
+    ErrorCovariance P;
+  };
+  enum class Outcome { Pending, Accepted, Rejected };
+  struct PoseMeasurement {
+    TimeNs t = 0;
+    Eigen::Vector3d p;
+    Eigen::Matrix3d R;
+    Matrix6d cov;
+    Outcome outcome = Outcome::Pending;
+  };
+  struct Fix {
+    TimeNs t = 0;
+    Eigen::Vector3d p;          // UTM
+    double h_std = 0, v_std = 0;
+  };
+
+  Step advance(const Step& from, TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
+  void apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P);
+  void set_outcome(PoseMeasurement& m, Outcome o);
+  void trim();
+  bool try_bootstrap(TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
+  std::optional<Matrix6d> measurement_covariance(const msg::LidarPose& pose, const Eigen::Matrix3d& R) const;
+  TimeNs last_accepted_time() const;
+  ProcessNoise noise() const;
+
+  EskfConfig config_;
+  double gate_nis_ = 0.0;
+  EskfCounters counters_;
+  std::deque<Step> history_;
+  std::deque<PoseMeasurement> measurements_;  // by stamp, within the history (or pending)
+  std::optional<TimeNs> last_imu_t_;
+  TimeNs start_t_ = 0;
+  std::optional<TimeNs> accepted_before_history_;
+  BootstrapSource bootstrap_source_ = BootstrapSource::None;
+  uint64_t output_seq_ = 0;
+  // Bootstrap inputs.
+  int utm_zone_ = 0;
+  std::deque<Fix> fixes_;
+  std::deque<PoseMeasurement> start_poses_;
+};
+
+}  // namespace milepost::eskf

@@ -1,0 +1,159 @@
+#include "milepost/eskf/error_state.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+
+namespace milepost::eskf {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+void propagate_nominal(NominalState& x, const Vector3d& gyro, const Vector3d& accel, double dt, double gravity) {
+  const Vector3d w = gyro - x.bg;
+  const Vector3d a = accel - x.ba;
+  const Vector3d acc = x.R * a + Vector3d(0.0, 0.0, -gravity);
+  x.p += x.v * dt + acc * (0.5 * dt * dt);
+  x.v += acc * dt;
+  // Re-orthonormalized every step so rounding never accumulates into a non-rotation.
+  x.R = Eigen::Quaterniond(x.R * so3::exp(w * dt)).normalized().toRotationMatrix();
+}
+
+ErrorCovariance transition_jacobian(const NominalState& x, const Vector3d& gyro, const Vector3d& accel, double dt) {
+  const Vector3d w = gyro - x.bg;
+  const Vector3d a = accel - x.ba;
+  const Matrix3d& R = x.R;
+  const Matrix3d Ra_x = R * so3::skew(a);
+  const double dt2 = 0.5 * dt * dt;
+  ErrorCovariance F = ErrorCovariance::Identity();
+  F.block<3, 3>(kP, kV) = Matrix3d::Identity() * dt;
+  F.block<3, 3>(kP, kTheta) = -Ra_x * dt2;
+  F.block<3, 3>(kP, kBa) = -R * dt2;
+  F.block<3, 3>(kV, kTheta) = -Ra_x * dt;
+  F.block<3, 3>(kV, kBa) = -R * dt;
+  F.block<3, 3>(kTheta, kTheta) = so3::exp(w * dt).transpose();
+  F.block<3, 3>(kTheta, kBg) = -so3::right_jacobian(w * dt) * dt;
+  return F;
+}
+
+void propagate(NominalState& x, ErrorCovariance& P, const Vector3d& gyro, const Vector3d& accel, double dt,
+               const ProcessNoise& q) {
+  // The dense F P F^T is the form that is easy to check against the numeric Jacobian; at 15
+  // states it costs a few microseconds.
+  const ErrorCovariance F = transition_jacobian(x, gyro, accel, dt);
+  propagate_nominal(x, gyro, accel, dt, q.gravity);
+  ErrorCovariance next = F * P * F.transpose();
+  const double qv = q.accel_noise_density * q.accel_noise_density * dt;
+  const double qt = q.gyro_noise_density * q.gyro_noise_density * dt;
+  const double qbg = q.gyro_bias_walk * q.gyro_bias_walk * dt;
+  const double qba = q.accel_bias_walk * q.accel_bias_walk * dt;
+  for (int i = 0; i < 3; ++i) {
+    // Velocity noise also reaches position within the step (integrated white acceleration).
+    next(kP + i, kP + i) += qv * dt * dt / 3.0;
+    next(kP + i, kV + i) += qv * dt / 2.0;
+    next(kV + i, kP + i) += qv * dt / 2.0;
+    next(kV + i, kV + i) += qv;
+    next(kTheta + i, kTheta + i) += qt;
+    next(kBg + i, kBg + i) += qbg;
+    next(kBa + i, kBa + i) += qba;
+  }
+  P = 0.5 * (next + next.transpose());
+}
+
+PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Vector3d& p_m, const Matrix3d& R_m,
+                             const Matrix6d& cov, double gate_nis) {
+  PoseUpdateResult out;
+  const Vector3d theta = so3::log(R_m.transpose() * x.R);
+  out.innovation.head<3>() = p_m - x.p;
+  out.innovation.tail<3>() = -theta;
+
+  Eigen::Matrix<double, 6, kErrorDim> H = Eigen::Matrix<double, 6, kErrorDim>::Zero();
+  H.block<3, 3>(0, kP) = Matrix3d::Identity();
+  H.block<3, 3>(3, kTheta) = so3::right_jacobian_inverse(theta);
+
+  // The attitude noise enters the residual as -n (R_m^T R_true = Exp(-n)): its correlation with
+  // the position noise changes sign.
+  Matrix6d noise = cov;
+  noise.block<3, 3>(0, 3) = -cov.block<3, 3>(0, 3);
+  noise.block<3, 3>(3, 0) = -cov.block<3, 3>(3, 0);
+
+  const Eigen::Matrix<double, kErrorDim, 6> PHt = P * H.transpose();
+  const Matrix6d S = H * PHt + noise;
+  const Eigen::LDLT<Matrix6d> ldlt(S);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
+    out.nis = std::numeric_limits<double>::infinity();
+    return out;
+  }
+  out.nis = out.innovation.dot(ldlt.solve(out.innovation));
+  if (!std::isfinite(out.nis) || (gate_nis > 0.0 && out.nis > gate_nis)) return out;
+
+  const Eigen::Matrix<double, kErrorDim, 6> K = ldlt.solve(PHt.transpose()).transpose();
+  const Eigen::Matrix<double, kErrorDim, 1> dx = K * out.innovation;
+  ErrorCovariance IKH = ErrorCovariance::Identity() - K * H;
+  ErrorCovariance next = IKH * P * IKH.transpose() + K * noise * K.transpose();
+
+  x.p += dx.segment<3>(kP);
+  x.v += dx.segment<3>(kV);
+  const Vector3d dtheta = dx.segment<3>(kTheta);
+  x.R = Eigen::Quaterniond(x.R * so3::exp(dtheta)).normalized().toRotationMatrix();
+  x.bg += dx.segment<3>(kBg);
+  x.ba += dx.segment<3>(kBa);
+
+  ErrorCovariance G = ErrorCovariance::Identity();
+  G.block<3, 3>(kTheta, kTheta) -= so3::skew(0.5 * dtheta);
+  next = G * next * G.transpose();
+  P = 0.5 * (next + next.transpose());
+  out.accepted = true;
+  return out;
+}
+
+namespace {
+
+// Regularized lower incomplete gamma P(a, x) (Numerical Recipes, section 6.2: the series below
+// a + 1, the continued fraction above).
+double gamma_p(double a, double x) {
+  if (x <= 0.0) return 0.0;
+  const double gln = std::lgamma(a);
+  if (x < a + 1.0) {
+    double ap = a, sum = 1.0 / a, del = sum;
+    for (int n = 0; n < 1000; ++n) {
+      ap += 1.0;
+      del *= x / ap;
+      sum += del;
+      if (std::abs(del) < std::abs(sum) * 1e-15) break;
+    }
+    return sum * std::exp(-x + a * std::log(x) - gln);
+  }
+  const double tiny = 1e-300;
+  double b = x + 1.0 - a, c = 1.0 / tiny, d = 1.0 / b, h = d;
+  for (int i = 1; i < 1000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::abs(d) < tiny) d = tiny;
+    c = b + an / c;
+    if (std::abs(c) < tiny) c = tiny;
+    d = 1.0 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::abs(del - 1.0) < 1e-15) break;
+  }
+  return 1.0 - std::exp(-x + a * std::log(x) - gln) * h;
+}
+
+}  // namespace
+
+double chi_square_cdf(double x, int dof) { return gamma_p(0.5 * dof, 0.5 * x); }
+
+double chi_square_quantile(double probability, int dof) {
+  double lo = 0.0, hi = static_cast<double>(dof);
+  while (chi_square_cdf(hi, dof) < probability) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-10 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (chi_square_cdf(mid, dof) < probability ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace milepost::eskf

@@ -1,0 +1,516 @@
+#include "milepost/eskf/eskf.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+namespace milepost::eskf {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Vector3d vec(const msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+msg::Vector3 to_msg(const Vector3d& v) {
+  msg::Vector3 m;
+  m.x(v.x());
+  m.y(v.y());
+  m.z(v.z());
+  return m;
+}
+msg::Pose to_pose(const Vector3d& p, const Matrix3d& R) {
+  msg::Pose pose;
+  pose.position(to_msg(p));
+  const Eigen::Quaterniond q(R);
+  pose.orientation().x(q.x());
+  pose.orientation().y(q.y());
+  pose.orientation().z(q.z());
+  pose.orientation().w(q.w());
+  return pose;
+}
+bool finite(const Vector3d& v) { return v.allFinite(); }
+
+// Roll and pitch from the specific force of a vehicle that is not accelerating much.
+Matrix3d levelled(const Vector3d& f, double yaw) {
+  const double roll = std::atan2(f.y(), f.z());
+  const double pitch = std::atan2(-f.x(), std::hypot(f.y(), f.z()));
+  return (Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, uint64_t>> EskfCounters::named() const {
+  return {{"imu accepted", imu_accepted},
+          {"imu rejected invalid", imu_rejected_invalid},
+          {"imu rejected duplicate", imu_rejected_duplicate},
+          {"imu rejected out of order", imu_rejected_out_of_order},
+          {"imu gaps", imu_gaps},
+          {"resets", resets},
+          {"lidar received", lidar_received},
+          {"lidar accepted", lidar_accepted},
+          {"lidar rejected gate", lidar_rejected_gate},
+          {"lidar rejected too old", lidar_rejected_too_old},
+          {"lidar rejected future", lidar_rejected_future},
+          {"lidar rejected invalid", lidar_rejected_invalid},
+          {"lidar rejected status", lidar_rejected_status},
+          {"lidar rejected duplicate", lidar_rejected_duplicate},
+          {"lidar before start", lidar_before_start},
+          {"delayed updates", delayed_updates},
+          {"replayed imu steps", replayed_imu_steps},
+          {"gnss received", gnss_received},
+          {"gnss rejected invalid", gnss_rejected_invalid},
+          {"gnss after start", gnss_after_start}};
+}
+
+Eskf::Eskf(EskfConfig config) : config_(std::move(config)) {
+  gate_nis_ = config_.lidar.gating ? chi_square_quantile(config_.lidar.gate_probability, 6) : 0.0;
+  utm_zone_ = config_.bootstrap.utm_zone;
+}
+
+ProcessNoise Eskf::noise() const {
+  ProcessNoise q;
+  q.gyro_noise_density = config_.imu.gyro_noise_density;
+  q.accel_noise_density = config_.imu.accel_noise_density;
+  q.gyro_bias_walk = config_.estimate_gyro_bias ? config_.imu.gyro_bias_walk : 0.0;
+  q.accel_bias_walk = config_.estimate_accel_bias ? config_.imu.accel_bias_walk : 0.0;
+  q.gravity = config_.imu.gravity;
+  return q;
+}
+
+void Eskf::reset() {
+  history_.clear();
+  measurements_.clear();
+  fixes_.clear();
+  start_poses_.clear();
+  accepted_before_history_.reset();
+  bootstrap_source_ = BootstrapSource::None;
+  start_t_ = 0;
+}
+
+TimeNs Eskf::time() const { return history_.empty() ? 0 : history_.back().t; }
+const NominalState& Eskf::state() const { return history_.back().x; }
+const ErrorCovariance& Eskf::covariance() const { return history_.back().P; }
+
+void Eskf::start(TimeNs t, const NominalState& x, const ErrorCovariance& P, const Vector3d& gyro,
+                 const Vector3d& accel) {
+  history_.clear();
+  measurements_.clear();
+  Step s;
+  s.t = t;
+  s.gyro = gyro;
+  s.accel = accel;
+  s.x = x;
+  s.P = P;
+  // A bias that is not estimated keeps no variance, so nothing ever corrects it.
+  if (!config_.estimate_gyro_bias) {
+    s.P.block<3, kErrorDim>(kBg, 0).setZero();
+    s.P.block<kErrorDim, 3>(0, kBg).setZero();
+  }
+  if (!config_.estimate_accel_bias) {
+    s.P.block<3, kErrorDim>(kBa, 0).setZero();
+    s.P.block<kErrorDim, 3>(0, kBa).setZero();
+  }
+  history_.push_back(s);
+  start_t_ = t;
+  last_imu_t_ = t;
+  accepted_before_history_.reset();
+}
+
+bool Eskf::on_imu(const msg::Imu& imu) {
+  return on_imu(from_msg_time(imu.header().stamp()), vec(imu.angular_velocity()), vec(imu.linear_acceleration()));
+}
+
+bool Eskf::on_imu(TimeNs t, const Vector3d& gyro, const Vector3d& accel) {
+  if (!finite(gyro) || !finite(accel)) {
+    ++counters_.imu_rejected_invalid;
+    return false;
+  }
+  if (last_imu_t_) {
+    if (t == *last_imu_t_) {
+      ++counters_.imu_rejected_duplicate;
+      return false;
+    }
+    if (t < *last_imu_t_) {
+      ++counters_.imu_rejected_out_of_order;
+      return false;
+    }
+  }
+  const std::optional<TimeNs> previous = last_imu_t_;
+  last_imu_t_ = t;
+  ++counters_.imu_accepted;
+  if (started() && previous) {
+    const double dt = to_seconds(t - *previous);
+    if (dt > config_.imu.reset_gap_s) {
+      ++counters_.resets;
+      reset();
+    } else if (dt > config_.imu.max_dt_s) {
+      ++counters_.imu_gaps;
+    }
+  }
+  if (!started()) {
+    try_bootstrap(t, gyro, accel);
+    return true;
+  }
+  history_.push_back(advance(history_.back(), t, gyro, accel));
+  ++output_seq_;
+  trim();
+  return true;
+}
+
+Eskf::Step Eskf::advance(const Step& from, TimeNs t, const Vector3d& gyro, const Vector3d& accel) {
+  Step s;
+  s.t = t;
+  s.gyro = gyro;
+  s.accel = accel;
+  s.x = from.x;
+  s.P = from.P;
+  // The step uses the mean of the samples at its two ends (trapezoidal), also for the parts of
+  // a step split at a pose's stamp, so a split changes nothing but where the update lands.
+  const Vector3d w = 0.5 * (from.gyro + gyro);
+  const Vector3d a = 0.5 * (from.accel + accel);
+  const ProcessNoise q = noise();
+  TimeNs now = from.t;
+  for (PoseMeasurement& m : measurements_) {
+    if (m.t <= from.t) continue;
+    if (m.t > t) break;
+    if (m.t > now) propagate(s.x, s.P, w, a, to_seconds(m.t - now), q);
+    now = m.t;
+    apply(m, s.x, s.P);
+  }
+  if (t > now) propagate(s.x, s.P, w, a, to_seconds(t - now), q);
+  return s;
+}
+
+void Eskf::set_outcome(PoseMeasurement& m, Outcome o) {
+  if (m.outcome == o) return;
+  if (m.outcome == Outcome::Accepted) --counters_.lidar_accepted;
+  if (m.outcome == Outcome::Rejected) --counters_.lidar_rejected_gate;
+  m.outcome = o;
+  if (o == Outcome::Accepted) ++counters_.lidar_accepted;
+  if (o == Outcome::Rejected) ++counters_.lidar_rejected_gate;
+}
+
+void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
+  const PoseUpdateResult r = update_pose(x, P, m.p, m.R, m.cov, gate_nis_);
+  set_outcome(m, r.accepted ? Outcome::Accepted : Outcome::Rejected);
+}
+
+void Eskf::trim() {
+  const TimeNs keep_from = history_.back().t - from_seconds(config_.history_s);
+  while (history_.size() > 1 && history_[1].t <= keep_from) history_.pop_front();
+  // A pose at or before the oldest state can no longer be replayed: its outcome is final.
+  while (!measurements_.empty() && measurements_.front().t <= history_.front().t) {
+    if (measurements_.front().outcome == Outcome::Accepted) {
+      accepted_before_history_ = std::max(accepted_before_history_.value_or(measurements_.front().t),
+                                          measurements_.front().t);
+    }
+    measurements_.pop_front();
+  }
+}
+
+std::optional<Matrix6d> Eskf::measurement_covariance(const msg::LidarPose& pose, const Matrix3d& R) const {
+  const LidarUpdateConfig& c = config_.lidar;
+  Matrix6d cov;
+  for (int i = 0; i < 36; ++i) cov(i / 6, i % 6) = pose.covariance()[static_cast<size_t>(i)];
+  const double defaults[6] = {c.default_xy_std_m, c.default_xy_std_m, c.default_z_std_m,
+                              c.default_roll_pitch_std_deg * kDeg, c.default_roll_pitch_std_deg * kDeg,
+                              c.default_yaw_std_deg * kDeg};
+  for (int i = 0; i < 6; ++i) {
+    const double d = cov(i, i);
+    if (!std::isfinite(d) || d <= 0.0) {
+      cov.row(i).setZero();
+      cov.col(i).setZero();
+      cov(i, i) = defaults[i] * defaults[i];
+    }
+  }
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      if (!std::isfinite(cov(i, j))) cov(i, j) = 0.0;
+    }
+  }
+  cov = 0.5 * (cov + cov.transpose()) * c.covariance_scale;
+  const double floor_p = c.min_position_std_m * c.min_position_std_m;
+  const double floor_a = (c.min_angle_std_deg * kDeg) * (c.min_angle_std_deg * kDeg);
+  for (int i = 0; i < 6; ++i) cov(i, i) = std::max(cov(i, i), i < 3 ? floor_p : floor_a);
+  if (c.covariance_frame == "body") {
+    // Right perturbation of the pose: the position error is in the body frame.
+    Matrix6d T = Matrix6d::Identity();
+    T.block<3, 3>(0, 0) = R;
+    cov = T * cov * T.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(cov);
+  if (eig.info() != Eigen::Success || eig.eigenvalues().minCoeff() <= 0.0) return std::nullopt;
+  return cov;
+}
+
+bool Eskf::on_lidar_pose(const msg::LidarPose& pose) {
+  ++counters_.lidar_received;
+  const Vector3d p = vec(pose.pose().position());
+  const auto& o = pose.pose().orientation();
+  Eigen::Quaterniond q(o.w(), o.x(), o.y(), o.z());
+  if (!finite(p) || !q.coeffs().allFinite() || std::abs(q.norm() - 1.0) > 1e-3) {
+    ++counters_.lidar_rejected_invalid;
+    return false;
+  }
+  if (pose.status() == msg::STATUS_LOST || (pose.status() == msg::STATUS_DEGRADED && !config_.lidar.accept_degraded)) {
+    ++counters_.lidar_rejected_status;
+    return false;
+  }
+  const Matrix3d R = q.normalized().toRotationMatrix();
+  const std::optional<Matrix6d> cov = measurement_covariance(pose, R);
+  if (!cov) {
+    ++counters_.lidar_rejected_invalid;
+    return false;
+  }
+  return on_pose(from_msg_time(pose.header().stamp()), p, R, *cov);
+}
+
+bool Eskf::on_pose(TimeNs t, const Vector3d& p, const Matrix3d& R, const Matrix6d& cov) {
+  if (!started()) {
+    if (!config_.bootstrap.use_lidar_pose) return false;
+    ++counters_.lidar_before_start;
+    PoseMeasurement m;
+    m.t = t;
+    m.p = p;
+    m.R = R;
+    m.cov = cov;
+    start_poses_.push_back(m);
+    while (start_poses_.size() > 2) start_poses_.pop_front();
+    return true;
+  }
+  if (t <= history_.front().t) {
+    ++counters_.lidar_rejected_too_old;
+    return false;
+  }
+  if (t > history_.back().t + from_seconds(config_.lidar.max_future_s)) {
+    ++counters_.lidar_rejected_future;
+    return false;
+  }
+  auto at = std::lower_bound(measurements_.begin(), measurements_.end(), t,
+                             [](const PoseMeasurement& m, TimeNs s) { return m.t < s; });
+  if (at != measurements_.end() && at->t == t) {
+    ++counters_.lidar_rejected_duplicate;
+    return false;
+  }
+  PoseMeasurement m;
+  m.t = t;
+  m.p = p;
+  m.R = R;
+  m.cov = cov;
+  measurements_.insert(at, m);
+  if (t > history_.back().t) return true;  // applied when the IMU reaches it
+
+  // Rewind to the last state before t and replay every later IMU step, this pose included.
+  ++counters_.delayed_updates;
+  size_t k = history_.size() - 1;
+  while (k > 0 && history_[k].t >= t) --k;
+  std::vector<Step> later(history_.begin() + static_cast<std::ptrdiff_t>(k) + 1, history_.end());
+  history_.erase(history_.begin() + static_cast<std::ptrdiff_t>(k) + 1, history_.end());
+  for (const Step& s : later) {
+    history_.push_back(advance(history_.back(), s.t, s.gyro, s.accel));
+    ++counters_.replayed_imu_steps;
+  }
+  return true;
+}
+
+bool Eskf::on_gnss(const msg::GnssFix& fix) {
+  ++counters_.gnss_received;
+  if (fix.fix_type() == msg::GNSS_NO_FIX || !std::isfinite(fix.altitude())) {
+    ++counters_.gnss_rejected_invalid;
+    return false;
+  }
+  UtmPoint utm;
+  if (!to_utm(fix.latitude(), fix.longitude(), utm_zone_, &utm)) {
+    ++counters_.gnss_rejected_invalid;
+    return false;
+  }
+  if (started()) {
+    ++counters_.gnss_after_start;
+    return false;
+  }
+  utm_zone_ = utm.zone;
+  const auto& c = fix.position_covariance();
+  auto std_or = [](double var, double fallback) { return std::isfinite(var) && var > 0.0 ? std::sqrt(var) : fallback; };
+  Fix f;
+  f.t = from_msg_time(fix.header().stamp());
+  f.p = Vector3d(utm.easting, utm.northing, fix.altitude());
+  f.h_std = std_or(std::max(c[0], c[4]), config_.bootstrap.default_horizontal_std_m);
+  f.v_std = std_or(c[8], config_.bootstrap.default_vertical_std_m);
+  if (!fixes_.empty() && f.t <= fixes_.back().t) {
+    ++counters_.gnss_rejected_invalid;
+    return false;
+  }
+  fixes_.push_back(f);
+  const TimeNs max_age = from_seconds(config_.bootstrap.max_fix_age_s);
+  while (fixes_.size() > 1 && fixes_.back().t - fixes_.front().t > max_age) fixes_.pop_front();
+  return true;
+}
+
+bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) {
+  const BootstrapConfig& b = config_.bootstrap;
+  const TimeNs max_age = from_seconds(b.max_fix_age_s);
+  auto fresh = [&](TimeNs s) { return s <= t && t - s <= max_age; };
+
+  // Velocity from the two fixes furthest apart in the window (GNSS has no velocity field).
+  std::optional<Vector3d> v;
+  Vector3d v_std = Vector3d::Zero();
+  double course = 0.0, course_std = 0.0;
+  bool have_course = false;
+  if (fixes_.size() >= 2 && fresh(fixes_.back().t)) {
+    const Fix& f0 = fixes_.front();
+    const Fix& f1 = fixes_.back();
+    const double dt = to_seconds(f1.t - f0.t);
+    const Vector3d d = f1.p - f0.p;
+    v = d / dt;
+    v_std = Vector3d(f1.h_std, f1.h_std, f1.v_std) * std::sqrt(2.0) / dt;
+    const double dist = d.head<2>().norm();
+    if (dist >= b.min_course_distance_m) {
+      have_course = true;
+      course = std::atan2(d.y(), d.x());
+      course_std = std::max(std::sqrt(2.0) * f1.h_std / dist, b.min_yaw_std_deg * kDeg);
+    }
+  }
+  if (!start_poses_.empty() && !fresh(start_poses_.back().t)) start_poses_.clear();
+  if (start_poses_.size() == 2 && !v) {
+    const PoseMeasurement& a = start_poses_.front();
+    const PoseMeasurement& c = start_poses_.back();
+    const double dt = to_seconds(c.t - a.t);
+    if (dt > 0.0) {
+      v = (c.p - a.p) / dt;
+      const Vector3d s = (a.cov.diagonal().head<3>() + c.cov.diagonal().head<3>()).cwiseSqrt();
+      v_std = s / dt;
+    }
+  }
+  if (!v) return false;
+
+  NominalState x;
+  ErrorCovariance P = ErrorCovariance::Zero();
+  TimeNs t_source = 0;
+  if (!start_poses_.empty()) {
+    const PoseMeasurement& m = start_poses_.back();
+    x.p = m.p;
+    x.R = m.R;
+    P.block<3, 3>(kP, kP) = m.cov.block<3, 3>(0, 0);
+    P.block<3, 3>(kTheta, kTheta) = m.cov.block<3, 3>(3, 3);
+    P.block<3, 3>(kP, kTheta) = m.cov.block<3, 3>(0, 3);
+    P.block<3, 3>(kTheta, kP) = m.cov.block<3, 3>(3, 0);
+    t_source = m.t;
+    bootstrap_source_ = BootstrapSource::LidarPose;
+  } else if (have_course) {
+    const Fix& f = fixes_.back();
+    x.p = f.p;
+    x.R = levelled(accel, course);
+    P.block<3, 3>(kP, kP) = Vector3d(f.h_std * f.h_std, f.h_std * f.h_std, f.v_std * f.v_std).asDiagonal();
+    const double rp = b.roll_pitch_std_deg * kDeg;
+    P.block<3, 3>(kTheta, kTheta) = Vector3d(rp * rp, rp * rp, course_std * course_std).asDiagonal();
+    t_source = f.t;
+    bootstrap_source_ = BootstrapSource::GnssCourse;
+  } else {
+    return false;
+  }
+  // From the source's stamp to this IMU sample at the measured velocity.
+  const double lag = to_seconds(t - t_source);
+  x.v = *v;
+  x.p += *v * lag;
+  P.block<3, 3>(kV, kV) = v_std.cwiseProduct(v_std).asDiagonal();
+  P.block<3, 3>(kP, kP) += (v_std * lag).cwiseProduct(v_std * lag).asDiagonal();
+  const double sg = config_.imu.gyro_bias_init_std, sa = config_.imu.accel_bias_init_std;
+  P.block<3, 3>(kBg, kBg) = Matrix3d::Identity() * sg * sg;
+  P.block<3, 3>(kBa, kBa) = Matrix3d::Identity() * sa * sa;
+  start(t, x, P, gyro, accel);
+  fixes_.clear();
+  start_poses_.clear();
+  return true;
+}
+
+TimeNs Eskf::last_accepted_time() const {
+  std::optional<TimeNs> last = accepted_before_history_;
+  for (const PoseMeasurement& m : measurements_) {
+    if (m.outcome == Outcome::Accepted) last = std::max(last.value_or(m.t), m.t);
+  }
+  return last.value_or(start_t_);
+}
+
+EskfStatus Eskf::status() const {
+  EskfStatus s;
+  if (!started()) return s;
+  const StatusConfig& c = config_.status;
+  const ErrorCovariance& P = covariance();
+  s.time_since_lidar_s = to_seconds(time() - last_accepted_time());
+  s.position_std_m = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(
+                                                 P.block<2, 2>(kP, kP), Eigen::EigenvaluesOnly)
+                                                 .eigenvalues()
+                                                 .maxCoeff()));
+  s.yaw_std_deg = std::sqrt(std::max(0.0, P(kTheta + 2, kTheta + 2))) / kDeg;
+  s.status = msg::STATUS_OK;
+  s.reason = msg::REASON_NONE;
+  const bool cov_lost = s.position_std_m > c.lost_position_std_m || s.yaw_std_deg > c.lost_yaw_std_deg;
+  const bool cov_degraded = s.position_std_m > c.degraded_position_std_m || s.yaw_std_deg > c.degraded_yaw_std_deg;
+  if (s.time_since_lidar_s > c.lost_after_s) {
+    s.status = msg::STATUS_LOST;
+    s.reason = msg::REASON_MEASUREMENT_TIMEOUT;
+  } else if (cov_lost) {
+    s.status = msg::STATUS_LOST;
+    s.reason = msg::REASON_COVARIANCE_TOO_LARGE;
+  } else if (s.time_since_lidar_s > c.degraded_after_s) {
+    s.status = msg::STATUS_DEGRADED;
+    s.reason = msg::REASON_MEASUREMENT_TIMEOUT;
+  } else if (cov_degraded) {
+    s.status = msg::STATUS_DEGRADED;
+    s.reason = msg::REASON_COVARIANCE_TOO_LARGE;
+  }
+  return s;
+}
+
+bool Eskf::output(msg::Pva* out) const {
+  if (!started()) return false;
+  const Step& s = history_.back();
+  msg::Pva m;
+  m.header().stamp(to_msg_time(s.t));
+  m.header().frame_id("utm");
+  m.header().seq(output_seq_);
+  m.pose(to_pose(s.x.p, s.x.R));
+  m.velocity(to_msg(s.x.v));
+  m.angular_velocity(to_msg(s.gyro - s.x.bg));
+  m.linear_acceleration(to_msg(s.accel - s.x.ba));
+  for (int i = 0; i < 9; ++i) {
+    for (int j = 0; j < 9; ++j) m.covariance()[static_cast<size_t>(i * 9 + j)] = s.P(i, j);
+  }
+  m.gyro_bias(to_msg(s.x.bg));
+  m.accel_bias(to_msg(s.x.ba));
+  const EskfStatus st = status();
+  m.status(st.status);
+  m.reason(st.reason);
+  m.lidar_updates_accepted(static_cast<uint32_t>(counters_.lidar_accepted));
+  m.lidar_updates_rejected(static_cast<uint32_t>(counters_.lidar_rejected()));
+  m.time_since_lidar(st.time_since_lidar_s);
+  *out = std::move(m);
+  return true;
+}
+
+bool Eskf::state_at(TimeNs t, NominalState* out) const {
+  if (!started() || t < history_.front().t || t > history_.back().t) return false;
+  size_t k = history_.size() - 1;
+  while (k > 0 && history_[k - 1].t >= t) --k;
+  if (history_[k].t == t || k == 0) {
+    *out = history_[k].x;
+    return true;
+  }
+  const Step& a = history_[k - 1];
+  const Step& b = history_[k];
+  const double u = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+  *out = a.x;
+  out->p = a.x.p + u * (b.x.p - a.x.p);
+  out->v = a.x.v + u * (b.x.v - a.x.v);
+  out->R = a.x.R * so3::exp(u * so3::log(a.x.R.transpose() * b.x.R));
+  out->bg = a.x.bg + u * (b.x.bg - a.x.bg);
+  out->ba = a.x.ba + u * (b.x.ba - a.x.ba);
+  return true;
+}
+
+}  // namespace milepost::eskf

@@ -1,0 +1,48 @@
+# milepost-eskf: every key with its default (the values of milepost::eskf::EskfConfig).
+# `milepost-eskf --help` lists the allowed ranges; `--print-config` shows what a run uses.
+estimate_gyro_bias: true        # gyro bias in the error state (see README, ESKF)
+estimate_accel_bias: true       # accelerometer bias in the error state
+history_s: 1.0                  # IMU and state history for delayed LiDAR poses, s
+
+imu:                            # noise densities of the "tactical" grade
+  gyro_noise_density: 5.0e-5    # rad/s/sqrt(Hz)
+  accel_noise_density: 2.0e-3   # m/s^2/sqrt(Hz)
+  gyro_bias_walk: 2.0e-6        # rad/s/sqrt(s)
+  accel_bias_walk: 2.0e-4       # m/s^2/sqrt(s)
+  gyro_bias_init_std: 2.0e-4    # rad/s
+  accel_bias_init_std: 0.01     # m/s^2
+  gravity: 9.80665              # m/s^2
+  max_dt_s: 0.05                # longer IMU steps are counted as gaps
+  reset_gap_s: 1.0              # longer IMU steps restart the filter
+
+lidar:
+  gating: true
+  gate_probability: 0.9999      # chi-square, 6 dof
+  covariance_frame: body        # body (right perturbation, the IDL) or world
+  covariance_scale: 1.0
+  default_xy_std_m: 0.2         # for axes the localizer leaves out
+  default_z_std_m: 0.1
+  default_roll_pitch_std_deg: 0.3
+  default_yaw_std_deg: 0.3
+  min_position_std_m: 0.005
+  min_angle_std_deg: 0.005
+  accept_degraded: true
+  max_future_s: 0.5
+
+bootstrap:
+  utm_zone: 0                   # 0: the standard zone of the first fix
+  use_lidar_pose: true
+  min_course_distance_m: 5.0
+  max_fix_age_s: 3.0
+  default_horizontal_std_m: 2.0
+  default_vertical_std_m: 4.0
+  roll_pitch_std_deg: 2.0
+  min_yaw_std_deg: 0.5
+
+status:
+  degraded_after_s: 0.5
+  lost_after_s: 3.0
+  degraded_position_std_m: 0.3
+  lost_position_std_m: 2.0
+  degraded_yaw_std_deg: 0.5
+  lost_yaw_std_deg: 3.0
