@@ -20,7 +20,10 @@ add_library(milepost_mapping STATIC
   src/map_builder.cpp
   src/manifest.cpp
   src/tile_cache.cpp
-  src/drive_map.cpp)
+  src/drive_map.cpp
+  src/point_cloud_file.cpp
+  src/point_cloud_import.cpp
+  src/map_diff.cpp)
 target_include_directories(milepost_mapping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(milepost_mapping
   PUBLIC Eigen3::Eigen milepost_common

@@ -1,6 +1,7 @@
 // milepost-map: builds NDT and intensity maps from recorded drives, summarizes and verifies them,
 // and draws their layers.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -17,6 +18,8 @@
 #include "milepost/mapping/drive_map.hpp"
 #include "milepost/mapping/manifest.hpp"
 #include "milepost/mapping/map_builder.hpp"
+#include "milepost/mapping/map_diff.hpp"
+#include "milepost/mapping/point_cloud_import.hpp"
 
 namespace milepost {
 namespace {
@@ -30,6 +33,8 @@ constexpr const char* kSummary =
     "\n"
     "commands:\n"
     "  build   build a map from recorded drives (MCAP with /ground_truth/pose and /sensors/lidar/points)\n"
+    "  import  build a map from point-cloud files (PCD, PLY), e.g. an Autoware pointcloud_map.pcd\n"
+    "  diff    list the tiles added, removed and changed between two maps\n"
     "  info    summarize a map directory; --verify checks every tile\n"
     "  render  draw the intensity and elevation layers of a map as a PNG\n"
     "\n"
@@ -306,13 +311,221 @@ int cmd_render(const std::vector<std::string>& argv) {
   return 0;
 }
 
+int cmd_import(const std::vector<std::string>& argv) {
+  cli::ArgParser args(std::string(kProgram) + " import",
+                      "Build a map from point-cloud files (PCD v0.7 ascii/binary/binary_compressed, PLY ascii/binary). "
+                      "Every file is streamed into one map; a file's intensity field (intensity, i, reflectivity; "
+                      "PLY intensity, scalar_intensity, reflectance) feeds the intensity layer, and without one the "
+                      "map has an NDT layer only.");
+  args.positional("FILE", "a .pcd or .ply point cloud (several are merged into one map)", true, true)
+      .option("out", "DIR", "the map directory to write")
+      .option("origin", "E,N,U",
+              "the files' coordinates are local to a frame with this UTM origin (as an Autoware map); "
+              "without it they are taken as UTM")
+      .option("utm-zone", "Z", "UTM zone of the coordinates, 1..60", "14")
+      .option("tile-size", "M", "tile edge, m", "64")
+      .option("build-time", "ISO", "build time written to the manifest (ISO-8601)", "unknown")
+      .epilog("example:\n"
+              "  milepost-map import autoware_map/pointcloud_map.pcd --origin 333546.0,4136398.0,0 --utm-zone 54 \\\n"
+              "      --out maps/autoware --build-time 2026-01-01T00:00:00Z");
+  if (!args.parse(argv)) return 0;
+  const std::vector<std::string> files = args.positionals();
+  const std::string out = args.get("out");
+  const long long zone = args.get_int("utm-zone");
+  if (zone < 1 || zone > 60) throw cli::UsageError("--utm-zone: must be 1..60");
+
+  PointCloudImportConfig config;
+  config.map.tile_size = args.get_double("tile-size");
+  if (const auto origin = args.get_optional("origin")) {
+    const std::vector<std::string> parts = cli::split(*origin, ',');
+    if (parts.size() != 3) throw cli::UsageError("--origin: expected E,N,U (three numbers), got '" + *origin + "'");
+    for (int i = 0; i < 3; ++i) config.origin(i) = cli::parse_double(parts[static_cast<size_t>(i)], "--origin");
+    if (!config.origin.allFinite()) throw cli::UsageError("--origin: values must be finite");
+  }
+  try {
+    MapBuilder check(config.map);
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(std::string("--tile-size: ") + e.what());
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  const uint64_t progress_every = 5'000'000;
+  const PointCloudImportResult result =
+      import_point_clouds(files, config, progress_every, [&](const PointCloudImportProgress& p) {
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::cout << "  file " << (p.file + 1) << "/" << files.size() << ": " << p.file_points << " points read ("
+                  << p.points_total << " in all), " << p.tiles << " tiles so far, " << fixed(s, 1) << " s" << std::endl;
+      });
+  const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  ManifestInfo info;
+  info.utm_zone = static_cast<int>(zone);
+  info.build_time = args.get("build-time");
+  uint64_t read_total = 0;
+  for (size_t i = 0; i < result.files.size(); ++i) {
+    const PointCloudFileImport& f = result.files[i];
+    info.source_drives.push_back(fs::path(f.path).filename().string());
+    read_total += f.read.points_read;
+    std::cout << "file " << (i + 1) << "/" << result.files.size() << " " << f.path << ": "
+              << (f.header.format == PointCloudFormat::Pcd ? "PCD " : "PLY ") << f.header.encoding << ", "
+              << f.read.points_read << " points read, " << f.read.points_dropped << " dropped (NaN or infinite), "
+              << (f.header.has_intensity ? "intensity from '" + f.header.intensity_field + "'" : std::string("no intensity"))
+              << std::endl;
+  }
+  if (result.tiles.empty()) {
+    throw std::runtime_error("the files gave no map content (no voxel has enough points)");
+  }
+  const MapManifest manifest = write_map(out, result.tiles, info);
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  uint64_t voxels = 0, cells = 0;
+  for (const auto& t : manifest.tiles) {
+    voxels += t.voxel_count;
+    cells += t.cell_count;
+  }
+  std::cout << "wrote " << out << ": " << manifest.tiles.size() << " tiles, " << voxels << " voxels, " << cells
+            << " cells, " << megabytes(bytes_on_disk(out, manifest)) << " on disk\n";
+  if (!result.intensity_layer) std::cout << "intensity layer: empty (no file has an intensity field)\n";
+  std::cout << "imported " << read_total << " points from " << files.size() << " file(s) in " << fixed(total_s, 3)
+            << " s (reading and voxelizing " << fixed(read_s, 3) << " s, "
+            << fixed(read_s > 0 ? static_cast<double>(read_total) / read_s : 0.0, 0) << " points/s)" << std::endl;
+  return 0;
+}
+
+// --min-change shift=M,cov=R,intensity=I (any subset).
+MapDiffThresholds parse_min_change(const std::string& text) {
+  MapDiffThresholds th;
+  for (const std::string& item : cli::split(text, ',')) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos) throw cli::UsageError("--min-change: expected KEY=VALUE, got '" + item + "'");
+    const std::string key = item.substr(0, eq);
+    const double v = cli::parse_double(item.substr(eq + 1), "--min-change " + key);
+    if (!(v >= 0.0) || !std::isfinite(v)) throw cli::UsageError("--min-change " + key + ": must be >= 0");
+    if (key == "shift") {
+      th.mean_shift_m = v;
+    } else if (key == "cov") {
+      th.covariance_change = v;
+    } else if (key == "intensity") {
+      th.intensity_change = v;
+    } else {
+      throw cli::UsageError("--min-change: unknown key '" + key + "' (shift, cov, intensity)");
+    }
+  }
+  return th;
+}
+
+std::string json_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+int cmd_diff(const std::vector<std::string>& argv) {
+  cli::ArgParser args(std::string(kProgram) + " diff",
+                      "List the tiles added, removed and changed between two maps of the same grid, and for each "
+                      "changed tile how much its NDT geometry (voxels added/removed, shift of the voxel means, "
+                      "covariance change) and intensity texture (cells added/removed, change of the mean "
+                      "intensity) moved, largest change first. Exit 0 when compared, 2 when the maps cannot be "
+                      "read or compared.");
+  args.positional("OLD", "the reference map directory")
+      .positional("NEW", "the map directory compared with it")
+      .flag("json", "print one JSON object instead of text")
+      .option("min-change", "shift=M,cov=R,intensity=I",
+              "a voxel or cell in both maps counts as changed above these: mean shift (m), relative Frobenius "
+              "change of the covariance, change of the mean intensity",
+              "shift=0.001,cov=0.01,intensity=0.5")
+      .epilog("example:\n  milepost-map diff maps/highway_1 maps/highway_1_resurveyed --min-change shift=0.05");
+  if (!args.parse(argv)) return 0;
+  const std::string old_dir = args.positionals()[0], new_dir = args.positionals()[1];
+  const MapDiffThresholds th = parse_min_change(args.get("min-change"));
+  MapDiff d;
+  try {
+    d = diff_maps(old_dir, new_dir, th);
+  } catch (const std::exception& e) {
+    std::cerr << kProgram << " diff: " << e.what() << "\n";
+    return 2;
+  }
+  if (args.has("json")) {
+    auto counts = [](const std::vector<TileCounts>& v) {
+      std::string s = "[";
+      for (size_t i = 0; i < v.size(); ++i) {
+        s += std::string(i ? "," : "") + "{\"x\":" + std::to_string(v[i].index.x) + ",\"y\":" +
+             std::to_string(v[i].index.y) + ",\"voxels\":" + std::to_string(v[i].voxels) + ",\"cells\":" +
+             std::to_string(v[i].cells) + "}";
+      }
+      return s + "]";
+    };
+    std::cout << "{\"old\":" << json_string(old_dir) << ",\"new\":" << json_string(new_dir)
+              << ",\"tile_size\":" << json_number(d.tile_size) << ",\"thresholds\":{\"shift\":"
+              << json_number(th.mean_shift_m) << ",\"cov\":" << json_number(th.covariance_change)
+              << ",\"intensity\":" << json_number(th.intensity_change) << "},\"tiles_added\":" << counts(d.added)
+              << ",\"tiles_removed\":" << counts(d.removed) << ",\"tiles_changed\":[";
+    for (size_t i = 0; i < d.changed.size(); ++i) {
+      const TileDiff& t = d.changed[i];
+      std::cout << (i ? "," : "") << "{\"x\":" << t.index.x << ",\"y\":" << t.index.y
+                << ",\"change\":" << json_number(t.change) << ",\"ndt\":{\"voxels_added\":" << t.ndt.voxels_added
+                << ",\"voxels_removed\":" << t.ndt.voxels_removed << ",\"voxels_common\":" << t.ndt.voxels_common
+                << ",\"voxels_changed\":" << t.ndt.voxels_changed
+                << ",\"mean_shift_rms\":" << json_number(t.ndt.mean_shift_rms)
+                << ",\"mean_shift_max\":" << json_number(t.ndt.mean_shift_max)
+                << ",\"covariance_change_mean\":" << json_number(t.ndt.covariance_change_mean)
+                << ",\"covariance_change_max\":" << json_number(t.ndt.covariance_change_max)
+                << "},\"intensity\":{\"cells_added\":" << t.intensity.cells_added
+                << ",\"cells_removed\":" << t.intensity.cells_removed << ",\"cells_common\":" << t.intensity.cells_common
+                << ",\"cells_changed\":" << t.intensity.cells_changed
+                << ",\"mean_abs_change\":" << json_number(t.intensity.mean_abs_change)
+                << ",\"max_abs_change\":" << json_number(t.intensity.max_abs_change) << "}}";
+    }
+    std::cout << "],\"summary\":{\"added\":" << d.added.size() << ",\"removed\":" << d.removed.size()
+              << ",\"changed\":" << d.changed.size() << ",\"unchanged\":" << d.tiles_unchanged << "}}\n";
+    return 0;
+  }
+  auto tile = [](const TileIndex& i) { return "tile (" + std::to_string(i.x) + ", " + std::to_string(i.y) + ")"; };
+  for (const auto& t : d.added) {
+    std::cout << "added   " << tile(t.index) << ": " << t.voxels << " voxels, " << t.cells << " cells\n";
+  }
+  for (const auto& t : d.removed) {
+    std::cout << "removed " << tile(t.index) << ": " << t.voxels << " voxels, " << t.cells << " cells\n";
+  }
+  for (const auto& t : d.changed) {
+    std::cout << "changed " << tile(t.index) << ": change " << fixed(t.change, 3) << "\n"
+              << "    ndt:       +" << t.ndt.voxels_added << " -" << t.ndt.voxels_removed << " voxels, "
+              << t.ndt.voxels_changed << " of " << t.ndt.voxels_common << " common changed; mean shift rms "
+              << fixed(t.ndt.mean_shift_rms, 4) << " m, max " << fixed(t.ndt.mean_shift_max, 4)
+              << " m; covariance change mean " << fixed(t.ndt.covariance_change_mean, 4) << ", max "
+              << fixed(t.ndt.covariance_change_max, 4) << "\n"
+              << "    intensity: +" << t.intensity.cells_added << " -" << t.intensity.cells_removed << " cells, "
+              << t.intensity.cells_changed << " of " << t.intensity.cells_common << " common changed; |mean change| "
+              << fixed(t.intensity.mean_abs_change, 3) << " mean, " << fixed(t.intensity.max_abs_change, 3) << " max\n";
+  }
+  std::cout << "summary: " << d.added.size() << " tiles added, " << d.removed.size() << " removed, " << d.changed.size()
+            << " changed, " << d.tiles_unchanged << " unchanged" << std::endl;
+  return 0;
+}
+
 }  // namespace
 }  // namespace milepost
 
 int main(int argc, char** argv) {
   using namespace milepost;
   return cli::run_main(kProgram, [&]() -> int {
-    if (argc < 2) throw cli::UsageError("missing COMMAND (build, info, render)");
+    if (argc < 2) throw cli::UsageError("missing COMMAND (build, import, info, diff, render)");
     const std::string cmd = argv[1];
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
       std::cout << "usage: " << kProgram << " COMMAND [options]\n\n" << kSummary << "\n";
@@ -322,6 +535,8 @@ int main(int argc, char** argv) {
     if (cmd == "build") return cmd_build(args);
     if (cmd == "info") return cmd_info(args);
     if (cmd == "render") return cmd_render(args);
-    throw cli::UsageError("unknown command '" + cmd + "' (build, info, render)");
+    if (cmd == "import") return cmd_import(args);
+    if (cmd == "diff") return cmd_diff(args);
+    throw cli::UsageError("unknown command '" + cmd + "' (build, import, info, diff, render)");
   });
 }
