@@ -43,6 +43,7 @@ bench: build
 	$(BUILD_DIR)/bin/milepost-bench-transport
 	$(BUILD_DIR)/bin/milepost-bench-recorder
 	$(BUILD_DIR)/bin/milepost-bench-sim
+	$(BUILD_DIR)/bin/milepost-bench-map
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR).configure.log

@@ -10,3 +10,7 @@ add_dependencies(milepost-bench-recorder milepost-record)
 add_executable(milepost-bench-sim bench_sim_main.cpp)
 target_link_libraries(milepost-bench-sim PRIVATE milepost_sim_clip)
 milepost_warnings(milepost-bench-sim)
+
+add_executable(milepost-bench-map bench_map_main.cpp)
+target_link_libraries(milepost-bench-map PRIVATE milepost_mapping milepost_sim_clip milepost_common)
+milepost_warnings(milepost-bench-map)

@@ -35,6 +35,11 @@ class PoseTrack {
                      [](const StampedPose& a, const StampedPose& b) { return a.t < b.t; });
   }
   size_t size() const { return poses_.size(); }
+  double length() const {
+    double sum = 0.0;
+    for (size_t i = 1; i < poses_.size(); ++i) sum += (poses_[i].position - poses_[i - 1].position).norm();
+    return sum;
+  }
 
   bool at(TimeNs t, StampedPose* out) const {
     if (poses_.empty() || t < poses_.front().t || t > poses_.back().t) return false;
@@ -88,10 +93,10 @@ PoseTrack read_poses(mcap::IndexedReader& reader, const std::string& path) {
   return PoseTrack(std::move(poses));
 }
 
-}  // namespace
-
-void add_drive(MapBuilder& builder, const std::string& mcap_path, const DriveMapOptions& options,
-               DriveMapStats* stats) {
+// Calls fn(world) for every point of the drive that passes the options' filters, deskewed.
+template <typename Fn>
+void for_each_drive_point(const std::string& mcap_path, const DriveMapOptions& options, DriveMapStats* stats_out,
+                          Fn&& fn) {
   if (!(options.max_range_m > 0.0) || !std::isfinite(options.max_range_m) || !std::isfinite(options.max_height_m)) {
     throw std::invalid_argument("add_drive: max_range_m must be positive and finite, max_height_m finite");
   }
@@ -107,8 +112,8 @@ void add_drive(MapBuilder& builder, const std::string& mcap_path, const DriveMap
   const PoseTrack track = read_poses(reader, mcap_path);
 
   DriveMapStats s;
-  const uint64_t added_before = builder.points_added();
   s.poses = track.size();
+  s.distance_m = track.length();
   const double max_range_sq = options.max_range_m * options.max_range_m;
   mcap::ReadMessagesOptions opt;
   opt.topics = {topics::kLidarPoints};
@@ -152,13 +157,50 @@ void add_drive(MapBuilder& builder, const std::string& mcap_path, const DriveMap
         ++s.points_too_high;
         continue;
       }
-      builder.add_point(world.x(), world.y(), world.z(), cloud.intensity()[i]);
+      fn(world, cloud.intensity()[i]);
     }
     return true;
   });
   if (scan_index == 0) throw std::runtime_error(mcap_path + ": no " + topics::kLidarPoints + " messages");
+  if (stats_out != nullptr) *stats_out = s;
+}
+
+}  // namespace
+
+void add_drive(MapBuilder& builder, const std::string& mcap_path, const DriveMapOptions& options,
+               DriveMapStats* stats) {
+  const uint64_t added_before = builder.points_added();
+  const uint64_t excluded_before = builder.points_excluded();
+  DriveMapStats s;
+  for_each_drive_point(mcap_path, options, &s, [&](const Eigen::Vector3d& w, float intensity) {
+    builder.add_point(w.x(), w.y(), w.z(), intensity);
+  });
   s.points_added = builder.points_added() - added_before;
+  s.points_excluded = builder.points_excluded() - excluded_before;
   if (stats != nullptr) *stats = s;
+}
+
+MergedDrivesStats add_drives(MapBuilder& builder, const std::vector<std::string>& mcap_paths,
+                             const DriveMapOptions& options, uint32_t min_drives) {
+  if (min_drives < 1) throw std::invalid_argument("add_drives: min_drives must be >= 1");
+  if (mcap_paths.size() > 64) throw std::invalid_argument("add_drives: at most 64 drives");
+  MergedDrivesStats out;
+  out.min_drives = min_drives;
+  out.merged = mcap_paths.size() >= 2 && min_drives >= 2;
+  if (out.merged) {
+    for (size_t d = 0; d < mcap_paths.size(); ++d) {
+      for_each_drive_point(mcap_paths[d], options, nullptr, [&](const Eigen::Vector3d& w, float) {
+        builder.observe(static_cast<uint32_t>(d), w.x(), w.y(), w.z());
+      });
+    }
+    out.merge = builder.exclude_unconfirmed(min_drives);
+  }
+  for (const std::string& path : mcap_paths) {
+    DriveMapStats s;
+    add_drive(builder, path, options, &s);
+    out.drives.push_back(s);
+  }
+  return out;
 }
 
 }  // namespace milepost::mapping

@@ -1,13 +1,13 @@
 milepost_gtest(milepost_mapping_test
   SOURCES ndt_voxel_test.cpp intensity_cell_test.cpp tile_format_test.cpp map_builder_test.cpp manifest_test.cpp
-    tile_cache_test.cpp drive_map_test.cpp
+    tile_cache_test.cpp drive_map_test.cpp tile_lookup_test.cpp drive_merge_test.cpp
   LIBS milepost_mapping milepost_mcap milepost_msgs milepost_common)
 milepost_gtest(milepost_map_cli_test
   SOURCES map_cli_test.cpp
   LIBS milepost_mapping milepost_mcap milepost_msgs milepost_common)
 add_dependencies(milepost_map_cli_test milepost-map)
 milepost_gtest(milepost_point_cloud_file_test
-  SOURCES point_cloud_file_test.cpp
+  SOURCES point_cloud_file_test.cpp point_cloud_import_test.cpp
   LIBS milepost_mapping milepost_common)
 milepost_gtest(milepost_map_import_cli_test
   SOURCES map_import_cli_test.cpp

@@ -31,6 +31,13 @@ struct SyntheticDrive {
   bool write_poses = true;
   // Per scan: one point 12 m above the truck and one 80 m ahead, which the default filters skip.
   bool add_filtered_points = true;
+  // A parked truck beside the road (a box of world coordinates, seen on its road side and its
+  // top), in this drive only when `truck` is set.
+  bool truck = false;
+  double truck_east0 = 500175.0, truck_east1 = 500187.0;
+  double truck_north0 = 4000006.0, truck_north1 = 4000008.5;
+  double truck_bottom = 99.0, truck_top = 102.0;
+  float truck_intensity = 200.0f;
 
   double east_at(TimeNs t) const { return start_east + speed * to_seconds(t - t0); }
   TimeNs stamp(int scan) const { return t0 + from_seconds(sweep_s * (scan + 1)); }
@@ -93,6 +100,18 @@ inline void write_synthetic_drive(const std::string& path, const SyntheticDrive&
           const double offset = offset_of(nominal_x, wy);
           const TimeNs t_point = stamp + from_seconds(offset);
           add(d.wall_east - d.east_at(t_point), wy, wz - d.up, 100.0f, offset);
+        }
+      }
+      if (d.truck) {
+        // A static world point seen at its own time within the sweep, like the wall.
+        auto add_world = [&](double wx, double wy, double wz) {
+          const double offset = offset_of(wx - d.east_at(stamp), wy - d.north);
+          const TimeNs t_point = stamp + from_seconds(offset);
+          add(wx - d.east_at(t_point), wy - d.north, wz - d.up, d.truck_intensity, offset);
+        };
+        for (double e = d.truck_east0; e <= d.truck_east1 + 1e-9; e += 0.2) {
+          for (double z = d.truck_bottom; z <= d.truck_top + 1e-9; z += 0.2) add_world(e, d.truck_north0, z);
+          for (double n = d.truck_north0; n <= d.truck_north1 + 1e-9; n += 0.2) add_world(e, n, d.truck_top);
         }
       }
       if (d.add_filtered_points) {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace milepost::mapping {
 
@@ -18,8 +19,10 @@ struct DriveMapOptions {
 
 struct DriveMapStats {
   uint64_t poses = 0;             // /ground_truth/pose messages read
+  double distance_m = 0.0;        // path length of the poses (3D)
   uint64_t scans = 0;             // scans used (after the stride)
-  uint64_t points_added = 0;      // points handed to the builder
+  uint64_t points_added = 0;      // points that entered the map's statistics
+  uint64_t points_excluded = 0;   // points of voxels the multi-drive merge left out
   uint64_t points_out_of_range = 0;
   uint64_t points_too_high = 0;
   uint64_t points_outside_poses = 0;  // measured before the first or after the last pose
@@ -31,5 +34,19 @@ struct DriveMapStats {
 // std::invalid_argument on options out of range.
 void add_drive(MapBuilder& builder, const std::string& mcap_path, const DriveMapOptions& options,
                DriveMapStats* stats = nullptr);
+
+struct MergedDrivesStats {
+  uint32_t min_drives = 1;
+  bool merged = false;             // two or more drives and min_drives >= 2: the merge ran
+  MapBuilder::MergeStats merge;    // zero unless merged
+  std::vector<DriveMapStats> drives;  // per drive, in the given order
+};
+
+// Several drives into one map. With two or more drives and min_drives >= 2 each drive is read
+// twice: once to observe (MapBuilder::observe, drive numbers in the given order), then, after
+// MapBuilder::exclude_unconfirmed(min_drives), to add the points; otherwise once, as add_drive.
+// Throws as add_drive does, and std::invalid_argument on min_drives < 1 or more than 64 drives.
+MergedDrivesStats add_drives(MapBuilder& builder, const std::vector<std::string>& mcap_paths,
+                             const DriveMapOptions& options, uint32_t min_drives);
 
 }  // namespace milepost::mapping

@@ -54,14 +54,57 @@ struct TileInfo {
   IntensityCellConfig intensity;
 };
 
+// Constant-time lookup tables over a tile's sorted voxels and cells. The voxels of one (x, y)
+// column are contiguous in the sorted order and so are the cells of one row: each column (row)
+// keeps the span of z (x) it occupies and a slot per index of that span holding the entry's
+// position + 1 (0 = empty), so a lookup is two array reads.
+class TileLookup {
+ public:
+  // Empty tables unless the tile's sizes give a whole number of voxels and cells per side.
+  static TileLookup build(const TileInfo& info, const std::vector<NdtVoxel>& voxels,
+                          const std::vector<IntensityCell>& cells);
+
+  bool has_voxels() const { return voxel_entries_ > 0; }
+  bool has_cells() const { return cell_entries_ > 0; }
+  size_t voxel_entries() const { return voxel_entries_; }
+  size_t cell_entries() const { return cell_entries_; }
+  // Position in the sorted vector, or -1 when empty.
+  int64_t voxel(const VoxelIndex& index) const;
+  int64_t cell(const CellIndex& index) const;
+
+ private:
+  struct Span {
+    uint32_t first_slot = 0;
+    int32_t begin = 0;  // first z (x) of the span
+    uint32_t size = 0;  // 0: nothing in this column (row)
+  };
+  int32_t voxels_per_side_ = 0;
+  int32_t cells_per_side_ = 0;
+  size_t voxel_entries_ = 0;  // voxels.size() when built: a stale table is not used
+  size_t cell_entries_ = 0;
+  std::vector<Span> columns_;  // x * voxels_per_side + y
+  std::vector<uint32_t> voxel_slots_;
+  std::vector<Span> rows_;     // y
+  std::vector<uint32_t> cell_slots_;
+};
+
 struct Tile {
   TileInfo info;
   std::vector<NdtVoxel> voxels;       // sorted by VoxelIndex, each voxel once
   std::vector<IntensityCell> cells;   // sorted by CellIndex, each cell once
+  // Built by build_index (decode_tile and MapBuilder::build_tile call it); rebuild after
+  // changing voxels or cells. Without it (or when the vectors' sizes changed) the lookups fall
+  // back to the binary search.
+  TileLookup lookup = {};
 
-  // Lookups by tile-local index (binary search); nullptr when the voxel or cell is empty.
+  void build_index() { lookup = TileLookup::build(info, voxels, cells); }
+
+  // Lookups by tile-local index, O(1) through `lookup`; nullptr when the voxel or cell is empty.
   const NdtVoxel* find_voxel(const VoxelIndex& index) const;
   const IntensityCell* find_cell(const CellIndex& index) const;
+  // The reference: binary search over the sorted vectors.
+  const NdtVoxel* find_voxel_sorted(const VoxelIndex& index) const;
+  const IntensityCell* find_cell_sorted(const CellIndex& index) const;
 };
 
 }  // namespace milepost::mapping

@@ -1,10 +1,10 @@
 #pragma once
-// The on-disk tile format (version 1). All integers and floats little-endian.
+// The on-disk tile format (version 2). All integers and floats little-endian.
 //
-//   header, 136 bytes, not compressed:
+//   header, 152 bytes, not compressed:
 //     0  char[8]  magic "MPTILE\0\1"
-//     8  u32      format version (1)
-//    12  u32      header size in bytes (136)
+//     8  u32      format version (2); version 1 files are refused (rebuild the map)
+//    12  u32      header size in bytes (152)
 //    16  i32 x2   tile index (x, y)
 //    24  f64 x3   tile origin (easting, northing, up), m
 //    48  f64      tile size, m
@@ -16,14 +16,25 @@
 //    92  u32      intensity minimum points per cell
 //    96  u64      voxel count
 //   104  u64      cell count
-//   112  u64      payload size, uncompressed
-//   120  u64      payload size, compressed
-//   128  u32      CRC-32 (zlib's) of header bytes [0, 128) followed by the uncompressed payload
-//   132  u32      reserved, 0
-//   payload, one zstd frame; uncompressed:
-//     voxel count x 88 bytes: i32 x3 voxel index, u32 point count, f64 x3 mean (relative to the
-//                             tile origin), f64 x6 clamped covariance (xx, xy, xz, yy, yz, zz)
-//     cell count  x 10 bytes: u16 x2 cell index (x, y), u16 count, u16 mean * 256, u16 stddev * 256
+//   112  u64 x2   NDT layer size, uncompressed and compressed
+//   128  u64 x2   intensity layer size, uncompressed and compressed
+//   144  u32      CRC-32 (zlib's) of header bytes [0, 144) followed by both uncompressed layers
+//   148  u32      reserved, 0
+//   NDT layer, one zstd frame; uncompressed, each field as byte planes (all first bytes, then all
+//   second bytes, ...), voxels in index order:
+//     u16 x, as the difference to the previous voxel's x (sorted, so >= 0)
+//     u16 y, as the difference to the previous voxel's y within the same x, else y itself
+//     u32 z, zigzag of the difference to the previous voxel's z
+//     u16 point count, saturated at 65535
+//     f32 x3 mean, relative to the voxel's own corner (index * voxel size): float32 keeps the
+//            mean to 2^-25 m (half a float32 step below 1 m) however far the tile is from 0
+//     f32 x6 clamped covariance (xx, xy, xz, yy, yz, zz), m^2: relative error <= 2^-24
+//   intensity layer, one zstd frame; uncompressed:
+//     occupancy bitmap of the tile's n x n cells (n = tile size / cell size), row-major (y, then
+//     x), bit i of the bitmap in bit (i % 8) of byte i / 8
+//     then, for the occupied cells in that order, as byte planes:
+//     u16 count, u16 zigzag of mean * 256 minus the previous cell's, u16 stddev * 256
+//   (quantization as in intensity_cell.hpp: the cells round-trip exactly)
 #include "milepost/mapping/tile.hpp"
 
 #include <cstddef>
@@ -33,17 +44,28 @@
 
 namespace milepost::mapping {
 
-constexpr uint32_t kTileFormatVersion = 1;
-constexpr size_t kTileHeaderSize = 136;
+constexpr uint32_t kTileFormatVersion = 2;
+constexpr size_t kTileHeaderSize = 152;
 
-// Throws std::invalid_argument when the tile cannot be represented (a cell index outside
-// [0, 65535], unsorted or duplicate entries).
+// Throws std::invalid_argument when the tile cannot be represented: a voxel x or y index or a cell
+// index outside the tile, more than 16384 x 16384 cells per tile, unsorted or duplicate entries.
 std::vector<uint8_t> encode_tile(const Tile& tile, int zstd_level = 3);
 
 // Throws std::runtime_error naming `source` (a file name, for messages) and the problem: bad magic,
 // unsupported version, truncated data, trailing bytes, corrupt compressed data, inconsistent sizes,
 // checksum mismatch.
 Tile decode_tile(const uint8_t* data, size_t size, const std::string& source);
+
+// Where a tile's bytes go: each layer's payload before and after compression, and the header.
+struct TileEncodingSizes {
+  uint64_t header = 0;
+  uint64_t ndt_raw = 0;
+  uint64_t ndt_compressed = 0;
+  uint64_t intensity_raw = 0;
+  uint64_t intensity_compressed = 0;
+  uint64_t total() const { return header + ndt_compressed + intensity_compressed; }
+};
+TileEncodingSizes tile_encoding_sizes(const Tile& tile, int zstd_level = 3);
 
 // Reads only the header (no decompression, no checksum): for a quick summary of a tile file.
 TileInfo decode_tile_info(const uint8_t* data, size_t size, const std::string& source);
