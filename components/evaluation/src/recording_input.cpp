@@ -80,16 +80,21 @@ void for_each_payload(mcap::IndexedReader& reader, const std::string& path, cons
 }
 
 template <typename M>
+void decode(const mcap::Bytes& data, M& out, const std::string& path, const std::string& topic) {
+  try {
+    msg::deserialize(data, out, "a message");
+  } catch (const std::exception& e) {
+    throw InputError(path + ": topic " + topic + ": cannot decode a " + std::string(msg::TypeSupport<M>::name) + " (" + e.what() + ")");
+  }
+}
+
+template <typename M>
 std::vector<EstimateSample> decode_estimates(mcap::IndexedReader& reader, const std::string& path,
                                              const std::string& topic) {
   std::vector<EstimateSample> out;
   M m;
   for_each_payload(reader, path, topic, [&](const mcap::Bytes& data) {
-    try {
-      msg::deserialize(data, m, "a " + topic + " message");
-    } catch (const std::exception& e) {
-      throw InputError(path + ": " + e.what());
-    }
+    decode(data, m, path, topic);
     out.push_back(from_message(m));
   });
   return out;
@@ -106,11 +111,7 @@ std::vector<TruthSample> read_truth(const std::string& path, const std::string& 
   std::vector<TruthSample> out;
   msg::GroundTruth gt;
   for_each_payload(*reader, path, topic, [&](const mcap::Bytes& data) {
-    try {
-      msg::deserialize(data, gt, "a " + topic + " message");
-    } catch (const std::exception& e) {
-      throw InputError(path + ": " + e.what());
-    }
+    decode(data, gt, path, topic);
     TruthSample s;
     s.stamp = from_msg_time(gt.header().stamp());
     const auto& p = gt.pose().position();

@@ -1,5 +1,6 @@
 #include "milepost/evaluation/report.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -113,7 +114,30 @@ void axis_json(Json& j, const char* name, const AxisMetrics& a, const char* unit
   j.close('}');
 }
 
+struct Tally {
+  uint64_t clips = 0;
+  uint64_t passed = 0;
+};
+
+// Categories in order of first appearance.
+std::vector<std::pair<std::string, Tally>> tally_by_category(const std::vector<ClipReport>& clips) {
+  std::vector<std::pair<std::string, Tally>> out;
+  for (const ClipReport& c : clips) {
+    const std::string cat = clip_category(c.name);
+    auto it = std::find_if(out.begin(), out.end(), [&](const auto& e) { return e.first == cat; });
+    if (it == out.end()) it = out.insert(out.end(), {cat, Tally{}});
+    ++it->second.clips;
+    if (c.evaluation.metrics.passed) ++it->second.passed;
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string clip_category(const std::string& name) {
+  const size_t at = name.find('_');
+  return at == std::string::npos || at == 0 ? name : name.substr(0, at);
+}
 
 std::string clip_table(const ClipReport& clip, const EvaluationConfig& config) {
   const ClipMetrics& m = clip.evaluation.metrics;
@@ -174,6 +198,15 @@ std::string summary_table(const std::vector<ClipReport>& clips, const Evaluation
       << lpad(fixed(100.0 * m.availability, 1), 9) << "  " << (m.passed ? "PASS" : "FAIL") << "\n";
   }
   o << "clips passed: " << passed << " / " << clips.size() << "\n";
+  const auto categories = tally_by_category(clips);
+  if (categories.size() > 1) {
+    o << "by category:";
+    for (size_t i = 0; i < categories.size(); ++i) {
+      o << (i ? ", " : " ") << categories[i].first << " " << categories[i].second.passed << " / "
+        << categories[i].second.clips;
+    }
+    o << "\n";
+  }
   return o.str();
 }
 
@@ -234,6 +267,14 @@ std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig
   j.key("clips").value(static_cast<uint64_t>(clips.size()));
   j.key("passed").value(passed);
   j.key("failed").value(static_cast<uint64_t>(clips.size()) - passed);
+  j.key("categories").open('{');
+  for (const auto& [name, t] : tally_by_category(clips)) {
+    j.key(name).open('{');
+    j.key("clips").value(t.clips);
+    j.key("passed").value(t.passed);
+    j.close('}');
+  }
+  j.close('}');
   j.close('}');
   j.close('}');
   return j.str();

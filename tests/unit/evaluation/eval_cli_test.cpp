@@ -212,7 +212,7 @@ TEST_F(EvalCliTest, PassingRunPrintsTheTableWritesJsonAndPlotAndExitsZero) {
   for (const char* key : {"\"thresholds\":{\"lateral_m\":0.2,\"longitudinal_m\":0.5,\"yaw_deg\":0.3}",
                           "\"name\":\"curve_1\"", "\"passed\":true", "\"estimate_type\":\"milepost::msg::LocalizationOutput\"",
                           "\"frames\":1001", "\"failed_frames\":0", "\"nees\":{\"frames\":1001,\"skipped\":0", "\"status\":{\"ok\":900,\"degraded\":101,\"lost\":0}",
-                          "\"totals\":{\"clips\":1,\"passed\":1,\"failed\":0}"}) {
+                          "\"totals\":{\"clips\":1,\"passed\":1,\"failed\":0,"}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
   }
   EXPECT_NEAR(json_number(json, "\"lateral\":{\"rmse_m\":"), 0.05, 1e-8);
@@ -335,11 +335,15 @@ TEST_F(EvalCliTest, SeveralPairsPrintASummaryWithTotals) {
   EXPECT_NE(r.out.find("good "), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(dir_ / "p_good.png"));
   EXPECT_TRUE(fs::exists(dir_ / "p_bad.png"));
-  EXPECT_NE(slurp(dir_ / "all.json").find("\"totals\":{\"clips\":2,\"passed\":1,\"failed\":1}"), std::string::npos);
+  EXPECT_NE(r.out.find("by category: good 1 / 1, bad 0 / 1"), std::string::npos) << r.out;
+  const std::string json = slurp(dir_ / "all.json");
+  EXPECT_NE(json.find("\"totals\":{\"clips\":2,\"passed\":1,\"failed\":1,\"categories\":{\"good\":{\"clips\":1,\"passed\":1},\"bad\":{\"clips\":1,\"passed\":0}}}"),
+            std::string::npos)
+      << json;
 }
 
 TEST_F(EvalCliTest, SummaryModeEvaluatesEverySubdirectory) {
-  for (const char* clip : {"highway_1", "occlusion_2"}) fs::create_directories(dir_ / "runs" / clip);
+  for (const char* clip : {"highway_1", "highway_2", "occlusion_2"}) fs::create_directories(dir_ / "runs" / clip);
   RunSpec truth_only;
   truth_only.output = false;
   write_run(dir_ / "runs" / "highway_1" / "test.mcap", truth_only);
@@ -347,11 +351,16 @@ TEST_F(EvalCliTest, SummaryModeEvaluatesEverySubdirectory) {
   est.truth = false;
   write_run(dir_ / "runs" / "highway_1" / "run.mcap", est);
   write_run(dir_ / "runs" / "occlusion_2" / "run.mcap", RunSpec{});  // its own truth
+  RunSpec failing;
+  failing.bad_lateral = 0.4;
+  write_run(dir_ / "runs" / "highway_2" / "run.mcap", failing);
   const ToolRun r = run("--summary " + q("runs"));
-  EXPECT_EQ(r.code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("highway_1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("occlusion_2"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("clips passed: 2 / 2"), std::string::npos) << r.out;
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(table_row(r.out, "highway_1 ").find("PASS"), std::string::npos) << r.out;
+  EXPECT_NE(table_row(r.out, "highway_2 ").find("FAIL"), std::string::npos) << r.out;
+  EXPECT_NE(table_row(r.out, "occlusion_2 ").find("PASS"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("clips passed: 2 / 3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("by category: highway 1 / 2, occlusion 1 / 1"), std::string::npos) << r.out;
   EXPECT_EQ(run("--summary " + q("empty_dir_that_is_missing")).code, 2);
 }
 

@@ -101,7 +101,7 @@ struct ClipMetrics {
   AxisMetrics lateral, longitudinal, vertical;  // m
   AxisMetrics yaw;                              // deg
   NeesMetrics nees;
-  StatusCounts status;
+  StatusCounts status;        // over the evaluated frames
   double availability = 0.0;  // share of frames with status OK
   double distance_m = 0.0;    // truth odometer from the first to the last frame
   double duration_s = 0.0;    // first to last frame

@@ -20,9 +20,13 @@ struct ClipReport {
 
 // metric | value | threshold | result, ending with the clip's PASS / FAIL line.
 std::string clip_table(const ClipReport& clip, const EvaluationConfig& config);
-// One row per clip, then "clips passed: N / M".
+// The catalog category of a clip name: the text before the first '_' ("highway_3" -> "highway",
+// "repavement_dots_to_paint_1" -> "repavement"); the whole name when it has none.
+std::string clip_category(const std::string& name);
+
+// One row per clip, then "clips passed: N / M" and, for several categories, the count per category.
 std::string summary_table(const std::vector<ClipReport>& clips, const EvaluationConfig& config);
-// {"thresholds": ..., "clips": [...], "totals": ...}; non-finite numbers as null.
+// {"thresholds": ..., "clips": [...], "totals": {..., "categories": {...}}}; non-finite numbers as null.
 std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig& config);
 
 }  // namespace milepost::evaluation
