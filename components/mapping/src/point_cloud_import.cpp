@@ -59,6 +59,10 @@ PointCloudImportResult import_point_clouds(const std::vector<std::string>& paths
       t.cells = it != textured.end() && it->info.index == t.info.index ? it->cells : std::vector<IntensityCell>{};
     }
   }
+  // The lookup tables index the layers as built; the cells were replaced.
+  if (!any_with || texture) {
+    for (auto& t : tiles) t.build_index();
+  }
   tiles.erase(std::remove_if(tiles.begin(), tiles.end(), [](const Tile& t) { return t.voxels.empty() && t.cells.empty(); }),
               tiles.end());
   result.tiles = std::move(tiles);
