@@ -66,6 +66,20 @@ TEST(FrameErrors, VerticalIsAlongTheTruthsUpAxisAndFailsNothing) {
   EXPECT_FALSE(f.fails());
 }
 
+TEST(FrameErrors, OnAGradeTheErrorsAreAlongThePitchedBodyAxes) {
+  TruthSample t = Road{}.sample(2.0);
+  // A 6% climb heading north-east, with 2 degrees of superelevation.
+  t.orientation = Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(-std::atan(0.06), Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(2.0 * kRad, Eigen::Vector3d::UnitX());
+  const FrameError f = frame_error(t, offset_estimate(t, 0.3, -0.1, 0.1 * kRad, 0.2), {});
+  EXPECT_NEAR(f.longitudinal_m, 0.3, 1e-9);
+  EXPECT_NEAR(f.lateral_m, -0.1, 1e-9);
+  EXPECT_NEAR(f.vertical_m, 0.2, 1e-9);
+  EXPECT_NEAR(f.yaw_rad, 0.1 * kRad, 1e-5);  // heading of the pitched and rolled body x axis
+  EXPECT_FALSE(f.fails());
+}
+
 TEST(FrameErrors, YawErrorWrapsAroundPlusMinusPi) {
   TruthSample t = Road{}.sample(0.0);
   t.orientation = Eigen::AngleAxisd(M_PI - 0.001, Eigen::Vector3d::UnitZ());

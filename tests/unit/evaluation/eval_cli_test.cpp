@@ -362,6 +362,17 @@ TEST_F(EvalCliTest, SummaryModeEvaluatesEverySubdirectory) {
   EXPECT_NE(r.out.find("clips passed: 2 / 3"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("by category: highway 1 / 2, occlusion 1 / 1"), std::string::npos) << r.out;
   EXPECT_EQ(run("--summary " + q("empty_dir_that_is_missing")).code, 2);
+
+  // A clip that cannot be evaluated is named, the others still tabled, and the exit code is 2.
+  fs::create_directories(dir_ / "runs" / "urban_1");
+  RunSpec no_estimates;
+  no_estimates.output = false;
+  write_run(dir_ / "runs" / "urban_1" / "run.mcap", no_estimates);
+  const ToolRun broken = run("--summary " + q("runs"));
+  EXPECT_EQ(broken.code, 2);
+  EXPECT_NE(broken.err.find("clip urban_1: "), std::string::npos) << broken.err;
+  EXPECT_NE(broken.err.find("no topic /localization/output"), std::string::npos) << broken.err;
+  EXPECT_NE(broken.out.find("clips passed: 2 / 3"), std::string::npos) << broken.out;
 }
 
 }  // namespace
