@@ -64,7 +64,11 @@ uint64_t bytes_on_disk(const std::string& dir, const MapManifest& manifest) {
 int cmd_build(const std::vector<std::string>& argv) {
   cli::ArgParser args(std::string(kProgram) + " build",
                       "Build a map from recorded drives. Each LiDAR point is placed with the ground-truth pose at "
-                      "its own measurement time (deskewed); every drive goes into one map.");
+                      "its own measurement time (deskewed); every drive goes into one map. Where two or more "
+                      "drives cover a place, a voxel only one of them saw (a parked or passing truck, traffic) is "
+                      "left out of both layers: a drive covers a voxel when it observed the voxel's column at "
+                      "the voxel's height or lower; a voxel stays when at least --min-drives of the drives "
+                      "covering it saw it (a place covered by one drive is kept as is).");
   const DriveMapOptions d;
   args.option("drive", "FILE.mcap", "a recorded drive (repeat for several)", std::nullopt, true)
       .option("out", "DIR", "the map directory to write")
@@ -74,6 +78,10 @@ int cmd_build(const std::vector<std::string>& argv) {
       .option("max-range", "M", "skip points farther than this from the sensor, m", fixed(d.max_range_m, 1))
       .option("max-height", "M", "skip points higher than this above the truck, m", fixed(d.max_height_m, 1))
       .option("scan-stride", "N", "use every N-th scan", std::to_string(d.scan_stride))
+      .option("min-drives", "N",
+              "keep a voxel seen by at least N of the drives covering it (1: keep everything; needs two or "
+              "more drives to have an effect; each drive is then read twice)",
+              "2")
       .epilog("example:\n  milepost-map build --drive clips/highway_1/mapping.mcap --out maps/highway_1");
   if (!args.parse(argv)) return 0;
   const std::vector<std::string> drives = args.get_all("drive");
@@ -88,6 +96,9 @@ int cmd_build(const std::vector<std::string>& argv) {
   const long long stride = args.get_int("scan-stride");
   if (stride < 1 || stride > std::numeric_limits<int>::max()) throw cli::UsageError("--scan-stride: must be >= 1");
   options.scan_stride = static_cast<int>(stride);
+  const long long min_drives = args.get_int("min-drives");
+  if (min_drives < 1 || min_drives > 64) throw cli::UsageError("--min-drives: must be 1..64");
+  if (drives.size() > 64) throw cli::UsageError("--drive: at most 64 drives");
   const long long zone = args.get_int("utm-zone");
   if (zone < 1 || zone > 60) throw cli::UsageError("--utm-zone: must be 1..60");
   MapBuilder builder = [&] {
@@ -101,14 +112,24 @@ int cmd_build(const std::vector<std::string>& argv) {
   ManifestInfo info;
   info.utm_zone = static_cast<int>(zone);
   info.build_time = args.get("build-time");
+  const MergedDrivesStats merged = add_drives(builder, drives, options, static_cast<uint32_t>(min_drives));
   for (size_t i = 0; i < drives.size(); ++i) {
-    DriveMapStats stats;
-    add_drive(builder, drives[i], options, &stats);
+    const DriveMapStats& stats = merged.drives[i];
     info.source_drives.push_back(fs::path(drives[i]).filename().string());
     std::cout << "drive " << (i + 1) << "/" << drives.size() << " " << drives[i] << ": " << stats.scans
               << " scans, " << stats.poses << " poses, " << stats.points_added << " points added ("
               << stats.points_out_of_range << " beyond range, " << stats.points_too_high << " too high, "
-              << stats.points_outside_poses << " outside the poses)" << std::endl;
+              << stats.points_outside_poses << " outside the poses, " << stats.points_excluded
+              << " left out by the merge)" << std::endl;
+  }
+  if (merged.merged) {
+    const MapBuilder::MergeStats& m = merged.merge;
+    std::cout << "merge (--min-drives " << min_drives << "): " << m.voxels_excluded << " of " << m.voxels_observed
+              << " voxels dropped as seen by too few of the drives covering them (" << m.voxels_excluded_single
+              << " seen by one drive only; " << m.voxels_multiply_covered << " covered by two or more drives), "
+              << builder.points_excluded() << " points left out" << std::endl;
+  } else if (drives.size() > 1) {
+    std::cout << "merge: off (--min-drives 1), every point of every drive kept" << std::endl;
   }
   const std::vector<Tile> tiles = builder.build();
   if (tiles.empty()) throw std::runtime_error("the drives gave no map content (no voxel or cell has enough points)");

@@ -117,5 +117,45 @@ TEST_F(MapCliTest, MissingDriveExitsOne) {
   EXPECT_EQ(r.code, 1) << r.out;
 }
 
+TEST_F(MapCliTest, BuildFromTwoDrivesLeavesOutATruckOnlyOneSawAndCountsIt) {
+  test::SyntheticDrive with_truck;
+  with_truck.truck = true;
+  test::SyntheticDrive empty_shoulder;
+  empty_shoulder.start_east = 500190.0;
+  write_synthetic_drive((dir_ / "a.mcap").string(), with_truck);
+  write_synthetic_drive((dir_ / "b.mcap").string(), empty_shoulder);
+  const std::string drives = "build --drive " + q(dir_ / "a.mcap") + " --drive " + q(dir_ / "b.mcap");
+  auto truck_voxels = [&](const fs::path& map) {
+    const MapManifest m = read_manifest(map.string());
+    int n = 0;
+    for (const ManifestTile& e : m.tiles) {
+      const Tile t = read_map_tile(map.string(), m, e);
+      for (const NdtVoxel& v : t.voxels) {
+        const Eigen::Vector3d w = t.info.origin + v.mean;
+        n += w.x() > with_truck.truck_east0 && w.x() < with_truck.truck_east1 && w.y() > with_truck.truck_north0 &&
+             w.y() < with_truck.truck_north1 + 0.1 && w.z() > with_truck.truck_bottom - 0.1;
+      }
+    }
+    return n;
+  };
+
+  const ToolRun merged = run_tool(drives + " --out " + q(dir_ / "merged"));
+  ASSERT_EQ(merged.code, 0) << merged.out;
+  EXPECT_NE(merged.out.find("merge (--min-drives 2): "), std::string::npos) << merged.out;
+  EXPECT_EQ(merged.out.find("merge (--min-drives 2): 0 of"), std::string::npos) << merged.out;
+  EXPECT_NE(merged.out.find(" seen by one drive only"), std::string::npos) << merged.out;
+  EXPECT_EQ(truck_voxels(dir_ / "merged"), 0);
+
+  const ToolRun plain = run_tool(drives + " --min-drives 1 --out " + q(dir_ / "plain"));
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  EXPECT_NE(plain.out.find("merge: off"), std::string::npos) << plain.out;
+  EXPECT_GT(truck_voxels(dir_ / "plain"), 20);
+
+  EXPECT_EQ(run_tool(drives + " --min-drives 0 --out " + q(dir_ / "bad")).code, 2);
+  const ToolRun help = run_tool("build --help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("--min-drives"), std::string::npos) << help.out;
+}
+
 }  // namespace
 }  // namespace milepost::mapping
