@@ -44,6 +44,7 @@ bench: build
 	$(BUILD_DIR)/bin/milepost-bench-recorder
 	$(BUILD_DIR)/bin/milepost-bench-sim
 	$(BUILD_DIR)/bin/milepost-bench-map
+	$(BUILD_DIR)/bin/milepost-bench-point-cloud
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR).configure.log

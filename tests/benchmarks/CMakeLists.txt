@@ -14,3 +14,8 @@ milepost_warnings(milepost-bench-sim)
 add_executable(milepost-bench-map bench_map_main.cpp)
 target_link_libraries(milepost-bench-map PRIVATE milepost_mapping milepost_sim_clip milepost_common)
 milepost_warnings(milepost-bench-map)
+
+add_executable(milepost-bench-point-cloud bench_point_cloud_main.cpp)
+target_link_libraries(milepost-bench-point-cloud PRIVATE milepost_mapping milepost_common)
+target_include_directories(milepost-bench-point-cloud PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/mapping)
+milepost_warnings(milepost-bench-point-cloud)

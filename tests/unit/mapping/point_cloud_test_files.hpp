@@ -74,7 +74,12 @@ inline void put(std::vector<uint8_t>* out, const FieldSpec& f, double v, bool bi
 inline std::string ascii_value(const FieldSpec& f, double v) {
   char buf[64];
   if (f.type == 'F') {
-    std::snprintf(buf, sizeof buf, "%.17g", f.size == 4 ? static_cast<double>(static_cast<float>(v)) : v);
+    // 9 significant digits carry a float exactly, 17 a double.
+    if (f.size == 4) {
+      std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(static_cast<float>(v)));
+    } else {
+      std::snprintf(buf, sizeof buf, "%.17g", v);
+    }
   } else {
     std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v));
   }
