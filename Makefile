@@ -45,6 +45,7 @@ bench: build
 	$(BUILD_DIR)/bin/milepost-bench-sim
 	$(BUILD_DIR)/bin/milepost-bench-map
 	$(BUILD_DIR)/bin/milepost-bench-point-cloud
+	$(BUILD_DIR)/bin/milepost-bench-eskf
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR).configure.log

@@ -19,3 +19,8 @@ add_executable(milepost-bench-point-cloud bench_point_cloud_main.cpp)
 target_link_libraries(milepost-bench-point-cloud PRIVATE milepost_mapping milepost_common)
 target_include_directories(milepost-bench-point-cloud PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/mapping)
 milepost_warnings(milepost-bench-point-cloud)
+
+add_executable(milepost-bench-eskf bench_eskf_main.cpp)
+target_link_libraries(milepost-bench-eskf PRIVATE milepost_eskf milepost_sim)
+target_include_directories(milepost-bench-eskf PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/eskf)
+milepost_warnings(milepost-bench-eskf)

@@ -280,7 +280,7 @@ bool Eskf::on_pose(TimeNs t, const Vector3d& p, const Matrix3d& R, const Matrix6
     m.R = R;
     m.cov = cov;
     start_poses_.push_back(m);
-    while (start_poses_.size() > 2) start_poses_.pop_front();
+    while (start_poses_.size() > 4) start_poses_.pop_front();
     return true;
   }
   if (t <= history_.front().t) {
@@ -375,10 +375,15 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
       course_std = std::max(std::sqrt(2.0) * f1.h_std / dist, b.min_yaw_std_deg * kDeg);
     }
   }
-  if (!start_poses_.empty() && !fresh(start_poses_.back().t)) start_poses_.clear();
-  if (start_poses_.size() == 2 && !v) {
-    const PoseMeasurement& a = start_poses_.front();
-    const PoseMeasurement& c = start_poses_.back();
+  // Poses may arrive ahead of the IMU sample of their stamp: those wait; stale ones go.
+  while (!start_poses_.empty() && t - start_poses_.front().t > max_age) start_poses_.pop_front();
+  std::vector<const PoseMeasurement*> usable;
+  for (const PoseMeasurement& m : start_poses_) {
+    if (m.t <= t) usable.push_back(&m);
+  }
+  if (usable.size() >= 2 && !v) {
+    const PoseMeasurement& a = *usable[usable.size() - 2];
+    const PoseMeasurement& c = *usable.back();
     const double dt = to_seconds(c.t - a.t);
     if (dt > 0.0) {
       v = (c.p - a.p) / dt;
@@ -391,8 +396,8 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
   NominalState x;
   ErrorCovariance P = ErrorCovariance::Zero();
   TimeNs t_source = 0;
-  if (!start_poses_.empty()) {
-    const PoseMeasurement& m = start_poses_.back();
+  if (!usable.empty()) {
+    const PoseMeasurement& m = *usable.back();
     x.p = m.p;
     x.R = m.R;
     P.block<3, 3>(kP, kP) = m.cov.block<3, 3>(0, 0);
@@ -424,7 +429,12 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
   P.block<3, 3>(kBa, kBa) = Matrix3d::Identity() * sa * sa;
   start(t, x, P, gyro, accel);
   fixes_.clear();
-  start_poses_.clear();
+  // Poses stamped after the start (they arrived ahead of the IMU) are regular updates.
+  std::deque<PoseMeasurement> ahead;
+  ahead.swap(start_poses_);
+  for (const PoseMeasurement& m : ahead) {
+    if (m.t > t) on_pose(m.t, m.p, m.R, m.cov);
+  }
   return true;
 }
 
