@@ -141,6 +141,17 @@ int main(int argc, char** argv) {
       sizes.intensity_raw += s.intensity_raw;
       sizes.intensity_compressed += s.intensity_compressed;
     }
+    // For comparison only: the intensity layer without its one-point cells (33% of the cells of
+    // a highway drive, mostly far from the sensor), as intensity.min_points = 2 would build it.
+    uint64_t intensity_min2 = 0, cells_min2 = 0;
+    for (const Tile& t : tiles) {
+      Tile thinned{t.info, {}, {}};
+      for (const IntensityCell& c : t.cells) {
+        if (c.count >= 2) thinned.cells.push_back(c);
+      }
+      cells_min2 += thinned.cells.size();
+      intensity_min2 += tile_encoding_sizes(thinned).intensity_compressed;
+    }
     uint64_t on_disk = fs::file_size(map_dir / kManifestFileName);
     uint64_t voxels = 0, cells = 0;
     for (const ManifestTile& t : manifest.tiles) {
@@ -234,6 +245,10 @@ int main(int argc, char** argv) {
     const double total_mb_km = mb(on_disk) / km;
     std::printf("%-34s %12s %12.2f %12s  %s\n", "total on disk (tiles + manifest)", "", total_mb_km, "<= 10",
                 total_mb_km <= 10.0 ? "met" : "NOT met");
+    std::printf("for comparison, cells of >= 2 points only (intensity.min_points 2): %llu cells, intensity %.2f MB/km, "
+                "total %.2f MB/km\n",
+                static_cast<unsigned long long>(cells_min2), mb(intensity_min2) / km,
+                total_mb_km - mb(sizes.intensity_compressed) / km + mb(intensity_min2) / km);
     std::printf("bytes per voxel stored %.1f, per cell stored %.2f\n",
                 static_cast<double>(sizes.ndt_compressed) / std::max<uint64_t>(voxels, 1),
                 static_cast<double>(sizes.intensity_compressed) / std::max<uint64_t>(cells, 1));

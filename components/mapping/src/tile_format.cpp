@@ -124,11 +124,6 @@ uint32_t zigzag32(int32_t v) {
   return (static_cast<uint32_t>(v) << 1) ^ static_cast<uint32_t>(-static_cast<int32_t>(static_cast<uint32_t>(v) >> 31));
 }
 int32_t unzigzag32(uint32_t u) { return static_cast<int32_t>((u >> 1) ^ (~(u & 1u) + 1u)); }
-uint16_t zigzag16(int32_t v) {  // v in [-65535, 65535] taken modulo 2^16
-  const int16_t w = static_cast<int16_t>(static_cast<uint16_t>(v));
-  return static_cast<uint16_t>((static_cast<uint16_t>(w) << 1) ^ (w < 0 ? 0xffffu : 0u));
-}
-uint16_t unzigzag16(uint16_t u) { return static_cast<uint16_t>((u >> 1) ^ ((u & 1u) ? 0xffffu : 0u)); }
 
 std::vector<uint8_t> encode_ndt_layer(const Tile& tile) {
   const std::vector<NdtVoxel>& v = tile.voxels;
@@ -192,6 +187,25 @@ void decode_ndt_layer(const uint8_t* p, const TileInfo& info, std::vector<NdtVox
   }
 }
 
+// Cells grouped by point count for the mean and stddev planes: a cell's count says much about
+// the low bits of its quantized statistics (one point: a whole reading and no spread; two: halves),
+// which zstd finds when like cells lie together.
+constexpr int kCountClasses = 7;
+int count_class(uint16_t count) {
+  if (count <= 1) return 0;
+  if (count <= 4) return count - 1;
+  if (count <= 8) return 4;
+  if (count <= 16) return 5;
+  return 6;
+}
+
+// Positions of the cells of each count class, in cell order.
+std::vector<std::vector<uint32_t>> cells_by_class(const std::vector<IntensityCell>& c) {
+  std::vector<std::vector<uint32_t>> out(kCountClasses);
+  for (size_t i = 0; i < c.size(); ++i) out[static_cast<size_t>(count_class(c[i].count))].push_back(static_cast<uint32_t>(i));
+  return out;
+}
+
 std::vector<uint8_t> encode_intensity_layer(const Tile& tile, int64_t side) {
   const std::vector<IntensityCell>& c = tile.cells;
   const size_t n = c.size();
@@ -203,10 +217,10 @@ std::vector<uint8_t> encode_intensity_layer(const Tile& tile, int64_t side) {
     out[bit / 8] = static_cast<uint8_t>(out[bit / 8] | (1u << (bit % 8)));
   }
   put_planes<uint16_t>(&out, n, [&](size_t i) { return c[i].count; });
-  put_planes<uint16_t>(&out, n, [&](size_t i) {
-    return zigzag16(static_cast<int32_t>(c[i].mean_q) - (i > 0 ? c[i - 1].mean_q : 0));
-  });
-  put_planes<uint16_t>(&out, n, [&](size_t i) { return c[i].stddev_q; });
+  for (const std::vector<uint32_t>& group : cells_by_class(c)) {
+    put_planes<uint16_t>(&out, group.size(), [&](size_t i) { return c[group[i]].mean_q; });
+    put_planes<uint16_t>(&out, group.size(), [&](size_t i) { return c[group[i]].stddev_q; });
+  }
   return out;
 }
 
@@ -229,12 +243,15 @@ bool decode_intensity_layer(const uint8_t* p, int64_t side, std::vector<Intensit
   }
   if (k != n) return false;
   const uint8_t* values = p + bitmap_bytes(side);
-  uint16_t mean = 0;
-  for (size_t i = 0; i < n; ++i) {
-    c[i].count = get_plane<uint16_t>(values, n, i);
-    mean = static_cast<uint16_t>(mean + unzigzag16(get_plane<uint16_t>(values + 2 * n, n, i)));
-    c[i].mean_q = mean;
-    c[i].stddev_q = get_plane<uint16_t>(values + 4 * n, n, i);
+  for (size_t i = 0; i < n; ++i) c[i].count = get_plane<uint16_t>(values, n, i);
+  values += 2 * n;
+  for (const std::vector<uint32_t>& group : cells_by_class(c)) {
+    const size_t g = group.size();
+    for (size_t i = 0; i < g; ++i) {
+      c[group[i]].mean_q = get_plane<uint16_t>(values, g, i);
+      c[group[i]].stddev_q = get_plane<uint16_t>(values + 2 * g, g, i);
+    }
+    values += 4 * g;
   }
   return true;
 }

@@ -266,21 +266,24 @@ TEST(TileFormat, WrongMagicAndVersionAreRefused) {
   write_bytes(path, bad_magic);
   EXPECT_THAT(error_of(path), HasSubstr("bad magic"));
   std::vector<uint8_t> bad_version = good;
-  bad_version[8] = 3;
+  bad_version[8] = 4;
   write_bytes(path, bad_version);
-  EXPECT_THAT(error_of(path), HasSubstr("unsupported format version 3"));
+  EXPECT_THAT(error_of(path), HasSubstr("unsupported format version 4"));
   std::remove(path.c_str());
 }
 
-TEST(TileFormat, Version1FilesAreRefusedWithARebuildHint) {
-  std::vector<uint8_t> old = encode_tile(sample_tile());
-  old[8] = 1;
-  const std::string path = temp_path("version1.mpt");
-  write_bytes(path, old);
-  const std::string error = error_of(path);
-  EXPECT_THAT(error, HasSubstr(path));
-  EXPECT_THAT(error, HasSubstr("unsupported format version 1 (this build reads 2; rebuild the map"));
-  std::remove(path.c_str());
+TEST(TileFormat, OlderVersionFilesAreRefusedWithARebuildHint) {
+  for (uint8_t version : {1, 2}) {
+    std::vector<uint8_t> old = encode_tile(sample_tile());
+    old[8] = version;
+    const std::string path = temp_path("old_version.mpt");
+    write_bytes(path, old);
+    const std::string error = error_of(path);
+    EXPECT_THAT(error, HasSubstr(path));
+    EXPECT_THAT(error, HasSubstr("unsupported format version " + std::to_string(version) +
+                                 " (this build reads 3; rebuild the map"));
+    std::remove(path.c_str());
+  }
 }
 
 TEST(TileFormat, MissingFileIsRefusedNamingTheFile) {

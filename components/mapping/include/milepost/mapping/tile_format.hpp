@@ -1,9 +1,9 @@
 #pragma once
-// The on-disk tile format (version 2). All integers and floats little-endian.
+// The on-disk tile format (version 3). All integers and floats little-endian.
 //
 //   header, 152 bytes, not compressed:
 //     0  char[8]  magic "MPTILE\0\1"
-//     8  u32      format version (2); version 1 files are refused (rebuild the map)
+//     8  u32      format version (3); older files are refused (rebuild the map)
 //    12  u32      header size in bytes (152)
 //    16  i32 x2   tile index (x, y)
 //    24  f64 x3   tile origin (easting, northing, up), m
@@ -32,8 +32,9 @@
 //   intensity layer, one zstd frame; uncompressed:
 //     occupancy bitmap of the tile's n x n cells (n = tile size / cell size), row-major (y, then
 //     x), bit i of the bitmap in bit (i % 8) of byte i / 8
-//     then, for the occupied cells in that order, as byte planes:
-//     u16 count, u16 zigzag of mean * 256 minus the previous cell's, u16 stddev * 256
+//     then, as byte planes: u16 point count of every occupied cell in that order; then, for each
+//     count class (1, 2, 3, 4, 5-8, 9-16, 17+; 0 counts as 1) in turn, u16 mean * 256 and then
+//     u16 stddev * 256 of that class's cells in cell order
 //   (quantization as in intensity_cell.hpp: the cells round-trip exactly)
 #include "milepost/mapping/tile.hpp"
 
@@ -44,7 +45,7 @@
 
 namespace milepost::mapping {
 
-constexpr uint32_t kTileFormatVersion = 2;
+constexpr uint32_t kTileFormatVersion = 3;
 constexpr size_t kTileHeaderSize = 152;
 
 // Throws std::invalid_argument when the tile cannot be represented: a voxel x or y index or a cell
