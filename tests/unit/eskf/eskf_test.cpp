@@ -360,3 +360,27 @@ TEST(Eskf, StateAtInterpolatesBetweenSteps) {
 
 }  // namespace
 }  // namespace milepost::eskf
+
+namespace milepost::eskf {
+namespace {
+
+using namespace milepost::eskf::testing;
+
+TEST(Eskf, LongImuGapRestartsTheFilterAndShortOnesAreCounted) {
+  const sim::DriveLog log = drive(6.0);
+  const sim::ImuSpec imu;
+  Eskf f(config_for(imu));
+  const Stream s = make_stream(log, imu, 13, 0.05, 0.1, 0.0);
+  start_at_truth(f, log, s.imu.front());
+  for (size_t i = 1; i < 100; ++i) f.on_imu(s.events[i].imu);
+  f.on_imu(s.events[110].imu);  // 0.11 s: a gap, still propagated
+  EXPECT_EQ(f.counters().imu_gaps, 1u);
+  EXPECT_TRUE(f.started());
+  f.on_imu(s.events[300].imu);  // 1.9 s: beyond imu.reset_gap_s
+  EXPECT_EQ(f.counters().resets, 1u);
+  EXPECT_FALSE(f.started());
+  EXPECT_EQ(f.status().reason, msg::REASON_NOT_INITIALIZED);
+}
+
+}  // namespace
+}  // namespace milepost::eskf
