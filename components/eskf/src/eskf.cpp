@@ -272,8 +272,8 @@ bool Eskf::on_lidar_pose(const msg::LidarPose& pose) {
 
 bool Eskf::on_pose(TimeNs t, const Vector3d& p, const Matrix3d& R, const Matrix6d& cov) {
   if (!started()) {
-    if (!config_.bootstrap.use_lidar_pose) return false;
     ++counters_.lidar_before_start;
+    if (!config_.bootstrap.use_lidar_pose) return false;
     PoseMeasurement m;
     m.t = t;
     m.p = p;

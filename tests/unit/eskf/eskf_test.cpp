@@ -384,3 +384,51 @@ TEST(Eskf, LongImuGapRestartsTheFilterAndShortOnesAreCounted) {
 
 }  // namespace
 }  // namespace milepost::eskf
+
+namespace milepost::eskf {
+namespace {
+
+// Variance of the position along a horizontal direction after one update from a pose that is
+// sure laterally (0.01 m) and unsure longitudinally (1 m), the shape of a highway match.
+double variance_along(const std::string& frame, const Eigen::Vector2d& direction) {
+  EskfConfig cfg;
+  cfg.lidar.covariance_frame = frame;
+  cfg.lidar.gating = false;
+  Eskf f(cfg);
+  NominalState x;
+  x.p = Eigen::Vector3d(620000.0, 3460000.0, 150.0);
+  x.R = so3::exp(Eigen::Vector3d(0.0, 0.0, 0.9));
+  const ErrorCovariance P = ErrorCovariance::Identity();
+  f.start(0, x, P, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
+  f.on_imu(10'000'000, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
+  msg::LidarPose pose;
+  pose.header().stamp(to_msg_time(10'000'000));
+  pose.pose().position().x(x.p.x());
+  pose.pose().position().y(x.p.y());
+  pose.pose().position().z(x.p.z());
+  const Eigen::Quaterniond q(x.R);
+  pose.pose().orientation().x(q.x());
+  pose.pose().orientation().y(q.y());
+  pose.pose().orientation().z(q.z());
+  pose.pose().orientation().w(q.w());
+  const double var[6] = {1.0, 1e-4, 0.01, 1e-6, 1e-6, 1e-6};
+  for (int i = 0; i < 6; ++i) pose.covariance()[static_cast<size_t>(i * 7)] = var[i];
+  EXPECT_TRUE(f.on_lidar_pose(pose));
+  EXPECT_EQ(f.counters().lidar_accepted, 1u);
+  const Eigen::Vector2d d = direction.normalized();
+  return d.dot(f.covariance().block<2, 2>(kP, kP) * d);
+}
+
+TEST(Eskf, PoseCovarianceIsReadInTheConfiguredFrame) {
+  const double yaw = 0.9;
+  const Eigen::Vector2d lateral(-std::sin(yaw), std::cos(yaw));
+  // Body (the IDL's right perturbation): the sure axis is the truck's lateral one.
+  EXPECT_LT(variance_along("body", lateral), 2e-4);
+  EXPECT_GT(variance_along("body", Eigen::Vector2d(std::cos(yaw), std::sin(yaw))), 0.4);
+  // World: the sure axis is UTM north.
+  EXPECT_LT(variance_along("world", Eigen::Vector2d(0.0, 1.0)), 2e-4);
+  EXPECT_GT(variance_along("world", lateral), 0.1);
+}
+
+}  // namespace
+}  // namespace milepost::eskf

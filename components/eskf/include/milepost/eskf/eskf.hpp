@@ -45,7 +45,7 @@ struct EskfCounters {
   uint64_t lidar_rejected_invalid = 0;     // NaN, bad quaternion, covariance not positive
   uint64_t lidar_rejected_status = 0;      // the localizer said LOST (or DEGRADED, if not accepted)
   uint64_t lidar_rejected_duplicate = 0;   // a second pose with the same stamp
-  uint64_t lidar_before_start = 0;         // kept for the bootstrap
+  uint64_t lidar_before_start = 0;         // before the start (kept for it if use_lidar_pose)
   uint64_t delayed_updates = 0;            // updates that rewound the history
   uint64_t replayed_imu_steps = 0;
   uint64_t gnss_received = 0;
