@@ -432,3 +432,63 @@ TEST(Eskf, PoseCovarianceIsReadInTheConfiguredFrame) {
 
 }  // namespace
 }  // namespace milepost::eskf
+
+namespace milepost::eskf {
+namespace {
+
+using namespace milepost::eskf::testing;
+
+msg::GnssFix fix_message(const sim::GnssSample& g) {
+  msg::GnssFix m;
+  m.header().stamp(to_msg_time(g.t));
+  m.fix_type(g.fix ? msg::GNSS_SINGLE : msg::GNSS_NO_FIX);
+  m.latitude(g.latitude);
+  m.longitude(g.longitude);
+  m.altitude(g.altitude);
+  m.position_covariance()[0] = m.position_covariance()[4] = g.horizontal_sigma * g.horizontal_sigma;
+  m.position_covariance()[8] = g.vertical_sigma * g.vertical_sigma;
+  return m;
+}
+
+TEST(Eskf, StartsFromNoisyGnssThenLidarPosesBringItToOk) {
+  const sim::DriveLog log = drive(15.0);
+  const sim::ImuSpec imu;
+  EskfConfig cfg = config_for(imu);
+  cfg.bootstrap.use_lidar_pose = false;  // the localizer needs a prior first
+  Eskf f(cfg);
+  Stream s = make_stream(log, imu, 14, 0.05, 0.1);
+  const TimeNs t0 = s.imu.front().t;
+  // LiDAR poses only from 4 s on, as if the localizer started from the GNSS prior.
+  s.events.erase(std::remove_if(s.events.begin(), s.events.end(),
+                                [&](const Event& e) {
+                                  return !e.is_imu && from_msg_time(e.pose.header().stamp()) < t0 + 4'000'000'000;
+                                }),
+                 s.events.end());
+  const std::vector<sim::GnssSample> fixes = sim::simulate_gnss(log.truth, sim::GnssSpec{}, 14);
+  size_t next_fix = 0;
+  msg::LocalizationStatus at_start = msg::STATUS_OK;
+  for (const Event& e : s.events) {
+    const TimeNs arrival = e.arrival;
+    while (next_fix < fixes.size() && fixes[next_fix].t <= arrival) f.on_gnss(fix_message(fixes[next_fix++]));
+    const bool was_started = f.started();
+    feed(f, e);
+    if (!was_started && f.started()) {
+      at_start = f.status().status;
+      const sim::TruthState truth = sim::interpolate(log.truth, f.time());
+      // Metre-level GNSS: the start is within a few sigma of the truth.
+      EXPECT_LT((f.state().p - truth.position).head<2>().norm(), 5.0);
+      EXPECT_LT(std::abs(yaw_error_deg(f.state(), truth)), 10.0);
+    }
+  }
+  ASSERT_TRUE(f.started());
+  EXPECT_EQ(f.bootstrap_source(), BootstrapSource::GnssCourse);
+  EXPECT_NE(at_start, msg::STATUS_OK);
+  EXPECT_EQ(f.counters().lidar_rejected(), 0u);
+  const sim::TruthState truth = sim::interpolate(log.truth, f.time());
+  EXPECT_LT((f.state().p - truth.position).head<2>().norm(), 0.1);
+  EXPECT_LT(std::abs(yaw_error_deg(f.state(), truth)), 0.15);
+  EXPECT_EQ(f.status().status, msg::STATUS_OK);
+}
+
+}  // namespace
+}  // namespace milepost::eskf
