@@ -84,7 +84,9 @@ struct Accuracy {
 };
 
 // 60 s with 10 Hz poses (50-100 ms late), then a 10 s outage.
-Accuracy measure(const std::string& grade, bool biases, int seeds) {
+// Bias states off, and optionally the white-noise densities inflated to cover the bias
+// (q^2 + sigma_b^2 * 1 s: the bias as if it decorrelated within a second).
+Accuracy measure(const std::string& grade, bool biases, bool inflated, int seeds) {
   Accuracy a;
   size_t n = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
@@ -92,6 +94,10 @@ Accuracy measure(const std::string& grade, bool biases, int seeds) {
     const sim::ImuSpec imu = sim::ImuSpec::grade(grade);
     EskfConfig cfg = config_for(imu);
     cfg.estimate_gyro_bias = cfg.estimate_accel_bias = biases;
+    if (inflated) {
+      cfg.imu.gyro_noise_density = std::hypot(cfg.imu.gyro_noise_density, cfg.imu.gyro_bias_init_std);
+      cfg.imu.accel_noise_density = std::hypot(cfg.imu.accel_noise_density, cfg.imu.accel_bias_init_std);
+    }
     Eskf f(cfg);
     const Stream s = make_stream(log, imu, static_cast<uint64_t>(seed) * 101, 0.05, 0.1, 60.0);
     start_at_truth(f, log, s.imu.front());
@@ -121,14 +127,17 @@ Accuracy measure(const std::string& grade, bool biases, int seeds) {
 }
 
 void bias_study(int seeds) {
-  std::printf("\nBias states on/off by IMU grade (%d seeds; 60 s of 10 Hz LiDAR poses 50-100 ms late, then 10 s without)\n",
+  std::printf("\nBias states on/off by IMU grade (%d seeds; 60 s of 10 Hz LiDAR poses 50-100 ms late, then 10 s without;\n"
+              "off+q: off, with the noise densities inflated by the bias spread)\n",
               seeds);
-  std::printf("  %-11s %-6s %14s %14s %10s %10s %17s %17s\n", "grade", "biases", "rms horiz (m)", "rms yaw (deg)",
+  std::printf("  %-11s %-9s %14s %14s %10s %10s %17s %17s\n", "grade", "biases", "rms horiz (m)", "rms yaw (deg)",
               "NEES (9)", "rejected", "outage horiz (m)", "outage yaw (deg)");
   for (const char* grade : {"navigation", "tactical", "automotive"}) {
-    for (bool biases : {false, true}) {
-      const Accuracy a = measure(grade, biases, seeds);
-      std::printf("  %-11s %-6s %14.4f %14.4f %10.2f %10.1f %17.3f %17.3f\n", grade, biases ? "on" : "off",
+    for (int mode = 0; mode < 3; ++mode) {
+      const bool biases = mode == 2, inflated = mode == 1;
+      const Accuracy a = measure(grade, biases, inflated, seeds);
+      std::printf("  %-11s %-9s %14.4f %14.4f %10.2f %10.1f %17.3f %17.3f\n", grade,
+                  biases ? "on" : inflated ? "off+q" : "off",
                   a.rms_horizontal, a.rms_yaw_deg, a.nees, a.rejected, a.outage_horizontal, a.outage_yaw_deg);
     }
   }
