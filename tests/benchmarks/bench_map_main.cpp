@@ -202,6 +202,14 @@ int main(int argc, char** argv) {
     };
     const auto voxel_direct = rate([&](size_t i) { return locals[i].tile && locals[i].tile->find_voxel(locals[i].voxel); });
     const auto cell_direct = rate([&](size_t i) { return locals[i].tile && locals[i].tile->find_cell(locals[i].cell); });
+    // The binary search the tables replace, on the same queries.
+    const auto voxel_sorted =
+        rate([&](size_t i) { return locals[i].tile && locals[i].tile->find_voxel_sorted(locals[i].voxel); });
+    const auto cell_sorted =
+        rate([&](size_t i) { return locals[i].tile && locals[i].tile->find_cell_sorted(locals[i].cell); });
+    if (voxel_sorted.second != voxel_direct.second || cell_sorted.second != cell_direct.second) {
+      throw std::runtime_error("the lookup tables and the binary search disagree");
+    }
 
     TileCacheOptions co;
     co.radius_m = 1e6;
@@ -261,6 +269,8 @@ int main(int argc, char** argv) {
                 voxel_direct.second * 100);
     std::printf("  %-40s %10.1f M/s (%.0f%% occupied)\n", "Tile::find_cell", cell_direct.first / 1e6,
                 cell_direct.second * 100);
+    std::printf("  %-40s %10.1f M/s\n", "Tile::find_voxel_sorted (binary search)", voxel_sorted.first / 1e6);
+    std::printf("  %-40s %10.1f M/s\n", "Tile::find_cell_sorted (binary search)", cell_sorted.first / 1e6);
     std::printf("  %-40s %10.1f M/s\n", "TileCache::tile_at + find_voxel", voxel_cache.first / 1e6);
     std::printf("  %-40s %10.1f M/s\n", "TileCache::tile_at + find_cell", cell_cache.first / 1e6);
     if (!a.has("keep")) {

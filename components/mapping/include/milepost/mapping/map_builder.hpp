@@ -6,7 +6,6 @@
 
 #include <cstdint>
 #include <map>
-#include <unordered_set>
 #include <memory>
 #include <vector>
 
