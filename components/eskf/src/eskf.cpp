@@ -381,7 +381,8 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
   for (const PoseMeasurement& m : start_poses_) {
     if (m.t <= t) usable.push_back(&m);
   }
-  if (usable.size() >= 2 && !v) {
+  // Two poses give a far better velocity than metre-level fixes a second apart.
+  if (usable.size() >= 2) {
     const PoseMeasurement& a = *usable[usable.size() - 2];
     const PoseMeasurement& c = *usable.back();
     const double dt = to_seconds(c.t - a.t);
