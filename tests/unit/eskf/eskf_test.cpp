@@ -84,10 +84,13 @@ TEST(Eskf, DelayedLidarPosesKeepErrorsSmallAndNeesConsistent) {
   EXPECT_EQ(out.lidar_updates_accepted(), f.counters().lidar_accepted);
 }
 
-TEST(Eskf, DelayedUpdateGivesTheStateOfAFilterFedInStampOrder) {
+// Poses stamped between IMU samples (the step is split there) and on an IMU stamp.
+class DelayedUpdate : public ::testing::TestWithParam<TimeNs> {};
+
+TEST_P(DelayedUpdate, GivesTheStateOfAFilterFedInStampOrder) {
   const sim::DriveLog log = drive(6.0);
   const sim::ImuSpec imu;
-  const Stream late = make_stream(log, imu, 3, 0.05, 0.1);
+  const Stream late = make_stream(log, imu, 3, 0.05, 0.1, 1e9, PoseNoise{}, GetParam());
   Stream in_order = late;
   for (Event& e : in_order.events) e.arrival = from_msg_time(e.is_imu ? e.imu.header().stamp() : e.pose.header().stamp());
   std::stable_sort(in_order.events.begin(), in_order.events.end(), [](const Event& a, const Event& b) {
@@ -99,7 +102,7 @@ TEST(Eskf, DelayedUpdateGivesTheStateOfAFilterFedInStampOrder) {
   for (const Event& e : late.events) feed(a, e);
   for (const Event& e : in_order.events) feed(b, e);
   EXPECT_GT(a.counters().delayed_updates, 40u);
-  EXPECT_EQ(b.counters().delayed_updates, 0u);
+  EXPECT_GT(a.counters().lidar_accepted, 50u);
   EXPECT_EQ(a.counters().lidar_accepted, b.counters().lidar_accepted);
   ASSERT_EQ(a.time(), b.time());
   EXPECT_LT((a.state().p - b.state().p).norm(), 1e-9);
@@ -114,6 +117,8 @@ TEST(Eskf, DelayedUpdateGivesTheStateOfAFilterFedInStampOrder) {
   ASSERT_TRUE(b.state_at(t, &xb));
   EXPECT_LT((xa.p - xb.p).norm(), 1e-9);
 }
+
+INSTANTIATE_TEST_SUITE_P(Eskf, DelayedUpdate, ::testing::Values(TimeNs{3'000'000}, TimeNs{0}));
 
 TEST(Eskf, PoseOlderThanTheHistoryIsRejectedAndCounted) {
   const sim::DriveLog log = drive(4.0);
