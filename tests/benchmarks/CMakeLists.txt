@@ -24,3 +24,9 @@ add_executable(milepost-bench-eskf bench_eskf_main.cpp)
 target_link_libraries(milepost-bench-eskf PRIVATE milepost_eskf milepost_sim)
 target_include_directories(milepost-bench-eskf PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/eskf)
 milepost_warnings(milepost-bench-eskf)
+
+add_executable(milepost-bench-control-ekf bench_control_ekf_main.cpp)
+target_link_libraries(milepost-bench-control-ekf PRIVATE milepost_control_ekf)
+target_compile_definitions(milepost-bench-control-ekf PRIVATE
+  MILEPOST_CONTROL_EKF_MODELS_DIR="${MILEPOST_CONTROL_EKF_MODELS_DIR}")
+milepost_warnings(milepost-bench-control-ekf)

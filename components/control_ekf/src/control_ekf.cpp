@@ -1,0 +1,282 @@
+#include "milepost/control_ekf/control_ekf.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+namespace milepost::control_ekf {
+namespace {
+
+TimeNs stamp_of(const msg::Header& h) {
+  return static_cast<TimeNs>(h.stamp().sec()) * 1000000000LL + static_cast<TimeNs>(h.stamp().nanosec());
+}
+
+bool finite(std::initializer_list<double> values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void ControlEkfConfig::describe(config::Schema<ControlEkfConfig>& s) {
+  s.field("position_sigma_m", &ControlEkfConfig::position_sigma_m, "ESKF position noise, m").range(1e-4, 10.0);
+  s.field("speed_sigma_mps", &ControlEkfConfig::speed_sigma_mps, "ESKF speed noise, m/s").range(1e-4, 10.0);
+  s.field("heading_sigma_rad", &ControlEkfConfig::heading_sigma_rad, "ESKF heading noise, rad").range(1e-6, 1.0);
+  s.field("steering_noise", &ControlEkfConfig::steering_noise, "input noise on the steering command, rad/sqrt(s)")
+      .range(0.0, 1.0);
+  s.field("acceleration_noise", &ControlEkfConfig::acceleration_noise,
+          "input noise on the acceleration command, m/s^2/sqrt(s)")
+      .range(0.0, 100.0);
+  s.field("position_noise", &ControlEkfConfig::position_noise, "state noise on x, y, m/sqrt(s)").range(0.0, 100.0);
+  s.field("speed_noise", &ControlEkfConfig::speed_noise, "state noise on v, m/s/sqrt(s)").range(0.0, 100.0);
+  s.field("heading_noise", &ControlEkfConfig::heading_noise, "state noise on psi, rad/sqrt(s)").range(0.0, 10.0);
+  s.field("yaw_rate_noise", &ControlEkfConfig::yaw_rate_noise, "state noise on r, rad/s/sqrt(s)").range(0.0, 10.0);
+  s.field("acceleration_state_noise", &ControlEkfConfig::acceleration_state_noise, "state noise on a, m/s^2/sqrt(s)")
+      .range(0.0, 100.0);
+  s.field("initial_yaw_rate_sigma", &ControlEkfConfig::initial_yaw_rate_sigma, "initial std dev of r, rad/s")
+      .range(1e-6, 10.0);
+  s.field("initial_acceleration_sigma", &ControlEkfConfig::initial_acceleration_sigma,
+          "initial std dev of a, m/s^2")
+      .range(1e-6, 100.0);
+  s.field("heading_measurement", &ControlEkfConfig::heading_measurement,
+          "psi measured by the ESKF velocity's direction (course) or its body yaw")
+      .one_of({"course", "yaw"});
+  s.field("course_min_speed_mps", &ControlEkfConfig::course_min_speed_mps,
+          "below this speed the course falls back to the yaw, m/s")
+      .range(0.1, 50.0);
+  s.field("max_step_s", &ControlEkfConfig::max_step_s, "longest prediction step, s").range(1e-4, 0.1);
+  s.field("command_timeout_s", &ControlEkfConfig::command_timeout_s,
+          "no command for this long: status DEGRADED, s")
+      .range(0.01, 60.0);
+  s.field("reset_distance_m", &ControlEkfConfig::reset_distance_m,
+          "position innovation that re-initializes the filter, m")
+      .range(0.1, 1000.0);
+}
+
+double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+void quaternion_to_rpy(const msg::Quaternion& q, double* roll, double* pitch, double* yaw) {
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  *roll = std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+  *pitch = std::asin(std::clamp(2.0 * (w * y - z * x), -1.0, 1.0));
+  *yaw = std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+}
+
+msg::Quaternion rpy_to_quaternion(double roll, double pitch, double yaw) {
+  const double cr = std::cos(roll / 2), sr = std::sin(roll / 2);
+  const double cp = std::cos(pitch / 2), sp = std::sin(pitch / 2);
+  const double cy = std::cos(yaw / 2), sy = std::sin(yaw / 2);
+  msg::Quaternion q;
+  q.w(cr * cp * cy + sr * sp * sy);
+  q.x(sr * cp * cy - cr * sp * sy);
+  q.y(cr * sp * cy + sr * cp * sy);
+  q.z(cr * cp * sy - sr * sp * cy);
+  return q;
+}
+
+Measurement measurement_from(const msg::Pva& pva, bool use_course, double course_min_speed) {
+  Measurement z;
+  z.stamp = stamp_of(pva.header());
+  z.x = pva.pose().position().x();
+  z.y = pva.pose().position().y();
+  z.speed = std::hypot(pva.velocity().x(), pva.velocity().y());
+  double roll, pitch;
+  quaternion_to_rpy(pva.pose().orientation(), &roll, &pitch, &z.heading);
+  if (use_course && z.speed >= course_min_speed) z.heading = std::atan2(pva.velocity().y(), pva.velocity().x());
+  return z;
+}
+
+ControlEkf::ControlEkf(TruckModel model, ControlEkfConfig config) : model_(std::move(model)), config_(config) {}
+
+bool ControlEkf::on_command(const msg::VehicleCommand& command) {
+  const TimeNs t = stamp_of(command.header());
+  if (!finite({command.steering_command(), command.acceleration_command()}) ||
+      (have_command_ && t <= last_command_stamp_)) {
+    ++counters_.commands_rejected;
+    return false;
+  }
+  const TimeNs acts = t + static_cast<TimeNs>(std::llround(model_.command_delay_s * 1e9));
+  commands_.push_back({acts, {command.steering_command(), command.acceleration_command()}});
+  last_command_stamp_ = t;
+  have_command_ = true;
+  ++counters_.commands;
+  return true;
+}
+
+bool ControlEkf::on_eskf(const msg::Pva& pva) {
+  const Measurement z =
+      measurement_from(pva, config_.heading_measurement == "course", config_.course_min_speed_mps);
+  const msg::Quaternion& q = pva.pose().orientation();
+  if (!finite({z.x, z.y, z.speed, z.heading, pva.pose().position().z(), q.x(), q.y(), q.z(), q.w(),
+               pva.angular_velocity().z()}) ||
+      (initialized_ && z.stamp <= t_)) {
+    ++counters_.measurements_rejected;
+    return false;
+  }
+  double yaw;
+  quaternion_to_rpy(q, &roll_, &pitch_, &yaw);
+  z_ = pva.pose().position().z();
+  eskf_status_ = pva.status();
+  frame_id_ = pva.header().frame_id();
+  ++counters_.measurements;
+  if (!initialized_) {
+    initialize(z, pva.angular_velocity().z(), 0.0);
+    return true;
+  }
+  predict_to(z.stamp);
+  if (std::hypot(z.x - x_[kX], z.y - x_[kY]) > config_.reset_distance_m) {
+    ++counters_.resets;
+    initialize(z, x_[kR], x_[kA]);
+    return true;
+  }
+  update(z);
+  return true;
+}
+
+void ControlEkf::predict_to(TimeNs t) {
+  // The command in force at time tau is the latest one stamped at or before tau (zero-order hold,
+  // as the VCU applies it); before the first command the inputs are zero.
+  while (t_ < t) {
+    while (commands_.size() >= 2 && commands_[1].stamp <= t_) commands_.pop_front();
+    Inputs u;
+    TimeNs end = t;
+    if (!commands_.empty()) {
+      if (commands_[0].stamp <= t_) {
+        u = commands_[0].u;
+        if (commands_.size() >= 2) end = std::min(end, commands_[1].stamp);
+      } else {
+        end = std::min(end, commands_[0].stamp);
+      }
+    }
+    const double span = static_cast<double>(end - t_) * 1e-9;
+    const int steps = std::max(1, static_cast<int>(std::ceil(span / config_.max_step_s - 1e-9)));
+    for (int k = 0; k < steps; ++k) predict(span / steps, u);
+    t_ = end;
+  }
+}
+
+void ControlEkf::initialize(const Measurement& z, double yaw_rate, double acceleration) {
+  x_ << z.x, z.y, z.speed, wrap_angle(z.heading), yaw_rate, acceleration;
+  P_.setZero();
+  P_(kX, kX) = P_(kY, kY) = config_.position_sigma_m * config_.position_sigma_m;
+  P_(kV, kV) = config_.speed_sigma_mps * config_.speed_sigma_mps;
+  P_(kPsi, kPsi) = config_.heading_sigma_rad * config_.heading_sigma_rad;
+  P_(kR, kR) = config_.initial_yaw_rate_sigma * config_.initial_yaw_rate_sigma;
+  P_(kA, kA) = config_.initial_acceleration_sigma * config_.initial_acceleration_sigma;
+  t_ = z.stamp;
+  initialized_ = true;
+}
+
+State propagate(const TruckModel& model, const State& x, const Inputs& u, double dt, Covariance* F,
+                Eigen::Matrix<double, 6, 2>* G) {
+  const double v = x[kV], psi = x[kPsi], r = x[kR], a = x[kA];
+  const TermInputs in{v, r, a, u.steer, u.a_cmd};
+  TermGradient gr, ga;
+  const double r_dot = model.yaw_rate.value(in, model.min_speed_mps, &gr);
+  const double a_dot = model.acceleration.value(in, model.min_speed_mps, &ga);
+  const double c = std::cos(psi), s = std::sin(psi);
+  State next = x;
+  next[kX] += v * c * dt;
+  next[kY] += v * s * dt;
+  next[kV] += a * dt;
+  next[kPsi] = wrap_angle(psi + r * dt);
+  next[kR] += r_dot * dt;
+  next[kA] += a_dot * dt;
+  if (F) {
+    // F = I + A dt, A the continuous Jacobian at x.
+    F->setIdentity();
+    (*F)(kX, kV) = c * dt;
+    (*F)(kX, kPsi) = -v * s * dt;
+    (*F)(kY, kV) = s * dt;
+    (*F)(kY, kPsi) = v * c * dt;
+    (*F)(kV, kA) = dt;
+    (*F)(kPsi, kR) = dt;
+    (*F)(kR, kV) = gr.v * dt;
+    (*F)(kR, kR) += gr.r * dt;
+    (*F)(kR, kA) = gr.a * dt;
+    (*F)(kA, kV) = ga.v * dt;
+    (*F)(kA, kR) = ga.r * dt;
+    (*F)(kA, kA) += ga.a * dt;
+  }
+  if (G) {
+    G->setZero();
+    (*G)(kR, 0) = gr.steer * dt;
+    (*G)(kR, 1) = gr.a_cmd * dt;
+    (*G)(kA, 0) = ga.steer * dt;
+    (*G)(kA, 1) = ga.a_cmd * dt;
+  }
+  return next;
+}
+
+void ControlEkf::predict(double dt, const Inputs& u) {
+  Covariance F;
+  Eigen::Matrix<double, 6, 2> G;
+  x_ = propagate(model_, x_, u, dt, &F, &G);
+  // Q = (B Qu B^T + Qs) dt with B = G / dt the continuous input Jacobian: the inputs' white noise
+  // through the model, plus the small state noise.
+  const Eigen::Matrix2d qu = Eigen::Vector2d(config_.steering_noise * config_.steering_noise,
+                                             config_.acceleration_noise * config_.acceleration_noise)
+                                 .asDiagonal();
+  Covariance Q = (G * qu * G.transpose()) / dt;
+  Q(kX, kX) += config_.position_noise * config_.position_noise * dt;
+  Q(kY, kY) += config_.position_noise * config_.position_noise * dt;
+  Q(kV, kV) += config_.speed_noise * config_.speed_noise * dt;
+  Q(kPsi, kPsi) += config_.heading_noise * config_.heading_noise * dt;
+  Q(kR, kR) += config_.yaw_rate_noise * config_.yaw_rate_noise * dt;
+  Q(kA, kA) += config_.acceleration_state_noise * config_.acceleration_state_noise * dt;
+  P_ = F * P_ * F.transpose() + Q;
+}
+
+void ControlEkf::update(const Measurement& z) {
+  Eigen::Matrix<double, 4, 6> H = Eigen::Matrix<double, 4, 6>::Zero();
+  H(0, kX) = H(1, kY) = H(2, kV) = H(3, kPsi) = 1.0;
+  const Eigen::Vector4d innovation(z.x - x_[kX], z.y - x_[kY], z.speed - x_[kV], wrap_angle(z.heading - x_[kPsi]));
+  Eigen::Vector4d r_diag(config_.position_sigma_m, config_.position_sigma_m, config_.speed_sigma_mps,
+                         config_.heading_sigma_rad);
+  r_diag = r_diag.cwiseProduct(r_diag);
+  // H selects the first four states, so P H^T and H P H^T are blocks of P.
+  const Eigen::Matrix<double, 6, 4> PHt = P_.leftCols<4>();
+  Eigen::Matrix4d S = P_.topLeftCorner<4, 4>();
+  S.diagonal() += r_diag;
+  const Eigen::Matrix<double, 6, 4> K = S.llt().solve(PHt.transpose()).transpose();
+  x_ += K * innovation;
+  x_[kPsi] = wrap_angle(x_[kPsi]);
+  // Joseph form keeps P symmetric and positive definite.
+  const Covariance IKH = Covariance::Identity() - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * r_diag.asDiagonal() * K.transpose();
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+}
+
+bool ControlEkf::output(msg::LocalizationOutput* out) const {
+  if (!initialized_) return false;
+  msg::LocalizationOutput& o = *out;
+  o.header().stamp().sec(static_cast<int32_t>(t_ / 1000000000LL));
+  o.header().stamp().nanosec(static_cast<uint32_t>(t_ % 1000000000LL));
+  o.header().frame_id(frame_id_);
+  o.header().seq(counters_.measurements - 1);
+  o.pose().position().x(x_[kX]);
+  o.pose().position().y(x_[kY]);
+  o.pose().position().z(z_);
+  o.pose().orientation(rpy_to_quaternion(roll_, pitch_, x_[kPsi]));
+  o.speed(x_[kV]);
+  o.heading(x_[kPsi]);
+  o.yaw_rate(x_[kR]);
+  o.acceleration(x_[kA]);
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) o.covariance()[static_cast<size_t>(i * 6 + j)] = P_(i, j);
+  }
+  const bool stale = !have_command_ || static_cast<double>(t_ - last_command_stamp_) * 1e-9 > config_.command_timeout_s;
+  msg::LocalizationStatus status = eskf_status_;
+  msg::StatusReason reason = msg::REASON_NONE;
+  if (stale && status == msg::STATUS_OK) {
+    status = msg::STATUS_DEGRADED;
+    reason = msg::REASON_MEASUREMENT_TIMEOUT;
+  }
+  o.status(status);
+  o.reason(reason);
+  return true;
+}
+
+}  // namespace milepost::control_ekf

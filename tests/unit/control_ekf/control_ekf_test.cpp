@@ -1,0 +1,227 @@
+// The Control EKF: its model step and Jacobian, tracking data of its own model, heading wrap,
+// rejection of bad input, what the output carries, the command delay, and the node's exits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <string>
+
+#include "milepost/control_ekf/control_ekf.hpp"
+
+namespace milepost::control_ekf {
+namespace {
+
+constexpr TimeNs kT0 = 1700000000LL * 1000000000LL;
+
+msg::Header header(TimeNs t) {
+  msg::Header h;
+  h.stamp().sec(static_cast<int32_t>(t / 1000000000LL));
+  h.stamp().nanosec(static_cast<uint32_t>(t % 1000000000LL));
+  h.frame_id("utm");
+  return h;
+}
+
+msg::VehicleCommand command(TimeNs t, double steer, double a_cmd) {
+  msg::VehicleCommand c;
+  c.header(header(t));
+  c.steering_command(steer);
+  c.acceleration_command(a_cmd);
+  return c;
+}
+
+msg::Pva pva(TimeNs t, double x, double y, double speed, double heading, double z = 0.0, double roll = 0.0,
+             double pitch = 0.0) {
+  msg::Pva p;
+  p.header(header(t));
+  p.pose().position().x(x);
+  p.pose().position().y(y);
+  p.pose().position().z(z);
+  p.pose().orientation(rpy_to_quaternion(roll, pitch, heading));
+  p.velocity().x(speed * std::cos(heading));
+  p.velocity().y(speed * std::sin(heading));
+  p.status(msg::STATUS_OK);
+  return p;
+}
+
+const TruckModel kModel = TruckModel::paper(-40.0, -0.03, 2.0, 2.0);
+
+TEST(ControlEkfModel, JacobianMatchesNumericalDifferentiation) {
+  State x;
+  x << 10.0, 20.0, 25.0, 0.7, 0.02, 0.3;  // small x, y: the differences keep their digits
+  const Inputs u{0.01, 0.5};
+  Covariance F;
+  Eigen::Matrix<double, 6, 2> G;
+  propagate(kModel, x, u, 0.01, &F, &G);
+  for (int j = 0; j < 6; ++j) {
+    const double h = 1e-6;
+    State p = x, m = x;
+    p[j] += h;
+    m[j] -= h;
+    const State d = (propagate(kModel, p, u, 0.01) - propagate(kModel, m, u, 0.01)) / (2 * h);
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(F(i, j), d[i], 1e-7) << i << "," << j;
+  }
+  for (int j = 0; j < 2; ++j) {
+    Inputs p = u, m = u;
+    (j == 0 ? p.steer : p.a_cmd) += 1e-6;
+    (j == 0 ? m.steer : m.a_cmd) -= 1e-6;
+    const State d = (propagate(kModel, x, p, 0.01) - propagate(kModel, x, m, 0.01)) / 2e-6;
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(G(i, j), d[i], 1e-7);
+  }
+}
+
+// Drives the filter's own model with weaving steering and speed changes; the filter sees the
+// commands and noisy position, speed and heading.
+TEST(ControlEkf, TracksDataOfItsOwnModel) {
+  ControlEkfConfig cfg;
+  cfg.heading_measurement = "yaw";
+  ControlEkf ekf(kModel, cfg);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  State truth;
+  truth << 620000.0, 3460000.0, 25.0, 0.3, 0.0, 0.0;
+  double sq_r = 0.0, sq_pos = 0.0, sq_r_meas = 0.0;
+  int count = 0;
+  double prev_heading = truth[kPsi];
+  for (int k = 0; k < 6000; ++k) {
+    const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
+    const double s = k * 0.01;
+    const Inputs u{0.01 * std::sin(0.5 * s), 0.5 * std::sin(0.1 * s)};
+    if (k % 2 == 0) ekf.on_command(command(t, u.steer, u.a_cmd));
+    const double heading = truth[kPsi] + 0.001 * n(rng);
+    ASSERT_TRUE(ekf.on_eskf(pva(t, truth[kX] + 0.03 * n(rng), truth[kY] + 0.03 * n(rng), truth[kV] + 0.02 * n(rng),
+                                heading)));
+    if (k > 500) {
+      sq_r += std::pow(ekf.state()[kR] - truth[kR], 2);
+      sq_pos += std::pow(ekf.state()[kX] - truth[kX], 2) + std::pow(ekf.state()[kY] - truth[kY], 2);
+      sq_r_meas += std::pow(wrap_angle(heading - prev_heading) / 0.01 - truth[kR], 2);
+      ++count;
+    }
+    prev_heading = heading;
+    truth = propagate(kModel, truth, u, 0.01);
+  }
+  const double r_rms = std::sqrt(sq_r / count);
+  EXPECT_LT(r_rms, 0.002);                                // the weave reaches about 0.01 rad/s
+  EXPECT_LT(r_rms, 0.05 * std::sqrt(sq_r_meas / count));  // far below differentiating the heading
+  EXPECT_LT(std::sqrt(sq_pos / count), 0.04);
+}
+
+TEST(ControlEkf, HeadingAcrossPlusMinusPiStaysContinuous) {
+  ControlEkfConfig cfg;
+  cfg.heading_measurement = "yaw";
+  ControlEkf ekf(TruckModel::paper(-40.0, 0.0, 2.0, 2.0), cfg);
+  // Driving west, turning left at 0.05 rad/s across the +-pi seam.
+  double psi = M_PI - 0.05, x = 0, y = 0;
+  for (int k = 0; k < 300; ++k) {
+    const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
+    if (k % 2 == 0) ekf.on_command(command(t, 0.05 * 40.0 / 20.0 / 2.0, 0.0));
+    ekf.on_eskf(pva(t, x, y, 20.0, wrap_angle(psi)));
+    if (k > 50) {
+      EXPECT_NEAR(ekf.state()[kR], 0.05, 0.01) << k;
+    }
+    EXPECT_NEAR(wrap_angle(ekf.state()[kPsi] - psi), 0.0, 0.01) << k;
+    x += 20.0 * std::cos(psi) * 0.01;
+    y += 20.0 * std::sin(psi) * 0.01;
+    psi += 0.05 * 0.01;
+  }
+  EXPECT_LT(std::abs(ekf.state()[kPsi]), M_PI + 1e-12);
+}
+
+TEST(ControlEkf, RejectsOutOfOrderDuplicateAndNonFiniteInput) {
+  ControlEkf ekf(kModel);
+  EXPECT_TRUE(ekf.on_command(command(kT0, 0.0, 0.0)));
+  EXPECT_FALSE(ekf.on_command(command(kT0, 0.0, 0.0)));
+  EXPECT_FALSE(ekf.on_command(command(kT0 + 1000, NAN, 0.0)));
+  EXPECT_TRUE(ekf.on_eskf(pva(kT0 + 10000000, 0, 0, 20, 0)));
+  EXPECT_FALSE(ekf.on_eskf(pva(kT0 + 10000000, 0, 0, 20, 0)));
+  EXPECT_FALSE(ekf.on_eskf(pva(kT0 + 5000000, 0, 0, 20, 0)));
+  EXPECT_FALSE(ekf.on_eskf(pva(kT0 + 20000000, NAN, 0, 20, 0)));
+  EXPECT_EQ(ekf.counters().commands, 1u);
+  EXPECT_EQ(ekf.counters().commands_rejected, 2u);
+  EXPECT_EQ(ekf.counters().measurements, 1u);
+  EXPECT_EQ(ekf.counters().measurements_rejected, 3u);
+  EXPECT_EQ(ekf.time(), kT0 + 10000000);
+}
+
+TEST(ControlEkf, OutputCarriesHeightRollPitchFromTheEskfAndItsOwnState) {
+  ControlEkf ekf(kModel);
+  msg::LocalizationOutput out;
+  EXPECT_FALSE(ekf.output(&out));
+  ekf.on_command(command(kT0, 0.0, 0.0));
+  ekf.on_eskf(pva(kT0, 620000.0, 3460000.0, 20.0, 1.0, 181.5, 0.02, -0.01));
+  ekf.on_eskf(pva(kT0 + 10000000, 620000.2 * 1.0, 3460000.0, 20.0, 1.0, 181.6, 0.03, -0.02));
+  ASSERT_TRUE(ekf.output(&out));
+  EXPECT_DOUBLE_EQ(out.pose().position().z(), 181.6);
+  msg::Quaternion q = out.pose().orientation();
+  double roll, pitch, yaw;
+  quaternion_to_rpy(q, &roll, &pitch, &yaw);
+  EXPECT_NEAR(roll, 0.03, 1e-12);
+  EXPECT_NEAR(pitch, -0.02, 1e-12);
+  EXPECT_NEAR(yaw, ekf.state()[kPsi], 1e-12);
+  EXPECT_DOUBLE_EQ(out.heading(), ekf.state()[kPsi]);
+  EXPECT_DOUBLE_EQ(out.yaw_rate(), ekf.state()[kR]);
+  EXPECT_EQ(out.header().stamp().nanosec(), 10000000u);
+  EXPECT_EQ(out.header().seq(), 1u);
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) EXPECT_DOUBLE_EQ(out.covariance()[i * 6 + j], out.covariance()[j * 6 + i]);
+    EXPECT_GT(out.covariance()[i * 7], 0.0);
+  }
+  EXPECT_EQ(out.status(), msg::STATUS_OK);
+}
+
+TEST(ControlEkf, WithoutRecentCommandsTheOutputIsDegraded) {
+  ControlEkfConfig cfg;
+  cfg.command_timeout_s = 0.2;
+  ControlEkf ekf(kModel, cfg);
+  ekf.on_command(command(kT0, 0.0, 0.0));
+  ekf.on_eskf(pva(kT0 + 100000000, 0, 0, 20, 0));
+  msg::LocalizationOutput out;
+  ekf.output(&out);
+  EXPECT_EQ(out.status(), msg::STATUS_OK);
+  ekf.on_eskf(pva(kT0 + 300000000, 4, 0, 20, 0));
+  ekf.output(&out);
+  EXPECT_EQ(out.status(), msg::STATUS_DEGRADED);
+  EXPECT_EQ(out.reason(), msg::REASON_MEASUREMENT_TIMEOUT);
+}
+
+TEST(ControlEkf, CommandActsOnlyAfterTheModelsDelay) {
+  TruckModel m = kModel;
+  m.command_delay_s = 0.1;
+  ControlEkfConfig cfg;
+  cfg.heading_measurement = "yaw";
+  ControlEkf ekf(m, cfg);
+  ekf.on_command(command(kT0, 0.0, 0.0));
+  ekf.on_eskf(pva(kT0, 0, 0, 20, 0));
+  ekf.on_command(command(kT0 + 10000000, 0.05, 0.0));
+  ekf.on_eskf(pva(kT0 + 100000000, 2.0, 0, 20, 0));  // 0.09 s after the step: not yet acting
+  const double before = ekf.state()[kR];
+  EXPECT_NEAR(before, 0.0, 1e-6);
+  ekf.on_eskf(pva(kT0 + 200000000, 4.0, 0, 20, 0));
+  EXPECT_GT(ekf.state()[kR], before + 0.005);
+}
+
+TEST(ControlEkf, LargeJumpOfTheEskfReinitializes) {
+  ControlEkf ekf(kModel);
+  ekf.on_eskf(pva(kT0, 0, 0, 20, 0));
+  ekf.on_eskf(pva(kT0 + 10000000, 50.0, 0, 20, 0));
+  EXPECT_EQ(ekf.counters().resets, 1u);
+  EXPECT_DOUBLE_EQ(ekf.state()[kX], 50.0);
+}
+
+int run(const std::string& cmd) {
+  const int rc = std::system((cmd + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST(ControlEkfNode, HelpExitsZeroAndAMissingOrBadModelExitsTwo) {
+  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN) + " --help"), 0);
+  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN)), 2);  // no model_file
+  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN) + " --set model_file=/nonexistent.yaml"), 2);
+  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN) + " --set filter.max_step_s=5"), 2);
+  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN) + " --set model_file=" + MILEPOST_CONTROL_EKF_MODELS_DIR +
+                "/sim_truck.yaml --print-config"),
+            0);
+}
+
+}  // namespace
+}  // namespace milepost::control_ekf
