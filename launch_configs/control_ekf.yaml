@@ -18,7 +18,7 @@ filter:
   acceleration_state_noise: 0.05
   initial_yaw_rate_sigma: 0.05
   initial_acceleration_sigma: 1.0
-  heading_measurement: course
+  heading_measurement: yaw
   course_min_speed_mps: 3.0
   max_step_s: 0.01
   command_timeout_s: 0.5

@@ -68,7 +68,7 @@ sim::Scenario highway(double kph) {
   return s;
 }
 
-// Measured: held-out r_dot R^2 0.41 and a_dot R^2 0.18 from mapping drives at 60, 90 and
+// Measured: held-out r_dot R^2 0.49 and a_dot R^2 0.11 from 2 km mapping drives at 60, 90 and
 // 120 km/h (the truck's lateral-velocity and actuator dynamics are not in the model's terms).
 TEST(SindyOnSimulatedDrives, HeldOutFitExplainsPartOfTheYawDynamics) {
   sim::ClipOptions co;
@@ -78,6 +78,8 @@ TEST(SindyOnSimulatedDrives, HeldOutFitExplainsPartOfTheYawDynamics) {
     drives.push_back(drive_samples(sim::prepare_drive(highway(kph), sim::DriveKind::Mapping, co).log));
   }
   const Identification id = identify(drives, SindyOptions{});
+  std::printf("held-out r_dot RMSE %.5f R^2 %.3f, a_dot RMSE %.5f R^2 %.3f\n", id.yaw_rate.holdout.rmse,
+              id.yaw_rate.holdout.r2, id.acceleration.holdout.rmse, id.acceleration.holdout.r2);
   EXPECT_GT(id.yaw_rate.holdout.r2, 0.25);
   EXPECT_GT(id.acceleration.holdout.r2, 0.0);
   EXPECT_GT(id.model.w3(), 0.0);  // left steering turns left
@@ -89,7 +91,7 @@ TEST(SindyOnSimulatedDrives, HeldOutFitExplainsPartOfTheYawDynamics) {
 
 // The paper's experiment at 120 km/h with the model identified on other drives (the committed
 // model file). Measured: raw 0.029 deg/s noise at 0 ms, low-pass 0.018 deg/s at 10 ms, Control
-// EKF 0.20 deg/s at 158 ms: the paper's result (Control EKF quieter and 100 ms earlier) is not
+// EKF 0.13 deg/s at 117 ms: the paper's result (Control EKF quieter and 100 ms earlier) is not
 // reproduced here, see the README; this test holds what the experiment does measure.
 TEST(YawRateExperiment, ScoresThreeSignalsOnAHighwayDriveAt120Kph) {
   sim::ClipOptions co;

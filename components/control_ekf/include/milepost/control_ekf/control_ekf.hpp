@@ -48,12 +48,12 @@ struct ControlEkfConfig {
   // Initial std devs of the states the first measurement does not give.
   double initial_yaw_rate_sigma = 0.05;
   double initial_acceleration_sigma = 1.0;
-  // What the model's psi is measured by. The model moves the truck along psi (x += v cos(psi) dt),
-  // so psi is the direction of travel: "course" measures it by the direction of the ESKF's
-  // velocity (falling back to the yaw below course_min_speed_mps); "yaw" by the ESKF's body yaw,
-  // which differs from the course by the sideslip (about 0.5 deg for a loaded truck in a
-  // highway curve).
-  std::string heading_measurement = "course";
+  // What the model's psi is measured by: "yaw", the ESKF's body yaw (the heading control wants),
+  // or "course", the direction of the ESKF's velocity (falling back to the yaw below
+  // course_min_speed_mps), which is what the model's x += v cos(psi) dt moves along. They differ by
+  // the sideslip, about 0.5 deg for a loaded truck in a highway curve. On the simulated 120 km/h
+  // drive "yaw" gives the better yaw rate (see the README's yaw-rate experiment).
+  std::string heading_measurement = "yaw";
   double course_min_speed_mps = 3.0;
   double max_step_s = 0.01;
   // No command for this long: inputs are held, status DEGRADED (REASON_MEASUREMENT_TIMEOUT).
