@@ -41,6 +41,7 @@ int run(int argc, char** argv) {
       .option("ekf-config", "FILE", "Control EKF settings (the node's 'filter' section keys)")
       .option("set", "KEY=VALUE", "override a Control EKF setting", std::nullopt, true)
       .option("plot", "PNG", "plot to write", "yaw_rate_experiment.png")
+      .option("extra-gyro-noise", "DEG_S", "white noise added to the raw yaw rate (IMU mount vibration), deg/s", "0")
       .option("high-pass", "HZ", "cutoff of the high-frequency noise figure", "0.5")
       .flag("require-target", "exit 1 unless Control EKF noise <= low-pass noise and delay >= 80 ms less");
   if (!args.parse(argc, argv)) return 0;
@@ -61,6 +62,8 @@ int run(int argc, char** argv) {
   o.seed = co.seed;
   o.score.high_pass_hz = args.get_double("high-pass");
   if (!(o.score.high_pass_hz > 0.0 && o.score.high_pass_hz < 50.0)) throw cli::UsageError("--high-pass: allowed (0, 50) Hz");
+  o.extra_gyro_noise = args.get_double("extra-gyro-noise") * M_PI / 180.0;
+  if (!(o.extra_gyro_noise >= 0.0 && o.extra_gyro_noise < 0.5)) throw cli::UsageError("--extra-gyro-noise: allowed 0 .. 28 deg/s");
   o.ekf = config::load<ControlEkfConfig>(args.get_optional("ekf-config").value_or(""), args.get_all("set"));
   TruckModel model;
   if (args.has("model")) {
@@ -106,6 +109,7 @@ int run(int argc, char** argv) {
   std::printf("ESKF stand-in noise (Gauss-Markov, tau %.2f s): position %.3f m, speed %.3f m/s, heading %.3f deg\n",
               o.eskf_noise.correlation_s, o.eskf_noise.position_sigma_m, o.eskf_noise.speed_sigma_mps,
               o.eskf_noise.heading_sigma_rad * 180.0 / M_PI);
+  if (o.extra_gyro_noise > 0.0) std::printf("raw yaw rate with %.3f deg/s extra white noise\n", o.extra_gyro_noise * 180.0 / M_PI);
   std::printf("low-pass cutoff %.3f Hz (%s)\n", r.low_pass_cutoff_hz,
               r.low_pass_matched ? "matched to the Control EKF's noise" : "no cutoff reached the Control EKF's noise; the quietest");
   std::printf("| signal                 | noise RMS | HF noise RMS | error RMS | delay ms |\n");
@@ -116,11 +120,14 @@ int run(int argc, char** argv) {
   std::printf("(deg/s; noise = signal minus the truth shifted by the delay; HF = its part above %.2f Hz; error = "
               "signal minus the truth unshifted; delay = lag of the cross-correlation peak)\n",
               o.score.high_pass_hz);
+  // The low-pass is tuned to the Control EKF's noise (the highest cutoff of the grid whose noise is
+  // at most the Control EKF's), so "no noisier" means matched to within the grid's step (2%).
   const double gain_ms = (r.low_pass_score.delay_s - r.ekf_score.delay_s) * 1e3;
-  const bool met = r.ekf_score.noise_rms <= r.low_pass_score.noise_rms * (1.0 + 1e-9) && gain_ms >= 80.0;
-  std::printf("Control EKF delay %.1f ms less than the low-pass at %s noise: target (>= 80 ms, noise <=) %s\n", gain_ms,
-              r.ekf_score.noise_rms <= r.low_pass_score.noise_rms * (1.0 + 1e-9) ? "no more" : "MORE",
-              met ? "met" : "NOT met");
+  const bool matched = r.low_pass_matched && r.ekf_score.noise_rms <= 1.02 * r.low_pass_score.noise_rms;
+  const bool met = matched && gain_ms >= 80.0;
+  std::printf("Control EKF delay %.1f ms less than the low-pass; noise %s the low-pass's: target (>= 80 ms at matched "
+              "noise) %s\n",
+              gain_ms, matched ? "matched to" : "above, even at the highest cutoff, that of", met ? "met" : "NOT met");
   const std::string plot = args.get("plot");
   if (!plot.empty()) {
     plot_yaw_rate(r, plot,

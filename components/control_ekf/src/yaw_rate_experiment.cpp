@@ -204,6 +204,8 @@ YawRateResult run_yaw_rate_experiment(const sim::DriveLog& log, const std::vecto
   GaussMarkov nx(en.position_sigma_m, en.correlation_s, dt), ny(en.position_sigma_m, en.correlation_s, dt);
   GaussMarkov nv(en.speed_sigma_mps, en.correlation_s, dt), npsi(en.heading_sigma_rad, en.correlation_s, dt);
   GaussMarkov ncourse(en.heading_sigma_rad, en.correlation_s, dt);
+  std::mt19937_64 vibration_rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
+  std::normal_distribution<double> vibration(0.0, 1.0);
 
   ControlEkf ekf(model, options.ekf);
   size_t c = 0, k = 0;
@@ -245,7 +247,8 @@ YawRateResult run_yaw_rate_experiment(const sim::DriveLog& log, const std::vecto
     pva.velocity().z(v_world.z());
     // The ESKF's yaw rate: the gyro, bias-corrected. The IMU runs on the truth's stamps.
     while (k + 1 < imu.size() && imu[k + 1].t <= s.t) ++k;
-    const double raw = imu[k].angular_velocity.z() - imu[k].gyro_bias.z();
+    const double raw = imu[k].angular_velocity.z() - imu[k].gyro_bias.z() +
+                       (options.extra_gyro_noise > 0.0 ? options.extra_gyro_noise * vibration(vibration_rng) : 0.0);
     pva.angular_velocity().z(raw);
     pva.status(msg::STATUS_OK);
     ekf.on_eskf(pva);

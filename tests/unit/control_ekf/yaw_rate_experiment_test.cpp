@@ -114,5 +114,21 @@ TEST(YawRateExperiment, ScoresThreeSignalsOnAHighwayDriveAt120Kph) {
   std::filesystem::remove(png);
 }
 
+// The paper's regime: a raw yaw rate as noisy as a vibrating truck's IMU (1 deg/s white noise
+// added). Measured: low-pass matched at 0.87 Hz, 0.130 deg/s at 269 ms; Control EKF 0.131 deg/s
+// at 117 ms, 152 ms earlier. The test holds 80 ms less delay at matched noise.
+TEST(YawRateExperiment, WithANoisyGyroTheControlEkfLeadsTheMatchedLowPass) {
+  sim::ClipOptions co;
+  const sim::DriveData d = sim::prepare_drive(highway(120.0), sim::DriveKind::Test, co);
+  const TruckModel model = load_truck_model(std::string(MILEPOST_CONTROL_EKF_MODELS_DIR) + "/sim_truck.yaml");
+  YawRateOptions o;
+  o.extra_gyro_noise = 1.0 * M_PI / 180.0;
+  const YawRateResult r = run_yaw_rate_experiment(d.log, d.imu, model, o);
+  ASSERT_TRUE(r.low_pass_matched);
+  EXPECT_LE(r.low_pass_score.noise_rms, r.ekf_score.noise_rms);
+  EXPECT_LE(r.ekf_score.noise_rms, 1.02 * r.low_pass_score.noise_rms);
+  EXPECT_GE(r.low_pass_score.delay_s - r.ekf_score.delay_s, 0.08);
+}
+
 }  // namespace
 }  // namespace milepost::control_ekf

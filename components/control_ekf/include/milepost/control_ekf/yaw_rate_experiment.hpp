@@ -77,6 +77,9 @@ struct YawRateOptions {
   ControlEkfConfig ekf;
   ScoreOptions score;
   uint64_t seed = 1;
+  // White noise added to the raw yaw rate (rad/s): vibration of a real truck's IMU mount, which
+  // the simulated IMU does not have. The Control EKF does not use the gyro.
+  double extra_gyro_noise = 0.0;
   // Low-pass cutoffs searched (log-spaced) for the one that matches the Control EKF's noise.
   double min_cutoff_hz = 0.05, max_cutoff_hz = 20.0;
   int cutoff_steps = 240;
