@@ -14,3 +14,13 @@ milepost_gtest(milepost_control_ekf_experiment_test
   PROPERTIES TIMEOUT 120)
 target_compile_definitions(milepost_control_ekf_experiment_test PRIVATE
   MILEPOST_CONTROL_EKF_MODELS_DIR="${MILEPOST_CONTROL_EKF_MODELS_DIR}")
+
+milepost_gtest(milepost_control_ekf_node_test
+  SOURCES control_ekf_node_test.cpp
+  LIBS milepost_control_ekf
+  PROPERTIES TIMEOUT 120)
+target_include_directories(milepost_control_ekf_node_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
+target_compile_definitions(milepost_control_ekf_node_test PRIVATE
+  MILEPOST_CONTROL_EKF_BIN="$<TARGET_FILE:milepost-control-ekf>"
+  MILEPOST_CONTROL_EKF_MODELS_DIR="${MILEPOST_CONTROL_EKF_MODELS_DIR}")
+add_dependencies(milepost_control_ekf_node_test milepost-control-ekf)
