@@ -43,7 +43,7 @@ int run(int argc, char** argv) {
       .option("plot", "PNG", "plot to write", "yaw_rate_experiment.png")
       .option("extra-gyro-noise", "DEG_S", "white noise added to the raw yaw rate (IMU mount vibration), deg/s", "0")
       .option("high-pass", "HZ", "cutoff of the high-frequency noise figure", "0.5")
-      .flag("require-target", "exit 1 unless Control EKF noise <= low-pass noise and delay >= 80 ms less");
+      .flag("require-target", "exit 1 unless the Control EKF is >= 80 ms earlier than the low-pass at matched noise");
   if (!args.parse(argc, argv)) return 0;
 
   sim::Scenario scenario = sim::load_scenario(scenario_path(args.get("scenario")));
