@@ -1,13 +1,16 @@
 // milepost-bench-map: the map of a simulated 1 km highway mapping drive: bytes on disk per km for
 // each layer (before and after zstd), build time per km, tile load time, and the lookup rate of
 // each layer through Tile::find_voxel / find_cell and through TileCache::tile_at + find.
-// Target: <= 10 MB/km on disk for both layers together at 0.8 m NDT and 0.125 m intensity.
+// Target: <= 10 MB/km on disk for both layers together at 0.8 m NDT and 0.125 m intensity, the
+// intensity layer holding the road-surface band only (DriveMapOptions::intensity_max_*).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <random>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -28,6 +31,11 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 double mb(uint64_t bytes) { return static_cast<double>(bytes) / 1e6; }
+std::string shortest(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
 
 struct Query {
   Eigen::Vector3d world;
@@ -64,6 +72,11 @@ int main(int argc, char** argv) {
     a.option("rig", "PRESET", "LiDAR rig preset (default, paper)", std::string("default"));
     a.option("seed", "N", "seed of the drive and of the lookup positions", std::string("1"));
     a.option("lookups", "N", "random lookups per measurement", std::string("2000000"));
+    const DriveMapOptions defaults;
+    a.option("intensity-range", "M", "intensity layer: points within this horizontal distance of base_link, m",
+             shortest(defaults.intensity_max_range_m));
+    a.option("intensity-height", "M", "intensity layer: points at most this high in the body frame, m",
+             shortest(defaults.intensity_max_height_m));
     a.option("drive", "FILE.mcap", "use this recorded mapping drive instead of simulating one", std::string(""));
     a.option("out", "DIR", "scratch directory for the drive and the map", std::string(""));
     a.flag("keep", "keep the simulated drive and the map in the scratch directory");
@@ -110,10 +123,17 @@ int main(int argc, char** argv) {
     }
 
     // Build: deskew and voxelize, then encode and write the tiles.
+    DriveMapOptions options;
+    options.intensity_max_range_m = a.get_double("intensity-range");
+    options.intensity_max_height_m = a.get_double("intensity-height");
+    if (!(options.intensity_max_range_m > 0.0) || !std::isfinite(options.intensity_max_range_m)) {
+      throw cli::UsageError("--intensity-range: must be positive and finite");
+    }
+    if (!std::isfinite(options.intensity_max_height_m)) throw cli::UsageError("--intensity-height: must be finite");
     MapBuilder builder;
     DriveMapStats ds;
     const auto t_build = Clock::now();
-    add_drive(builder, drive_file, DriveMapOptions{}, &ds);
+    add_drive(builder, drive_file, options, &ds);
     const double accumulate_s = seconds_since(t_build);
     const auto t_tiles = Clock::now();
     const std::vector<Tile> tiles = builder.build();
@@ -141,8 +161,8 @@ int main(int argc, char** argv) {
       sizes.intensity_raw += s.intensity_raw;
       sizes.intensity_compressed += s.intensity_compressed;
     }
-    // For comparison only: the intensity layer without its one-point cells (33% of the cells of
-    // a highway drive, mostly far from the sensor), as intensity.min_points = 2 would build it.
+    // For comparison only: the intensity layer without its one-point cells, as
+    // intensity.min_points = 2 would build it.
     uint64_t intensity_min2 = 0, cells_min2 = 0;
     for (const Tile& t : tiles) {
       Tile thinned{t.info, {}, {}};
@@ -241,6 +261,11 @@ int main(int argc, char** argv) {
                 km, static_cast<unsigned long long>(ds.scans), static_cast<unsigned long long>(ds.points_added),
                 kTileFormatVersion);
     if (sim_s > 0) std::printf("simulation: %.1f s\n", sim_s);
+    std::printf("intensity band: within %.1f m horizontally, body z <= %.2f m; %llu of the points (%.0f%%) outside it, "
+                "in the NDT layer only\n",
+                options.intensity_max_range_m, options.intensity_max_height_m,
+                static_cast<unsigned long long>(ds.points_ndt_only),
+                100.0 * static_cast<double>(ds.points_ndt_only) / static_cast<double>(std::max<uint64_t>(ds.points_added, 1)));
     std::printf("map: %zu tiles of %.0f m, %llu voxels (%.1f/m), %llu cells (%.0f/m)\n", manifest.tiles.size(),
                 manifest.tile_size, static_cast<unsigned long long>(voxels), static_cast<double>(voxels) / (km * 1000),
                 static_cast<unsigned long long>(cells), static_cast<double>(cells) / (km * 1000));

@@ -93,7 +93,8 @@ PoseTrack read_poses(mcap::IndexedReader& reader, const std::string& path) {
   return PoseTrack(std::move(poses));
 }
 
-// Calls fn(world) for every point of the drive that passes the options' filters, deskewed.
+// Calls fn(world, intensity, in_band) for every point of the drive that passes the options'
+// filters, deskewed; in_band: inside the intensity band.
 template <typename Fn>
 void for_each_drive_point(const std::string& mcap_path, const DriveMapOptions& options, DriveMapStats* stats_out,
                           Fn&& fn) {
@@ -101,6 +102,11 @@ void for_each_drive_point(const std::string& mcap_path, const DriveMapOptions& o
     throw std::invalid_argument("add_drive: max_range_m must be positive and finite, max_height_m finite");
   }
   if (options.scan_stride < 1) throw std::invalid_argument("add_drive: scan_stride must be at least 1");
+  if (!(options.intensity_max_range_m > 0.0) || !std::isfinite(options.intensity_max_range_m) ||
+      !std::isfinite(options.intensity_max_height_m)) {
+    throw std::invalid_argument(
+        "add_drive: intensity_max_range_m must be positive and finite, intensity_max_height_m finite");
+  }
 
   mcap::IndexedReader reader(mcap_path);
   for (const std::string& topic : {topics::kGroundTruth, topics::kLidarPoints}) {
@@ -115,6 +121,7 @@ void for_each_drive_point(const std::string& mcap_path, const DriveMapOptions& o
   s.poses = track.size();
   s.distance_m = track.length();
   const double max_range_sq = options.max_range_m * options.max_range_m;
+  const double intensity_range_sq = options.intensity_max_range_m * options.intensity_max_range_m;
   mcap::ReadMessagesOptions opt;
   opt.topics = {topics::kLidarPoints};
   msg::PointCloud cloud;
@@ -157,7 +164,9 @@ void for_each_drive_point(const std::string& mcap_path, const DriveMapOptions& o
         ++s.points_too_high;
         continue;
       }
-      fn(world, cloud.intensity()[i]);
+      const bool in_band = body.z() <= options.intensity_max_height_m &&
+                           body.x() * body.x() + body.y() * body.y() <= intensity_range_sq;
+      fn(world, cloud.intensity()[i], in_band);
     }
     return true;
   });
@@ -171,11 +180,13 @@ void add_drive(MapBuilder& builder, const std::string& mcap_path, const DriveMap
                DriveMapStats* stats) {
   const uint64_t added_before = builder.points_added();
   const uint64_t excluded_before = builder.points_excluded();
+  const uint64_t ndt_only_before = builder.points_ndt_only();
   DriveMapStats s;
-  for_each_drive_point(mcap_path, options, &s, [&](const Eigen::Vector3d& w, float intensity) {
-    builder.add_point(w.x(), w.y(), w.z(), intensity);
+  for_each_drive_point(mcap_path, options, &s, [&](const Eigen::Vector3d& w, float intensity, bool in_band) {
+    builder.add_point(w.x(), w.y(), w.z(), intensity, in_band);
   });
   s.points_added = builder.points_added() - added_before;
+  s.points_ndt_only = builder.points_ndt_only() - ndt_only_before;
   s.points_excluded = builder.points_excluded() - excluded_before;
   if (stats != nullptr) *stats = s;
 }
@@ -189,7 +200,7 @@ MergedDrivesStats add_drives(MapBuilder& builder, const std::vector<std::string>
   out.merged = mcap_paths.size() >= 2 && min_drives >= 2;
   if (out.merged) {
     for (size_t d = 0; d < mcap_paths.size(); ++d) {
-      for_each_drive_point(mcap_paths[d], options, nullptr, [&](const Eigen::Vector3d& w, float) {
+      for_each_drive_point(mcap_paths[d], options, nullptr, [&](const Eigen::Vector3d& w, float, bool) {
         builder.observe(static_cast<uint32_t>(d), w.x(), w.y(), w.z());
       });
     }

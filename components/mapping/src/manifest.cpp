@@ -65,6 +65,11 @@ void validate_info(const ManifestInfo& info) {
                                 " outside 1..60");
   }
   if (info.build_time.empty()) throw std::invalid_argument("map manifest: empty build time");
+  if (info.intensity_band && (!(info.intensity_band->max_range_m > 0.0) ||
+                              !std::isfinite(info.intensity_band->max_range_m) ||
+                              !std::isfinite(info.intensity_band->max_height_m))) {
+    throw std::invalid_argument("map manifest: intensity band range must be positive and finite, height finite");
+  }
 }
 
 // Reads typed keys of a YAML map, naming the file and the key's path on any problem.
@@ -165,6 +170,12 @@ MapManifest write_map(const std::string& dir, const std::vector<Tile>& tiles,
   out << YAML::Key << "source_drives" << YAML::Value << YAML::BeginSeq;
   for (const std::string& d : info.source_drives) out << YAML::DoubleQuoted << d;
   out << YAML::EndSeq;
+  if (info.intensity_band) {
+    out << YAML::Key << "intensity_band" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "max_range" << YAML::Value << format_double(info.intensity_band->max_range_m);
+    out << YAML::Key << "max_height" << YAML::Value << format_double(info.intensity_band->max_height_m);
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "tiles" << YAML::Value << YAML::BeginSeq;
   for (const ManifestTile& t : manifest.tiles) {
     out << YAML::Flow << YAML::BeginMap;
@@ -222,6 +233,17 @@ MapManifest read_manifest(const std::string& dir) {
   for (size_t i = 0; i < drives.size(); ++i) {
     if (!drives[i].IsScalar()) r.fail("source_drives[" + std::to_string(i) + "]", "expected a string");
     m.info.source_drives.push_back(drives[i].Scalar());
+  }
+  if (const YAML::Node band = root["intensity_band"]) {
+    if (!band.IsMap()) r.fail("intensity_band", "expected a map");
+    IntensityBand b;
+    b.max_range_m = r.get<double>(band, "max_range", "intensity_band.max_range");
+    if (!(b.max_range_m > 0.0) || !std::isfinite(b.max_range_m)) {
+      r.fail("intensity_band.max_range", "must be positive and finite");
+    }
+    b.max_height_m = r.get<double>(band, "max_height", "intensity_band.max_height");
+    if (!std::isfinite(b.max_height_m)) r.fail("intensity_band.max_height", "must be finite");
+    m.info.intensity_band = b;
   }
 
   const YAML::Node tiles = r.require(root, "tiles", "tiles");

@@ -65,8 +65,8 @@ VoxelIndex MapBuilder::voxel_of(const Eigen::Vector3d& local) const {
   return v;
 }
 
-void MapBuilder::add_point(double x, double y, double z, float intensity) {
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || !std::isfinite(intensity)) {
+void MapBuilder::add_point(double x, double y, double z, float intensity, bool to_intensity) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (to_intensity && !std::isfinite(intensity))) {
     ++points_dropped_;
     return;
   }
@@ -80,13 +80,17 @@ void MapBuilder::add_point(double x, double y, double z, float intensity) {
     return;
   }
   acc->voxels[v].add(local);
+  ++points_added_;
+  if (!to_intensity) {
+    ++points_ndt_only_;
+    return;
+  }
   CellIndex c = cell_index_of(local.x(), local.y(), config_.intensity.cell_size);
   const int32_t cells_per_tile =
       static_cast<int32_t>(std::lround(config_.tile_size / config_.intensity.cell_size));
   c.x = std::min(c.x, cells_per_tile - 1);
   c.y = std::min(c.y, cells_per_tile - 1);
   acc->cells[c].add(static_cast<double>(intensity));
-  ++points_added_;
 }
 
 void MapBuilder::observe(uint32_t drive, double x, double y, double z) {

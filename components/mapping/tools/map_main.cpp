@@ -78,6 +78,14 @@ int cmd_build(const std::vector<std::string>& argv) {
       .option("max-range", "M", "skip points farther than this from the sensor, m", fixed(d.max_range_m, 1))
       .option("max-height", "M", "skip points higher than this above the truck, m", fixed(d.max_height_m, 1))
       .option("scan-stride", "N", "use every N-th scan", std::to_string(d.scan_stride))
+      .option("intensity-range", "M",
+              "intensity layer: only points within this horizontal distance of the truck (base_link), m; "
+              "farther points go into the NDT layer only",
+              fixed(d.intensity_max_range_m, 1))
+      .option("intensity-height", "M",
+              "intensity layer: only points at most this high in the truck's frame (base_link on the ground), "
+              "m, i.e. the road surface; higher points (walls, poles, vehicles) go into the NDT layer only",
+              fixed(d.intensity_max_height_m, 1))
       .option("min-drives", "N",
               "keep a voxel seen by at least N of the drives covering it (1: keep everything; needs two or "
               "more drives to have an effect; each drive is then read twice)",
@@ -93,6 +101,12 @@ int cmd_build(const std::vector<std::string>& argv) {
   DriveMapOptions options;
   options.max_range_m = args.get_double("max-range");
   options.max_height_m = args.get_double("max-height");
+  options.intensity_max_range_m = args.get_double("intensity-range");
+  options.intensity_max_height_m = args.get_double("intensity-height");
+  if (!(options.intensity_max_range_m > 0.0) || !std::isfinite(options.intensity_max_range_m)) {
+    throw cli::UsageError("--intensity-range: must be positive and finite");
+  }
+  if (!std::isfinite(options.intensity_max_height_m)) throw cli::UsageError("--intensity-height: must be finite");
   const long long stride = args.get_int("scan-stride");
   if (stride < 1 || stride > std::numeric_limits<int>::max()) throw cli::UsageError("--scan-stride: must be >= 1");
   options.scan_stride = static_cast<int>(stride);
@@ -112,13 +126,14 @@ int cmd_build(const std::vector<std::string>& argv) {
   ManifestInfo info;
   info.utm_zone = static_cast<int>(zone);
   info.build_time = args.get("build-time");
+  info.intensity_band = IntensityBand{options.intensity_max_range_m, options.intensity_max_height_m};
   const MergedDrivesStats merged = add_drives(builder, drives, options, static_cast<uint32_t>(min_drives));
   for (size_t i = 0; i < drives.size(); ++i) {
     const DriveMapStats& stats = merged.drives[i];
     info.source_drives.push_back(fs::path(drives[i]).filename().string());
     std::cout << "drive " << (i + 1) << "/" << drives.size() << " " << drives[i] << ": " << stats.scans
               << " scans, " << stats.poses << " poses, " << stats.points_added << " points added ("
-              << stats.points_out_of_range << " beyond range, " << stats.points_too_high << " too high, "
+              << stats.points_ndt_only << " of them outside the intensity band, " << stats.points_out_of_range << " beyond range, " << stats.points_too_high << " too high, "
               << stats.points_outside_poses << " outside the poses, " << stats.points_excluded
               << " left out by the merge)" << std::endl;
   }
@@ -140,7 +155,9 @@ int cmd_build(const std::vector<std::string>& argv) {
     cells += t.cell_count;
   }
   std::cout << "wrote " << out << ": " << manifest.tiles.size() << " tiles, " << voxels << " voxels, " << cells
-            << " cells, " << megabytes(bytes_on_disk(out, manifest)) << " on disk" << std::endl;
+            << " cells (intensity band: within " << fixed(options.intensity_max_range_m, 1) << " m, up to "
+            << fixed(options.intensity_max_height_m, 2) << " m high), " << megabytes(bytes_on_disk(out, manifest))
+            << " on disk" << std::endl;
   return 0;
 }
 
@@ -187,7 +204,12 @@ int cmd_info(const std::vector<std::string>& argv) {
   std::cout << "\n"
             << "tile size:      " << fixed(m.tile_size, 3) << " m\n"
             << "ndt voxel:      " << fixed(m.ndt_voxel_size, 3) << " m\n"
-            << "intensity cell: " << fixed(m.intensity_cell_size, 3) << " m\n"
+            << "intensity cell: " << fixed(m.intensity_cell_size, 3) << " m\n";
+  if (m.info.intensity_band) {
+    std::cout << "intensity band: within " << fixed(m.info.intensity_band->max_range_m, 1) << " m, up to "
+              << fixed(m.info.intensity_band->max_height_m, 2) << " m high (base_link frame)\n";
+  }
+  std::cout
             << "tiles:          " << m.tiles.size() << "\n"
             << "voxels:         " << voxels << "\n"
             << "cells:          " << cells << "\n"

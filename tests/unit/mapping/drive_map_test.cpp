@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include "synthetic_drive.hpp"
@@ -96,6 +98,103 @@ TEST_F(DriveMapTest, SkipsPointsBeyondRangeAndAboveTheTruck) {
   DriveMapStats all_stats;
   add_drive(all, path("drive.mcap"), loose, &all_stats);
   EXPECT_EQ(all_stats.points_added, stats.points_added + 2u * static_cast<uint64_t>(drive.scans));
+}
+
+TEST_F(DriveMapTest, IntensityBandDefaultsAreTheRoadSurfaceWithinFortyMetres) {
+  // The LiDAR localizer restricts its intensity points to the same band.
+  const DriveMapOptions d;
+  EXPECT_EQ(d.intensity_max_range_m, 40.0);
+  EXPECT_EQ(d.intensity_max_height_m, 0.5);
+}
+
+uint64_t cell_points(const std::vector<Tile>& tiles) {
+  uint64_t n = 0;
+  for (const Tile& t : tiles) {
+    for (const IntensityCell& c : t.cells) n += c.count;
+  }
+  return n;
+}
+
+TEST_F(DriveMapTest, WallAboveTheIntensityBandGoesIntoVoxelsButNotCells) {
+  const test::SyntheticDrive drive;
+  write_synthetic_drive(path("drive.mcap"), drive);
+  // Between the ground (body z -2) and the foot of the wall (body z -1): cells see the ground only.
+  DriveMapOptions ground_only;
+  ground_only.intensity_max_height_m = -1.5;
+  MapBuilder builder;
+  DriveMapStats stats;
+  add_drive(builder, path("drive.mcap"), ground_only, &stats);
+  const std::vector<Tile> tiles = builder.build();
+  int wall_voxels = 0;
+  for (const WorldVoxel& v : world_voxels(builder)) wall_voxels += v.mean.z() > drive.up - 1.4;
+  EXPECT_GT(wall_voxels, 50);
+  int cells = 0;
+  for (const Tile& t : tiles) {
+    for (const IntensityCell& c : t.cells) {
+      ++cells;
+      EXPECT_EQ(c.mean_q, quantize_intensity(40.0)) << "a wall point (intensity 100) entered a cell";
+    }
+  }
+  EXPECT_GT(cells, 1000);
+  // Every wall point is outside the band: 101 x 21 per scan.
+  EXPECT_EQ(stats.points_ndt_only, 101u * 21u * static_cast<uint64_t>(drive.scans));
+  EXPECT_EQ(cell_points(tiles), stats.points_added - stats.points_ndt_only);
+
+  // The default band (body z <= 0.5) keeps the foot of the wall, the rest goes to the NDT layer only.
+  MapBuilder with_defaults;
+  DriveMapStats default_stats;
+  add_drive(with_defaults, path("drive.mcap"), DriveMapOptions{}, &default_stats);
+  EXPECT_EQ(default_stats.points_added, stats.points_added);
+  EXPECT_GT(default_stats.points_ndt_only, 0u);
+  EXPECT_LT(default_stats.points_ndt_only, stats.points_ndt_only);
+  EXPECT_EQ(cell_points(with_defaults.build()), default_stats.points_added - default_stats.points_ndt_only);
+}
+
+TEST_F(DriveMapTest, GroundBeyondTheIntensityRangeGoesIntoVoxelsButNotCells) {
+  test::SyntheticDrive drive;
+  drive.add_filtered_points = false;
+  write_synthetic_drive(path("drive.mcap"), drive);
+  DriveMapOptions options;
+  options.intensity_max_range_m = 15.0;
+  options.intensity_max_height_m = -1.5;  // the ground only, so the extent is the ground's
+  MapBuilder builder;
+  DriveMapStats stats;
+  add_drive(builder, path("drive.mcap"), options, &stats);
+  // The ground reaches 30 m ahead and behind; cells only 15 m from the truck's path.
+  const double first = drive.east_at(drive.stamp(0) - from_seconds(drive.sweep_s));
+  const double last = drive.east_at(drive.stamp(drive.scans - 1));
+  double cell_min = 1e18, cell_max = -1e18, voxel_min = 1e18, voxel_max = -1e18;
+  for (const Tile& t : builder.build()) {
+    const double cs = t.info.intensity.cell_size;
+    for (const IntensityCell& c : t.cells) {
+      const double x = t.info.origin.x() + (c.index.x + 0.5) * cs;
+      cell_min = std::min(cell_min, x);
+      cell_max = std::max(cell_max, x);
+    }
+    for (const NdtVoxel& v : t.voxels) {
+      if (v.mean.z() + t.info.origin.z() > drive.up - 1.4) continue;
+      voxel_min = std::min(voxel_min, t.info.origin.x() + v.mean.x());
+      voxel_max = std::max(voxel_max, t.info.origin.x() + v.mean.x());
+    }
+  }
+  EXPECT_GE(cell_min, first - 15.0 - 0.2);
+  EXPECT_LE(cell_max, last + 15.0 + 0.2);
+  EXPECT_LT(voxel_min, first - 25.0);
+  EXPECT_GT(voxel_max, last + 25.0);
+  EXPECT_GT(stats.points_ndt_only, 0u);
+  EXPECT_EQ(cell_points(builder.build()), stats.points_added - stats.points_ndt_only);
+}
+
+TEST_F(DriveMapTest, IntensityBandOutOfRangeIsRefused) {
+  const test::SyntheticDrive drive;
+  write_synthetic_drive(path("drive.mcap"), drive);
+  MapBuilder builder;
+  DriveMapOptions zero_range;
+  zero_range.intensity_max_range_m = 0.0;
+  EXPECT_THROW(add_drive(builder, path("drive.mcap"), zero_range), std::invalid_argument);
+  DriveMapOptions nan_height;
+  nan_height.intensity_max_height_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(add_drive(builder, path("drive.mcap"), nan_height), std::invalid_argument);
 }
 
 TEST_F(DriveMapTest, ScanStrideUsesEveryNthScan) {

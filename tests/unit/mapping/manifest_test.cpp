@@ -109,6 +109,34 @@ TEST(MapManifest, SouthernHemisphereRoundTrips) {
   fs::remove_all(dir);
 }
 
+TEST(MapManifest, IntensityBandRoundTripsAndIsOptional) {
+  const std::string dir = temp_dir("band");
+  ManifestInfo info = sample_info();
+  write_map(dir, sample_tiles(), info);
+  EXPECT_EQ(read_text(fs::path(dir) / kManifestFileName).find("intensity_band"), std::string::npos);
+  EXPECT_FALSE(read_manifest(dir).info.intensity_band.has_value());
+
+  info.intensity_band = IntensityBand{40.0, 0.5};
+  write_map(dir, sample_tiles(), info);
+  const MapManifest m = read_manifest(dir);
+  ASSERT_TRUE(m.info.intensity_band.has_value());
+  EXPECT_EQ(m.info.intensity_band->max_range_m, 40.0);
+  EXPECT_EQ(m.info.intensity_band->max_height_m, 0.5);
+  EXPECT_TRUE(verify_map(dir).empty());
+
+  const fs::path path = fs::path(dir) / kManifestFileName;
+  std::string text = read_text(path);
+  const size_t at = text.find("max_range: 40");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, 13, "max_range: -1");
+  write_text(path, text);
+  EXPECT_THAT(manifest_error(dir), HasSubstr("'intensity_band.max_range'"));
+
+  info.intensity_band = IntensityBand{0.0, 0.5};
+  EXPECT_THROW(write_map(dir, sample_tiles(), info), std::invalid_argument);
+  fs::remove_all(dir);
+}
+
 TEST(MapManifest, WriteRefusesInvalidInfo) {
   const std::string dir = temp_dir("invalid_info");
   ManifestInfo info = sample_info();

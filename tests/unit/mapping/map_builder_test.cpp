@@ -182,6 +182,50 @@ TEST(MapBuilder, NonFinitePointsAreDroppedAndCounted) {
   EXPECT_EQ(builder.points_added(), 1u);
 }
 
+TEST(MapBuilder, NdtOnlyPointsEnterTheVoxelButNoCell) {
+  MapBuilderConfig config;
+  config.ndt.min_points = 1;
+  MapBuilder builder(config);
+  // A road point, and a wall point above it the intensity band leaves out (its NaN intensity is
+  // not used).
+  builder.add_point(10.05, 20.05, 0.1, 40.0f);
+  builder.add_point(10.30, 20.30, 0.3, std::numeric_limits<float>::quiet_NaN(), false);
+  builder.add_point(30.05, 20.05, 3.0, 90.0f, false);
+  EXPECT_EQ(builder.points_added(), 3u);
+  EXPECT_EQ(builder.points_ndt_only(), 2u);
+  EXPECT_EQ(builder.points_dropped(), 0u);
+  const Tile tile = builder.build_tile({0, 0});
+  ASSERT_EQ(tile.voxels.size(), 2u);
+  EXPECT_EQ(tile.voxels[0].count, 2u);  // voxel (12, 25, 0): both the road and the wall point
+  EXPECT_EQ(tile.voxels[1].count, 1u);  // voxel (37, 25, 3): the wall point alone
+  ASSERT_EQ(tile.cells.size(), 1u);
+  EXPECT_EQ(tile.cells[0].index, (CellIndex{80, 160}));
+  EXPECT_EQ(tile.cells[0].count, 1u);
+  EXPECT_EQ(tile.cells[0].mean_q, quantize_intensity(40.0));
+}
+
+TEST(MapBuilder, MergeLeavesNdtOnlyPointsOutToo) {
+  MapBuilderConfig config;
+  config.ndt.min_points = 1;
+  MapBuilder builder(config);
+  // Both drives cover the column from the ground up; only drive 0 saw something at 1.6..2.4 m.
+  for (uint32_t d = 0; d < 2; ++d) builder.observe(d, 10.1, 20.1, 0.1);
+  builder.observe(0, 10.1, 20.1, 2.0);
+  const MapBuilder::MergeStats m = builder.exclude_unconfirmed(2);
+  EXPECT_EQ(m.voxels_excluded, 1u);
+  builder.add_point(10.1, 20.1, 0.1, 40.0f);
+  builder.add_point(10.1, 20.1, 2.0, 90.0f, false);
+  builder.add_point(10.1, 20.1, 2.0, 90.0f, true);
+  EXPECT_EQ(builder.points_excluded(), 2u);
+  EXPECT_EQ(builder.points_added(), 1u);
+  EXPECT_EQ(builder.points_ndt_only(), 0u);
+  const Tile tile = builder.build_tile({0, 0});
+  ASSERT_EQ(tile.voxels.size(), 1u);
+  EXPECT_EQ(tile.voxels[0].index.z, 0);
+  ASSERT_EQ(tile.cells.size(), 1u);
+  EXPECT_EQ(tile.cells[0].mean_q, quantize_intensity(40.0));
+}
+
 TEST(MapBuilder, IsDeterministic) {
   const auto cloud = local_cloud(5000, 9);
   const Tile a = build_at(cloud, {640.0, 1280.0, 0.0});

@@ -71,6 +71,31 @@ TEST_F(MapCliTest, BuildThenInfoVerifyExitsZero) {
   const MapManifest m = read_manifest((dir_ / "map").string());
   EXPECT_EQ(m.info.build_time, "2026-01-01T00:00:00Z");
   EXPECT_EQ(m.info.utm_zone, 14);
+  ASSERT_TRUE(m.info.intensity_band.has_value());
+  EXPECT_EQ(m.info.intensity_band->max_range_m, 40.0);
+  EXPECT_EQ(m.info.intensity_band->max_height_m, 0.5);
+  EXPECT_NE(i.out.find("intensity band: within 40.0 m, up to 0.50 m high"), std::string::npos) << i.out;
+}
+
+TEST_F(MapCliTest, IntensityBandOptionsReachTheCellsAndTheManifest) {
+  const ToolRun narrow = run_tool("build --drive " + q(dir_ / "drive.mcap") + " --out " + q(dir_ / "narrow") +
+                                  " --intensity-range 10 --intensity-height -1.5");
+  ASSERT_EQ(narrow.code, 0) << narrow.out;
+  EXPECT_NE(narrow.out.find("outside the intensity band"), std::string::npos) << narrow.out;
+  ASSERT_EQ(build().code, 0);
+  const MapManifest n = read_manifest((dir_ / "narrow").string());
+  const MapManifest d = read_manifest((dir_ / "map").string());
+  ASSERT_TRUE(n.info.intensity_band.has_value());
+  EXPECT_EQ(n.info.intensity_band->max_range_m, 10.0);
+  EXPECT_EQ(n.info.intensity_band->max_height_m, -1.5);
+  uint64_t narrow_cells = 0, default_cells = 0, narrow_voxels = 0, default_voxels = 0;
+  for (const ManifestTile& t : n.tiles) narrow_cells += t.cell_count, narrow_voxels += t.voxel_count;
+  for (const ManifestTile& t : d.tiles) default_cells += t.cell_count, default_voxels += t.voxel_count;
+  EXPECT_LT(narrow_cells, default_cells);
+  EXPECT_EQ(narrow_voxels, default_voxels) << "the band must not change the NDT layer";
+  const std::string base = "build --drive " + q(dir_ / "drive.mcap") + " --out " + q(dir_ / "bad");
+  EXPECT_EQ(run_tool(base + " --intensity-range 0").code, 2);
+  EXPECT_EQ(run_tool(base + " --intensity-height nan").code, 2);
 }
 
 TEST_F(MapCliTest, InfoVerifyOnACorruptedTileExitsOneNamingIt) {

@@ -15,13 +15,21 @@ struct DriveMapOptions {
   double max_range_m = 60.0;   // points farther from the sensor origin (body frame, 3D) are skipped
   double max_height_m = 8.0;   // points higher than this above base_link (world up) are skipped
   int scan_stride = 1;         // use every n-th scan
+  // The intensity layer describes the road-surface band only: a point enters it when it is within
+  // intensity_max_range_m of base_link horizontally (body x, y) and no higher than
+  // intensity_max_height_m in the body frame (base_link sits on the ground). Walls, poles,
+  // vehicles and far sparse ground outside the band still go into the NDT layer. The LiDAR
+  // localizer restricts its intensity points to the same band.
+  double intensity_max_range_m = 40.0;
+  double intensity_max_height_m = 0.5;
 };
 
 struct DriveMapStats {
   uint64_t poses = 0;             // /ground_truth/pose messages read
   double distance_m = 0.0;        // path length of the poses (3D)
   uint64_t scans = 0;             // scans used (after the stride)
-  uint64_t points_added = 0;      // points that entered the map's statistics
+  uint64_t points_added = 0;      // points that entered the map's statistics (the NDT layer)
+  uint64_t points_ndt_only = 0;   // of those, outside the intensity band (not in the intensity layer)
   uint64_t points_excluded = 0;   // points of voxels the multi-drive merge left out
   uint64_t points_out_of_range = 0;
   uint64_t points_too_high = 0;

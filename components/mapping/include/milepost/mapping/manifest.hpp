@@ -11,11 +11,13 @@
 //   intensity_cell_size: 0.125
 //   build_time: "2024-05-01T06:00:00Z"
 //   source_drives: [drive_a, drive_b]
+//   intensity_band: {max_range: 40, max_height: 0.5}   # optional: maps built from drives
 //   tiles:
 //     - {x: 9687, y: -12, file: tile_9687_-12.mpt, crc32: "1a2b3c4d", voxels: 812, cells: 40961}
 #include "milepost/mapping/tile.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,12 +28,22 @@ constexpr const char* kManifestFileName = "map.yaml";
 
 enum class Hemisphere { North, South };
 
+// The points the intensity layer was built from (DriveMapOptions::intensity_max_range_m and
+// intensity_max_height_m), so a localizer can check that it compares the same road-surface band.
+struct IntensityBand {
+  double max_range_m = 0.0;   // horizontal distance from base_link, > 0
+  double max_height_m = 0.0;  // body-frame z
+};
+
 // What the caller knows about a map that its tiles do not say.
 struct ManifestInfo {
   int utm_zone = 0;                       // 1..60
   Hemisphere hemisphere = Hemisphere::North;
   std::string build_time;                 // ISO-8601, given by the caller (the library has no clock)
   std::vector<std::string> source_drives;
+  // Absent for maps without a body frame (imported point clouds) and for manifests written before
+  // the key existed; readers that do not know the key ignore it.
+  std::optional<IntensityBand> intensity_band;
 };
 
 struct ManifestTile {

@@ -29,8 +29,10 @@ class MapBuilder {
 
   // A point in world (UTM, ENU) coordinates. Points with a NaN or infinite coordinate or
   // intensity are dropped and counted; points in a voxel the multi-drive merge left out
-  // (exclude_unconfirmed) are counted and enter neither layer.
-  void add_point(double x, double y, double z, float intensity);
+  // (exclude_unconfirmed) are counted and enter neither layer. With to_intensity false the point
+  // enters the NDT layer only (a wall, a pole or far ground outside the road-surface band the
+  // intensity layer describes); its intensity is then not used.
+  void add_point(double x, double y, double z, float intensity, bool to_intensity = true);
 
   // Multi-drive merge that keeps out what only one drive saw (parked or moving trucks, traffic).
   // First every drive's points go through observe(drive, ...), drives numbered from 0 (< 64);
@@ -55,7 +57,8 @@ class MapBuilder {
   MergeStats exclude_unconfirmed(uint32_t min_drives);
   uint64_t points_excluded() const { return points_excluded_; }
 
-  uint64_t points_added() const { return points_added_; }
+  uint64_t points_added() const { return points_added_; }      // into the NDT layer
+  uint64_t points_ndt_only() const { return points_ndt_only_; }  // of those, not into the intensity layer
   uint64_t points_dropped() const { return points_dropped_; }
   const TileGrid& grid() const { return grid_; }
   const MapBuilderConfig& config() const { return config_; }
@@ -78,6 +81,7 @@ class MapBuilder {
   std::map<TileIndex, std::unique_ptr<TileObservations>> observations_;
   uint32_t observed_drives_ = 0;
   uint64_t points_added_ = 0;
+  uint64_t points_ndt_only_ = 0;
   uint64_t points_dropped_ = 0;
   uint64_t points_excluded_ = 0;
 };
