@@ -23,7 +23,7 @@ msg::Header header(int64_t t) {
 }
 
 TEST(ControlEkfNode, OverDdsItMatchesTheLibraryFedTheSameStream) {
-  const int domain = milepost::testing::unique_domain(190);
+  const int domain = milepost::testing::unique_domain(130);
   const std::string model = std::string(MILEPOST_CONTROL_EKF_MODELS_DIR) + "/sim_truck.yaml";
   const std::string log_file = "/tmp/milepost_control_ekf_node_" + std::to_string(getpid()) + ".log";
   const pid_t child = milepost::testing::spawn(
