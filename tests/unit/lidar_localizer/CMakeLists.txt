@@ -1,1 +1,3 @@
-# tests of milepost_lidar_localizer
+milepost_gtest(milepost_lidar_localizer_test
+  SOURCES pose_scoring_test.cpp localizer_test.cpp
+  LIBS milepost_lidar_localizer milepost_mapping milepost_common)

@@ -1,0 +1,56 @@
+#pragma once
+// Runs the localizer over every scan of a recorded drive with a prior made from ground truth plus
+// seeded noise (the stand-in for the ESKF in tests and calibration), and measures its error with
+// the conventions of DESIGN.md section 3.
+#include "milepost/lidar_localizer/localizer.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace milepost::lidar_localizer {
+
+struct PriorNoise {
+  double longitudinal_m = 0.3;  // standard deviations, body frame
+  double lateral_m = 0.2;
+  double vertical_m = 0.1;
+  double yaw_deg = 0.2;
+  double roll_pitch_deg = 0.1;
+  uint64_t seed = 7;
+};
+
+struct DriveEvaluationOptions {
+  PriorNoise noise;
+  size_t max_scans = 0;  // 0 = all
+  size_t stride = 1;     // every n-th scan
+  double skip_first_s = 0.0;
+};
+
+struct FrameError {
+  int64_t stamp_ns = 0;
+  double longitudinal = 0.0, lateral = 0.0, vertical = 0.0, yaw = 0.0;  // m, m, m, rad
+  double prior_longitudinal = 0.0, prior_lateral = 0.0, prior_yaw = 0.0;
+  double nees = 0.0;  // over x, y, yaw of the reported covariance
+  Status status = Status::Lost;
+  Reason reason = Reason::None;
+  StageTimes times;
+};
+
+struct DriveSummary {
+  size_t frames = 0;
+  double lateral_rmse = 0.0, longitudinal_rmse = 0.0, yaw_rmse_deg = 0.0;
+  double lateral_max = 0.0, longitudinal_max = 0.0, yaw_max_deg = 0.0;
+  double failed_share = 0.0;  // frames over the thresholds of DESIGN.md section 3
+  double nees_mean = 0.0;     // expected 3
+  size_t ok = 0, degraded = 0, lost = 0;
+  double total_ms_median = 0.0, total_ms_p99 = 0.0;
+};
+
+DriveSummary summarize(const std::vector<FrameError>& frames);
+
+// Throws std::runtime_error naming the file on an unreadable drive or map.
+std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std::string& map_dir,
+                                       const LocalizerConfig& config, const DriveEvaluationOptions& options,
+                                       const std::function<void(const FrameError&, const LocalizationResult&)>& on_frame = {});
+
+}  // namespace milepost::lidar_localizer

@@ -1,0 +1,124 @@
+#pragma once
+// The LiDAR localizer pipeline (the paper's Algorithm 1): preprocessing, initial optimization of
+// z/roll/pitch, pose-sampling MLE over x/y/yaw, posterior and status. One config struct; the node,
+// the CLI and the offline runner are thin wrappers around LidarLocalizer.
+#include "milepost/lidar_localizer/initial_optimization.hpp"
+#include "milepost/lidar_localizer/local_map.hpp"
+#include "milepost/lidar_localizer/pose_grid.hpp"
+#include "milepost/lidar_localizer/pose_scoring.hpp"
+#include "milepost/lidar_localizer/posterior.hpp"
+#include "milepost/lidar_localizer/preprocessing.hpp"
+#include "milepost/mapping/tile.hpp"
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace milepost::lidar_localizer {
+
+struct LocalizerConfig {
+  std::string mode = "fused";  // fused | ndt-only | intensity-only
+  CropConfig crop;
+  SamplerConfig sampler;
+  InitialOptimizationConfig optimization;
+  PoseGridConfig grid;
+  ScoringConfig scoring;
+  PosteriorConfig posterior;
+  LocalMapConfig local_map;
+
+  // Describes every key for the YAML loader (config::Schema); templated so the library does not
+  // depend on the loader.
+  template <typename S>
+  static void describe(S& s);
+};
+
+// The prior of one scan: the ESKF's state interpolated to the scan time (world = UTM, ENU).
+struct Prior {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double roll = 0.0, pitch = 0.0, yaw = 0.0;
+  Eigen::Vector3d velocity_body = Eigen::Vector3d::Zero();          // for deskewing, m/s
+  Eigen::Vector3d angular_velocity_body = Eigen::Vector3d::Zero();  // rad/s
+};
+
+struct StageTimes {
+  double preprocess_ms = 0.0, map_ms = 0.0, optimization_ms = 0.0, sampling_ms = 0.0, posterior_ms = 0.0, total_ms = 0.0;
+  PoseScorer::PhaseTimes sampling;  // the pose sampling's own phases
+};
+
+struct LocalizationResult {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world
+  double roll = 0.0, pitch = 0.0, yaw = 0.0;
+  // Over the right perturbation at the reported pose, order x, y, z, roll, pitch, yaw.
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
+  Status status = Status::Lost;
+  Reason reason = Reason::None;
+  Mode mode = Mode::Fused;
+  Posterior posterior;
+  std::optional<PoseGrid> grid;
+  PointCounts counts;
+  PreprocessStats preprocess;
+  InitialOptimizationResult optimization;
+  StageTimes times;
+  uint32_t input_points = 0;
+};
+
+// Where tiles come from: a TileCache lookup in the node (never blocks; nullptr until loaded), a
+// synchronous reader offline.
+using TileSource = std::function<std::shared_ptr<const mapping::Tile>(const mapping::TileIndex&)>;
+
+class LidarLocalizer {
+ public:
+  // Throws std::invalid_argument on a bad mode or grid.
+  LidarLocalizer(const LocalizerConfig& config, const mapping::TileGrid& grid, TileSource tiles);
+
+  const LocalizerConfig& config() const { return config_; }
+  Mode mode() const { return mode_; }
+  // `seed` varies the random samples per scan (the node uses the scan stamp) while staying repeatable.
+  LocalizationResult localize(RawScan scan, const Prior& prior, uint64_t seed);
+  // The window in use (rebuilt when the vehicle enters another tile or a missing tile arrives).
+  const LocalMap* local_map() const { return local_map_.get(); }
+  PoseScorer& scorer() { return scorer_; }
+
+ private:
+  const LocalMap& window_for(const Eigen::Vector3d& position);
+
+  LocalizerConfig config_;
+  Mode mode_;
+  mapping::TileGrid grid_;
+  TileSource tiles_;
+  std::unique_ptr<LocalMap> local_map_;
+  size_t window_tiles_ = 0;
+  PoseScorer scorer_;
+};
+
+// Reads tiles from a map directory on demand (synchronously) and keeps the recent ones: the tile
+// source of the CLI and the offline runner, which must be deterministic.
+class DirectoryTileSource {
+ public:
+  explicit DirectoryTileSource(const std::string& map_dir, size_t keep = 32);
+  std::shared_ptr<const mapping::Tile> operator()(const mapping::TileIndex& index);
+  const mapping::TileGrid& grid() const { return *grid_; }
+
+ private:
+  struct State;
+  std::shared_ptr<State> state_;
+  std::shared_ptr<mapping::TileGrid> grid_;
+};
+
+template <typename S>
+void LocalizerConfig::describe(S& s) {
+  s.field("mode", &LocalizerConfig::mode, "which likelihoods decide: fused, ndt-only or intensity-only")
+      .one_of({"fused", "ndt-only", "intensity-only"});
+  s.section("crop", &LocalizerConfig::crop, "points kept from the scan (body frame)");
+  s.section("sampler", &LocalizerConfig::sampler, "the two point samplers");
+  s.section("optimization", &LocalizerConfig::optimization, "initial optimization of z, roll, pitch (Ceres LM)");
+  s.section("grid", &LocalizerConfig::grid, "hypothesis grid of the pose sampling");
+  s.section("scoring", &LocalizerConfig::scoring, "likelihood costs");
+  s.section("posterior", &LocalizerConfig::posterior, "probabilities, covariance and status");
+  s.section("local_map", &LocalizerConfig::local_map, "the map window around the vehicle");
+}
+
+}  // namespace milepost::lidar_localizer

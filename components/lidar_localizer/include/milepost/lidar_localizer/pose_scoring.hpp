@@ -1,0 +1,125 @@
+#pragma once
+// The two likelihoods of the pose-sampling MLE (DESIGN.md section 4, step 4), evaluated for every
+// hypothesis of a PoseGrid: the NDT cost (bounded Mahalanobis distance of each point to the
+// Gaussian of the voxel it falls in) and the intensity cost (bounded normalized squared difference
+// of each point's intensity to the mean of its cell).
+//
+// The intensity likelihood evaluates each point at the node of the hypothesis lattice nearest to
+// it (the lattice: the grid's translations, repeated over the window). Translating a hypothesis
+// then moves every intensity lookup by whole lattice steps, which is what lets PoseScorer read the
+// intensity layer contiguously instead of scattering 240 million lookups per scan; the snapping
+// moves a point by at most half a step (5 cm along, 2.6 cm across at the paper's grid), below the
+// 12.5 cm cell. The NDT likelihood uses the exact point positions.
+//
+// score_reference is the plain evaluation, hypothesis by hypothesis and point by point;
+// PoseScorer is the fast one and must agree with it (tests/unit/lidar_localizer).
+#include "milepost/lidar_localizer/local_map.hpp"
+#include "milepost/lidar_localizer/pose_grid.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace milepost::lidar_localizer {
+
+// Points in the body frame (base_link, deskewed), structure of arrays.
+struct BodyPoints {
+  std::vector<float> x, y, z, intensity;
+  size_t size() const { return x.size(); }
+  void clear() { x.clear(); y.clear(); z.clear(); intensity.clear(); }
+  void push_back(float px, float py, float pz, float pi) {
+    x.push_back(px);
+    y.push_back(py);
+    z.push_back(pz);
+    intensity.push_back(pi);
+  }
+};
+
+struct ScoringConfig {
+  double ndt_bound = 16.0;        // cost of a point in an empty voxel, and the most one point costs
+  double intensity_bound = 9.0;   // likewise for a cell
+  int threads = 2;                // PoseScorer's worker threads (the caller's thread is one of them)
+
+  template <typename S>
+  static void describe(S& s) {
+    using C = ScoringConfig;
+    s.field("ndt_bound", &C::ndt_bound, "cost of an NDT point in an empty voxel (and the most any costs)").range(0.1, 1000.0);
+    s.field("intensity_bound", &C::intensity_bound, "likewise for an intensity point").range(0.1, 1000.0);
+    s.field("threads", &C::threads, "threads of the pose sampling").range(1, 64);
+  }
+};
+
+// What the sampling holds fixed: height, roll and pitch (from the initial optimization), in the
+// local map frame.
+struct Attitude {
+  double z = 0.0;
+  double roll = 0.0;
+  double pitch = 0.0;
+};
+
+// Negative log-likelihoods per hypothesis, in PoseGrid index order.
+struct CostVolume {
+  std::vector<double> ndt;
+  std::vector<double> intensity;
+};
+
+// The rotation of yaw hypothesis k: Rz(heading + yaw_offset(k)) Ry(pitch) Rx(roll).
+Eigen::Matrix3d hypothesis_rotation(const PoseGrid& grid, const Attitude& att, int k);
+
+// One NDT point's cost at a local position, and one intensity point's cost in a cell.
+float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound);
+inline float intensity_point_cost(const IntensityStat& cell, float intensity, float bound) {
+  const float d = intensity - cell.mean;
+  const float c = d * d * cell.weight;
+  return c < bound ? c : bound;
+}
+
+// The intensity lattice: node (m, n) sits at center + (m - A) * step_lon * forward +
+// (n - B) * step_lat * left, A and B the grid's middle indices; hypothesis (a, b) of a point whose
+// nearest node at zero offset is (m, n) evaluates node (m + a, n + b).
+struct IntensityLattice {
+  double step_lon, step_lat;  // the grid's steps, or half a cell along an axis with one step
+  explicit IntensityLattice(const PoseGrid& grid, double cell_size);
+  Eigen::Vector2d node(const PoseGrid& grid, int m, int n) const;
+  // Nearest node at zero offset of a point placed at local (x, y) by the centre hypothesis's rotation.
+  void nearest(const PoseGrid& grid, double x, double y, int* m, int* n) const;
+};
+
+void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const BodyPoints& ndt_points,
+                     const BodyPoints& intensity_points, const ScoringConfig& config, CostVolume* out);
+
+// Points of one hypothesis that fell in an empty voxel / cell.
+struct UnmatchedCounts {
+  uint32_t ndt = 0;
+  uint32_t intensity = 0;
+};
+UnmatchedCounts count_unmatched(const LocalMap& map, const PoseGrid& grid, const Attitude& att, int k, int a, int b,
+                                const BodyPoints& ndt_points, const BodyPoints& intensity_points);
+
+class PoseScorer {
+ public:
+  enum class Kernel { Auto, Portable, Avx512 };
+  explicit PoseScorer(Kernel kernel = Kernel::Auto);
+  // Which kernel runs (Auto resolves to Avx512 where the CPU has it).
+  Kernel kernel() const { return kernel_; }
+  static bool avx512_available();
+
+  void score(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const BodyPoints& ndt_points,
+             const BodyPoints& intensity_points, const ScoringConfig& config, CostVolume* out);
+
+  // Wall time of the phases of the last score() call, ms.
+  struct PhaseTimes {
+    double placement_ms = 0.0, lattice_ms = 0.0, kernels_ms = 0.0;
+    size_t lattice_nodes = 0;
+  };
+  const PhaseTimes& last_times() const { return times_; }
+
+ private:
+  Kernel kernel_;
+  PhaseTimes times_;
+  // The intensity layer resampled at the lattice nodes the points can reach, row by row.
+  std::vector<float> lattice_mean_, lattice_weight_;
+};
+
+}  // namespace milepost::lidar_localizer

@@ -1,0 +1,94 @@
+#pragma once
+// From the two cost volumes to a pose with honest uncertainty (DESIGN.md section 4, step 5):
+// probabilities proportional to exp(-L / T), the weighted mean and covariance of the hypothesis
+// offsets, each likelihood's marginals for diagnostics, and a status a downstream filter can trust.
+#include "milepost/lidar_localizer/pose_grid.hpp"
+#include "milepost/lidar_localizer/pose_scoring.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace milepost::lidar_localizer {
+
+enum class Mode { Fused, NdtOnly, IntensityOnly };
+const char* mode_name(Mode mode);
+bool parse_mode(const std::string& text, Mode* mode);  // "fused", "ndt-only", "intensity-only"
+
+enum class Status { Ok, Degraded, Lost };
+enum class Reason { None, TooFewPoints, OutOfMap, FlatDistribution, MultiModal, LikelihoodsDisagree };
+const char* status_name(Status s);
+const char* reason_name(Reason r);
+
+struct PosteriorConfig {
+  // T = temperature_per_point * points used: the costs of neighbouring points are correlated (the
+  // same map error seen by many), so the plain product of per-point likelihoods is overconfident.
+  // Calibrated on simulated clips so that the reported covariance matches the error (NEES).
+  double ndt_temperature_per_point = 0.05;
+  double intensity_temperature_per_point = 0.05;
+  uint32_t min_ndt_points = 300;
+  uint32_t min_intensity_points = 1000;
+  double max_unmatched_fraction = 0.7;    // more points off the map at the best hypothesis: out of map
+  double flat_fraction = 0.4;             // std above this fraction of the half range: flat
+  double disagreement_chi2 = 16.27;       // chi-square(3) at 0.999 between the two likelihoods' means
+  double secondary_mode_ratio = 0.3;      // a separate local maximum this likely vs the peak: multi-modal
+  double secondary_mode_distance = 3.0;   // in grid steps (Chebyshev), to count as separate
+
+  template <typename S>
+  static void describe(S& s) {
+    using C = PosteriorConfig;
+    s.field("ndt_temperature_per_point", &C::ndt_temperature_per_point, "NDT temperature per point used").range(1e-6, 1e3);
+    s.field("intensity_temperature_per_point", &C::intensity_temperature_per_point, "intensity temperature per point used").range(1e-6, 1e3);
+    s.field("min_ndt_points", &C::min_ndt_points, "fewer NDT points: LOST").range(0u, 100000u);
+    s.field("min_intensity_points", &C::min_intensity_points, "fewer intensity points: LOST").range(0u, 1000000u);
+    s.field("max_unmatched_fraction", &C::max_unmatched_fraction, "share of points off the map beyond which: LOST").range(0.0, 1.0);
+    s.field("flat_fraction", &C::flat_fraction, "std over half range beyond which a distribution is flat").range(0.01, 1.0);
+    s.field("disagreement_chi2", &C::disagreement_chi2, "chi-square between the likelihoods beyond which they disagree").range(0.1, 1e4);
+    s.field("secondary_mode_ratio", &C::secondary_mode_ratio, "second peak / first peak for multi-modal").range(0.0, 1.0);
+    s.field("secondary_mode_distance", &C::secondary_mode_distance, "grid steps between peaks for multi-modal").range(1.0, 100.0);
+  }
+};
+
+// One likelihood's (or the fusion's) distribution over the grid.
+struct Distribution {
+  std::vector<double> p;  // normalized, grid order
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();        // (longitudinal m, lateral m, yaw rad) offsets
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of the same, with the grid's resolution floor
+  size_t best = 0;
+  double peak_probability = 0.0;
+  double effective_samples = 0.0;  // 1 / sum p^2
+  double best_cost = 0.0, worst_cost = 0.0;
+  std::vector<float> lon_pdf, lat_pdf, yaw_pdf;
+  bool flat = false;
+  bool multi_modal = false;
+};
+
+// exp(-(cost - min) / temperature), normalized; the statistics above.
+Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost, double temperature,
+                          const PosteriorConfig& config);
+// The same for a sum of two costs with their temperatures (the fusion).
+Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost_a, double temperature_a,
+                          const std::vector<double>& cost_b, double temperature_b, const PosteriorConfig& config);
+
+struct Posterior {
+  Distribution ndt, intensity, fused;
+  const Distribution* chosen = nullptr;  // the distribution the pose comes from
+  Status status = Status::Ok;
+  Reason reason = Reason::None;
+  double disagreement = 0.0;  // chi-square distance between the two likelihoods' means
+};
+
+struct PointCounts {
+  uint32_t ndt = 0, intensity = 0;                  // points used
+  uint32_t ndt_unmatched = 0, intensity_unmatched = 0;  // at the fused best hypothesis
+};
+
+// The decision of DESIGN.md section 4 in the chosen mode: fused multiplies the likelihoods, so a flat
+// one contributes little by itself; when both are confident and disagree, the fusion leans on the
+// one nearer the prior (the grid's centre) in its own uncertainty, and says so in the status.
+Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCounts& counts, Mode mode,
+                 const PosteriorConfig& config);
+
+}  // namespace milepost::lidar_localizer

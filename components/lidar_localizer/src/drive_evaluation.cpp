@@ -1,0 +1,133 @@
+#include "milepost/lidar_localizer/drive_evaluation.hpp"
+
+#include "milepost/common/topics.hpp"
+#include "milepost/lidar_localizer/messages.hpp"
+#include "milepost/mcap/indexed_reader.hpp"
+
+#include <milepost/msg/serialization.hpp>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace milepost::lidar_localizer {
+namespace {
+
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())) - 1));
+  return v[i];
+}
+
+}  // namespace
+
+DriveSummary summarize(const std::vector<FrameError>& frames) {
+  DriveSummary s;
+  s.frames = frames.size();
+  if (frames.empty()) return s;
+  std::vector<double> totals;
+  size_t failed = 0;
+  for (const auto& f : frames) {
+    s.lateral_rmse += f.lateral * f.lateral;
+    s.longitudinal_rmse += f.longitudinal * f.longitudinal;
+    s.yaw_rmse_deg += f.yaw * f.yaw;
+    s.lateral_max = std::max(s.lateral_max, std::abs(f.lateral));
+    s.longitudinal_max = std::max(s.longitudinal_max, std::abs(f.longitudinal));
+    s.yaw_max_deg = std::max(s.yaw_max_deg, std::abs(f.yaw) * 180.0 / M_PI);
+    if (std::abs(f.lateral) > 0.20 || std::abs(f.longitudinal) > 0.50 || std::abs(f.yaw) * 180.0 / M_PI > 0.30) ++failed;
+    s.nees_mean += f.nees;
+    (f.status == Status::Ok ? s.ok : f.status == Status::Degraded ? s.degraded : s.lost)++;
+    totals.push_back(f.times.total_ms);
+  }
+  const double n = static_cast<double>(frames.size());
+  s.lateral_rmse = std::sqrt(s.lateral_rmse / n);
+  s.longitudinal_rmse = std::sqrt(s.longitudinal_rmse / n);
+  s.yaw_rmse_deg = std::sqrt(s.yaw_rmse_deg / n) * 180.0 / M_PI;
+  s.failed_share = static_cast<double>(failed) / n;
+  s.nees_mean /= n;
+  s.total_ms_median = percentile(totals, 0.5);
+  s.total_ms_p99 = percentile(totals, 0.99);
+  return s;
+}
+
+std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std::string& map_dir,
+                                       const LocalizerConfig& config, const DriveEvaluationOptions& options,
+                                       const std::function<void(const FrameError&, const LocalizationResult&)>& on_frame) {
+  const TruthTrack truth(drive_mcap);
+  DirectoryTileSource tiles(map_dir);
+  LidarLocalizer localizer(config, tiles.grid(), tiles);
+  std::mt19937_64 rng(options.noise.seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+
+  std::vector<FrameError> frames;
+  mcap::IndexedReader reader(drive_mcap);
+  mcap::ReadMessagesOptions opt;
+  opt.topics = {topics::kLidarPoints};
+  msg::PointCloud cloud;
+  size_t index = 0;
+  TimeNs first = 0;
+  reader.read_messages(opt, [&](const mcap::MessageView& v) {
+    if (options.max_scans > 0 && frames.size() >= options.max_scans) return false;
+    if (index++ % std::max<size_t>(options.stride, 1) != 0) return true;
+    msg::deserialize(v.message.data, cloud, "a " + topics::kLidarPoints + " message in " + drive_mcap);
+    const TimeNs stamp = from_msg_time(cloud.header().stamp());
+    if (first == 0) first = stamp;
+    if (to_seconds(stamp - first) < options.skip_first_s) return true;
+    TruthSample gt;
+    if (!truth.at(stamp, &gt)) return true;
+    const Eigen::Vector3d rpy = roll_pitch_yaw(gt.orientation);
+    const Eigen::Matrix3d R = gt.orientation.toRotationMatrix();
+    const PriorNoise& pn = options.noise;
+    // Noise drawn for every scan in the same order, so a run repeats.
+    const double e_lon = pn.longitudinal_m * n01(rng), e_lat = pn.lateral_m * n01(rng), e_z = pn.vertical_m * n01(rng);
+    const double e_yaw = pn.yaw_deg * M_PI / 180.0 * n01(rng);
+    const double e_roll = pn.roll_pitch_deg * M_PI / 180.0 * n01(rng), e_pitch = pn.roll_pitch_deg * M_PI / 180.0 * n01(rng);
+    Prior prior;
+    const Eigen::Vector2d fwd(std::cos(rpy.z()), std::sin(rpy.z())), left(-fwd.y(), fwd.x());
+    prior.position = gt.position;
+    prior.position.head<2>() += e_lon * fwd + e_lat * left;
+    prior.position.z() += e_z;
+    prior.roll = rpy.x() + e_roll;
+    prior.pitch = rpy.y() + e_pitch;
+    prior.yaw = wrap(rpy.z() + e_yaw);
+    prior.velocity_body = gt.velocity_body;
+    prior.angular_velocity_body = gt.angular_velocity_body;
+
+    const LocalizationResult r = localizer.localize(scan_from_msg(cloud), prior, static_cast<uint64_t>(stamp));
+    FrameError f;
+    f.stamp_ns = stamp;
+    const Eigen::Vector3d e = R.transpose() * (r.position - gt.position);
+    f.longitudinal = e.x();
+    f.lateral = e.y();
+    f.vertical = e.z();
+    f.yaw = wrap(r.yaw - rpy.z());
+    f.prior_longitudinal = e_lon;
+    f.prior_lateral = e_lat;
+    f.prior_yaw = e_yaw;
+    // NEES over (x, y, yaw) in the reported pose's body frame.
+    const Eigen::Vector2d dp = (r.position - gt.position).head<2>();
+    const double c = std::cos(r.yaw), sn = std::sin(r.yaw);
+    const Eigen::Vector3d err(c * dp.x() + sn * dp.y(), -sn * dp.x() + c * dp.y(), f.yaw);
+    Eigen::Matrix3d P;
+    const int idx[3] = {0, 1, 5};
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) P(i, j) = r.covariance(idx[i], idx[j]);
+    }
+    f.nees = err.dot(P.ldlt().solve(err));
+    f.status = r.status;
+    f.reason = r.reason;
+    f.times = r.times;
+    frames.push_back(f);
+    if (on_frame) on_frame(f, r);
+    return true;
+  });
+  if (frames.empty()) throw std::runtime_error(drive_mcap + ": no scan within the ground truth's time span");
+  return frames;
+}
+
+}  // namespace milepost::lidar_localizer

@@ -1,0 +1,170 @@
+#include "milepost/lidar_localizer/localizer.hpp"
+
+#include "milepost/mapping/manifest.hpp"
+
+#include <Eigen/Geometry>
+
+#include <chrono>
+#include <cmath>
+#include <list>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+namespace milepost::lidar_localizer {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of the pair: per-scan seeds that differ in every bit
+  uint64_t z = a + 0x9E3779B97F4A7C15ull * (b + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+}  // namespace
+
+LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::TileGrid& grid, TileSource tiles)
+    : config_(config), grid_(grid), tiles_(std::move(tiles)) {
+  if (!parse_mode(config.mode, &mode_)) throw std::invalid_argument("LidarLocalizer: unknown mode '" + config.mode + "'");
+  PoseGrid check(config.grid, Eigen::Vector2d::Zero(), 0.0);  // throws on a bad grid
+  (void)check;
+}
+
+const LocalMap& LidarLocalizer::window_for(const Eigen::Vector3d& position) {
+  const mapping::TileIndex center = grid_.index_of(position.x(), position.y());
+  const int r = config_.local_map.tile_radius;
+  std::vector<std::shared_ptr<const mapping::Tile>> tiles;
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) {
+      if (auto t = tiles_({center.x + dx, center.y + dy})) tiles.push_back(std::move(t));
+    }
+  }
+  // Rebuild on a new centre tile, when a tile that was missing has arrived, or when the vehicle's
+  // height has left the window's layers.
+  const bool height_ok = local_map_ && [&] {
+    const int layer = local_map_->layer_of(static_cast<float>(position.z() - local_map_->origin().z()));
+    return layer > 2 && layer < local_map_->nz() - 3;
+  }();
+  if (!local_map_ || local_map_->center() != center || tiles.size() != window_tiles_ || !height_ok) {
+    local_map_ = std::make_unique<LocalMap>(tiles, grid_, center, position.z(), config_.local_map);
+    window_tiles_ = tiles.size();
+  }
+  return *local_map_;
+}
+
+LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, uint64_t seed) {
+  const auto t0 = Clock::now();
+  LocalizationResult out;
+  out.mode = mode_;
+  out.input_points = static_cast<uint32_t>(scan.points.size());
+
+  deskew(prior.velocity_body, prior.angular_velocity_body, &scan);
+  const BodyPoints kept = crop(scan.points, config_.crop, &out.preprocess);
+  const uint64_t s = mix(config_.sampler.seed, seed);
+  const BodyPoints ndt_points = sample_voxel_grid(kept, config_.sampler.ndt_voxel_m, config_.sampler.ndt_points, s);
+  const BodyPoints int_points =
+      sample_grid_2d(kept, config_.sampler.intensity_grid_m, config_.sampler.intensity_points, mix(s, 1));
+  const BodyPoints empty;
+  const BodyPoints& use_ndt = mode_ == Mode::IntensityOnly ? empty : ndt_points;
+  const BodyPoints& use_int = mode_ == Mode::NdtOnly ? empty : int_points;
+  out.times.preprocess_ms = ms_since(t0);
+
+  auto t = Clock::now();
+  const LocalMap& map = window_for(prior.position);
+  out.times.map_ms = ms_since(t);
+  const Eigen::Vector3d local = prior.position - map.origin();
+  LocalPose lp{local.x(), local.y(), local.z(), prior.roll, prior.pitch, prior.yaw};
+
+  t = Clock::now();
+  // z, roll and pitch come from the NDT layer in every mode: the intensity layer has no height.
+  out.optimization = optimize_height_attitude(map, lp, ndt_points, config_.optimization);
+  out.times.optimization_ms = ms_since(t);
+
+  t = Clock::now();
+  PoseGrid grid(config_.grid, local.head<2>(), prior.yaw);
+  CostVolume costs;
+  scorer_.score(map, grid, out.optimization.attitude, use_ndt, use_int, config_.scoring, &costs);
+  out.times.sampling_ms = ms_since(t);
+  out.times.sampling = scorer_.last_times();
+
+  t = Clock::now();
+  out.counts.ndt = static_cast<uint32_t>(use_ndt.size());
+  out.counts.intensity = static_cast<uint32_t>(use_int.size());
+  // Unmatched points at the best hypothesis of the summed costs (each likelihood's own best is in
+  // its diagnostics).
+  {
+    std::vector<double> sum(costs.ndt.size());
+    for (size_t h = 0; h < sum.size(); ++h) sum[h] = costs.ndt[h] + costs.intensity[h];
+    const size_t best = static_cast<size_t>(std::min_element(sum.begin(), sum.end()) - sum.begin());
+    const size_t per_yaw = static_cast<size_t>(grid.n_lon()) * grid.n_lat();
+    const int k = static_cast<int>(best / per_yaw), a = static_cast<int>(best % per_yaw) / grid.n_lat(),
+              b = static_cast<int>(best % grid.n_lat());
+    const UnmatchedCounts u = count_unmatched(map, grid, out.optimization.attitude, k, a, b, use_ndt, use_int);
+    out.counts.ndt_unmatched = u.ndt;
+    out.counts.intensity_unmatched = u.intensity;
+  }
+  out.posterior = decide(grid, costs, out.counts, mode_, config_.posterior);
+  const Distribution& d = *out.posterior.chosen;
+  const Eigen::Vector2d xy = grid.center() + d.mean.x() * grid.forward() + d.mean.y() * grid.left();
+  out.position = map.origin() + Eigen::Vector3d(xy.x(), xy.y(), out.optimization.attitude.z);
+  out.yaw = wrap(prior.yaw + d.mean.z());
+  out.roll = out.optimization.attitude.roll;
+  out.pitch = out.optimization.attitude.pitch;
+  // Translation offsets were along the centre's axes; the right perturbation is along the reported
+  // pose's, turned by the mean yaw offset.
+  const double c = std::cos(-d.mean.z()), sn = std::sin(-d.mean.z());
+  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+  J.topLeftCorner<2, 2>() << c, -sn, sn, c;
+  const Eigen::Matrix3d planar = J * d.covariance * J.transpose();
+  out.covariance.setZero();
+  const int idx[3] = {0, 1, 5};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) out.covariance(idx[i], idx[j]) = planar(i, j);
+  }
+  out.covariance.block<3, 3>(2, 2) = out.optimization.covariance;
+  out.status = out.posterior.status;
+  out.reason = out.posterior.reason;
+  out.grid.emplace(grid);
+  out.times.posterior_ms = ms_since(t);
+  out.times.total_ms = ms_since(t0);
+  return out;
+}
+
+struct DirectoryTileSource::State {
+  std::string dir;
+  mapping::MapManifest manifest;
+  std::mutex mutex;
+  size_t keep = 32;
+  std::list<mapping::TileIndex> order;  // most recent first
+  std::map<mapping::TileIndex, std::shared_ptr<const mapping::Tile>> tiles;
+};
+
+DirectoryTileSource::DirectoryTileSource(const std::string& map_dir, size_t keep) : state_(std::make_shared<State>()) {
+  state_->dir = map_dir;
+  state_->manifest = mapping::read_manifest(map_dir);
+  state_->keep = keep;
+  grid_ = std::make_shared<mapping::TileGrid>(state_->manifest.tile_size);
+}
+
+std::shared_ptr<const mapping::Tile> DirectoryTileSource::operator()(const mapping::TileIndex& index) {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  auto it = state_->tiles.find(index);
+  if (it != state_->tiles.end()) return it->second;
+  const mapping::ManifestTile* entry = state_->manifest.find(index);
+  if (!entry) return nullptr;
+  auto tile = std::make_shared<const mapping::Tile>(mapping::read_map_tile(state_->dir, state_->manifest, *entry));
+  state_->tiles[index] = tile;
+  state_->order.push_front(index);
+  while (state_->order.size() > state_->keep) {
+    state_->tiles.erase(state_->order.back());
+    state_->order.pop_back();
+  }
+  return tile;
+}
+
+}  // namespace milepost::lidar_localizer

@@ -1,0 +1,156 @@
+#include "milepost/lidar_localizer/messages.hpp"
+
+#include "milepost/common/topics.hpp"
+#include "milepost/mcap/indexed_reader.hpp"
+
+#include <milepost/msg/serialization.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace milepost::lidar_localizer {
+
+RawScan scan_from_msg(const msg::PointCloud& c) {
+  const size_t n = c.x().size();
+  if (c.y().size() != n || c.z().size() != n || c.intensity().size() != n ||
+      (!c.time_offset().empty() && c.time_offset().size() != n)) {
+    throw std::runtime_error("point cloud with fields of different lengths");
+  }
+  RawScan s;
+  s.points.x = c.x();
+  s.points.y = c.y();
+  s.points.z = c.z();
+  s.points.intensity = c.intensity();
+  s.time_offset = c.time_offset();
+  if (s.time_offset.empty()) s.time_offset.assign(n, 0.0f);
+  s.deskewed = c.deskewed();
+  return s;
+}
+
+Eigen::Vector3d roll_pitch_yaw(const Eigen::Quaterniond& q) {
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
+}
+
+Eigen::Quaterniond quaternion_from_rpy(double roll, double pitch, double yaw) {
+  return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+}
+
+namespace {
+
+void fill_pose(const Eigen::Vector3d& p, double roll, double pitch, double yaw, msg::Pose* out) {
+  out->position().x(p.x());
+  out->position().y(p.y());
+  out->position().z(p.z());
+  const Eigen::Quaterniond q = quaternion_from_rpy(roll, pitch, yaw);
+  out->orientation().x(q.x());
+  out->orientation().y(q.y());
+  out->orientation().z(q.z());
+  out->orientation().w(q.w());
+}
+
+void fill_marginal(const Distribution& d, msg::Marginal* m) {
+  m->longitudinal_mean(d.mean.x());
+  m->lateral_mean(d.mean.y());
+  m->yaw_mean(d.mean.z());
+  m->longitudinal_std(std::sqrt(d.covariance(0, 0)));
+  m->lateral_std(std::sqrt(d.covariance(1, 1)));
+  m->yaw_std(std::sqrt(d.covariance(2, 2)));
+  m->peak_probability(d.peak_probability);
+  m->effective_samples(d.effective_samples);
+  m->lateral_pdf(d.lat_pdf);
+  m->longitudinal_pdf(d.lon_pdf);
+  m->yaw_pdf(d.yaw_pdf);
+}
+
+msg::StatusReason reason_msg(Reason r) {
+  switch (r) {
+    case Reason::None: return msg::REASON_NONE;
+    case Reason::TooFewPoints: return msg::REASON_TOO_FEW_POINTS;
+    case Reason::OutOfMap: return msg::REASON_OUT_OF_MAP;
+    case Reason::FlatDistribution: return msg::REASON_FLAT_DISTRIBUTION;
+    case Reason::MultiModal: return msg::REASON_MULTI_MODAL;
+    case Reason::LikelihoodsDisagree: return msg::REASON_LIKELIHOODS_DISAGREE;
+  }
+  return msg::REASON_NONE;
+}
+
+}  // namespace
+
+void fill_lidar_pose(const LocalizationResult& r, const Prior& prior, const msg::Header& scan_header, uint64_t dropped_scans,
+                     msg::LidarPose* out) {
+  out->header().stamp(scan_header.stamp());
+  out->header().frame_id("utm");
+  out->header().seq(scan_header.seq());
+  fill_pose(r.position, r.roll, r.pitch, r.yaw, &out->pose());
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) out->covariance()[static_cast<size_t>(i * 6 + j)] = r.covariance(i, j);
+  }
+  out->status(r.status == Status::Ok ? msg::STATUS_OK : r.status == Status::Degraded ? msg::STATUS_DEGRADED : msg::STATUS_LOST);
+  out->reason(reason_msg(r.reason));
+  out->mode(r.mode == Mode::Fused ? msg::MODE_FUSED : r.mode == Mode::NdtOnly ? msg::MODE_NDT_ONLY : msg::MODE_INTENSITY_ONLY);
+  fill_pose(prior.position, prior.roll, prior.pitch, prior.yaw, &out->prior());
+  fill_marginal(r.posterior.ndt, &out->ndt().marginal());
+  out->ndt().best_cost(r.posterior.ndt.best_cost);
+  out->ndt().worst_cost(r.posterior.ndt.worst_cost);
+  out->ndt().points_used(r.counts.ndt);
+  out->ndt().points_unmatched(r.counts.ndt_unmatched);
+  fill_marginal(r.posterior.intensity, &out->intensity().marginal());
+  out->intensity().best_cost(r.posterior.intensity.best_cost);
+  out->intensity().worst_cost(r.posterior.intensity.worst_cost);
+  out->intensity().points_used(r.counts.intensity);
+  out->intensity().points_unmatched(r.counts.intensity_unmatched);
+  fill_marginal(r.posterior.fused, &out->fused());
+  out->input_points(r.input_points);
+  out->hypotheses(r.grid ? static_cast<uint32_t>(r.grid->size()) : 0u);
+  out->preprocess_ms(r.times.preprocess_ms);
+  out->optimization_ms(r.times.optimization_ms);
+  out->sampling_ms(r.times.sampling_ms);
+  out->total_ms(r.times.total_ms);
+  out->dropped_scans(dropped_scans);
+}
+
+TruthTrack::TruthTrack(const std::string& path) {
+  mcap::IndexedReader reader(path);
+  mcap::ReadMessagesOptions opt;
+  opt.topics = {topics::kGroundTruth};
+  msg::GroundTruth gt;
+  reader.read_messages(opt, [&](const mcap::MessageView& v) {
+    msg::deserialize(v.message.data, gt, "a " + topics::kGroundTruth + " message in " + path);
+    TruthSample s;
+    s.t = from_msg_time(gt.header().stamp());
+    const auto& p = gt.pose().position();
+    const auto& q = gt.pose().orientation();
+    s.position = {p.x(), p.y(), p.z()};
+    s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
+    s.velocity_body = {gt.twist().linear().x(), gt.twist().linear().y(), gt.twist().linear().z()};
+    s.angular_velocity_body = {gt.twist().angular().x(), gt.twist().angular().y(), gt.twist().angular().z()};
+    samples_.push_back(s);
+    return true;
+  });
+  if (samples_.empty()) throw std::runtime_error(path + ": no " + topics::kGroundTruth + " messages");
+  std::stable_sort(samples_.begin(), samples_.end(), [](const TruthSample& a, const TruthSample& b) { return a.t < b.t; });
+}
+
+bool TruthTrack::at(TimeNs t, TruthSample* out) const {
+  if (samples_.empty() || t < samples_.front().t || t > samples_.back().t) return false;
+  auto hi = std::lower_bound(samples_.begin(), samples_.end(), t, [](const TruthSample& s, TimeNs x) { return s.t < x; });
+  if (hi->t == t || hi == samples_.begin()) {
+    *out = *hi;
+    return true;
+  }
+  const TruthSample& a = *(hi - 1);
+  const TruthSample& b = *hi;
+  const double s = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+  out->t = t;
+  out->position = a.position + s * (b.position - a.position);
+  out->orientation = a.orientation.slerp(s, b.orientation).normalized();
+  out->velocity_body = a.velocity_body + s * (b.velocity_body - a.velocity_body);
+  out->angular_velocity_body = a.angular_velocity_body + s * (b.angular_velocity_body - a.angular_velocity_body);
+  return true;
+}
+
+}  // namespace milepost::lidar_localizer

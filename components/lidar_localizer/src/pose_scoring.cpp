@@ -1,0 +1,303 @@
+#include "milepost/lidar_localizer/pose_scoring.hpp"
+
+#include "scoring_kernels.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
+namespace milepost::lidar_localizer {
+namespace {
+
+Eigen::Vector3d place(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const BodyPoints& p, size_t i) {
+  return R * Eigen::Vector3d(p.x[i], p.y[i], p.z[i]) + t;
+}
+
+Eigen::Vector3d centre_translation(const PoseGrid& grid, const Attitude& att) {
+  return {grid.center().x(), grid.center().y(), att.z};
+}
+
+void check_inputs(const BodyPoints& ndt_points, const BodyPoints& intensity_points) {
+  for (const BodyPoints* p : {&ndt_points, &intensity_points}) {
+    if (p->y.size() != p->x.size() || p->z.size() != p->x.size() || p->intensity.size() != p->x.size()) {
+      throw std::invalid_argument("pose scoring: point arrays of different lengths");
+    }
+  }
+}
+
+// Per-hypothesis translation offsets as the NDT likelihood adds them: float, relative to the centre.
+void translation_offsets(const PoseGrid& grid, std::vector<float>* off_x, std::vector<float>* off_y) {
+  const size_t h = static_cast<size_t>(grid.n_lon()) * grid.n_lat();
+  off_x->resize(h);
+  off_y->resize(h);
+  for (int a = 0; a < grid.n_lon(); ++a) {
+    for (int b = 0; b < grid.n_lat(); ++b) {
+      const Eigen::Vector2d o = grid.offset(a, b);
+      (*off_x)[static_cast<size_t>(a) * grid.n_lat() + b] = static_cast<float>(o.x());
+      (*off_y)[static_cast<size_t>(a) * grid.n_lat() + b] = static_cast<float>(o.y());
+    }
+  }
+}
+
+}  // namespace
+
+Eigen::Matrix3d hypothesis_rotation(const PoseGrid& grid, const Attitude& att, int k) {
+  return (Eigen::AngleAxisd(grid.heading() + grid.yaw_offset(k), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(att.pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(att.roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound) {
+  const int32_t id = map.voxel_at(x, y, z);
+  if (id < 0) return bound;
+  const VoxelGaussian& g = map.voxel(id);
+  const float dx = x - g.mx, dy = y - g.my, dz = z - g.mz;
+  const float q = g.pxx * dx * dx + g.pyy * dy * dy + g.pzz * dz * dz +
+                  2.0f * (g.pxy * dx * dy + g.pxz * dx * dz + g.pyz * dy * dz);
+  return q < bound ? q : bound;
+}
+
+IntensityLattice::IntensityLattice(const PoseGrid& grid, double cell_size)
+    : step_lon(grid.lon_step() > 0.0 ? grid.lon_step() : 0.5 * cell_size),
+      step_lat(grid.lat_step() > 0.0 ? grid.lat_step() : 0.5 * cell_size) {}
+
+Eigen::Vector2d IntensityLattice::node(const PoseGrid& grid, int m, int n) const {
+  const double u = (m - 0.5 * (grid.n_lon() - 1)) * step_lon;
+  const double v = (n - 0.5 * (grid.n_lat() - 1)) * step_lat;
+  return grid.center() + u * grid.forward() + v * grid.left();
+}
+
+void IntensityLattice::nearest(const PoseGrid& grid, double x, double y, int* m, int* n) const {
+  const Eigen::Vector2d d(x - grid.center().x(), y - grid.center().y());
+  // Node m sits at (m - A) steps; hypothesis a adds (a - A) steps. So the point's hypothesis a is
+  // nearest node round(d / step) + a.
+  *m = static_cast<int>(std::lround(d.dot(grid.forward()) / step_lon));
+  *n = static_cast<int>(std::lround(d.dot(grid.left()) / step_lat));
+}
+
+void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const BodyPoints& ndt_points,
+                     const BodyPoints& intensity_points, const ScoringConfig& config, CostVolume* out) {
+  check_inputs(ndt_points, intensity_points);
+  out->ndt.assign(grid.size(), 0.0);
+  out->intensity.assign(grid.size(), 0.0);
+  std::vector<float> off_x, off_y;
+  translation_offsets(grid, &off_x, &off_y);
+  const IntensityLattice lattice(grid, map.cell_size());
+  const Eigen::Vector3d t = centre_translation(grid, att);
+  const float ndt_bound = static_cast<float>(config.ndt_bound);
+  const float int_bound = static_cast<float>(config.intensity_bound);
+  for (int k = 0; k < grid.n_yaw(); ++k) {
+    const Eigen::Matrix3d R = hypothesis_rotation(grid, att, k);
+    for (int a = 0; a < grid.n_lon(); ++a) {
+      for (int b = 0; b < grid.n_lat(); ++b) {
+        const size_t h = static_cast<size_t>(a) * grid.n_lat() + b;
+        double ndt = 0.0, intensity = 0.0;
+        for (size_t i = 0; i < ndt_points.size(); ++i) {
+          const Eigen::Vector3d q = place(R, t, ndt_points, i);
+          ndt += ndt_point_cost(map, static_cast<float>(q.x()) + off_x[h], static_cast<float>(q.y()) + off_y[h],
+                                static_cast<float>(q.z()), ndt_bound);
+        }
+        for (size_t i = 0; i < intensity_points.size(); ++i) {
+          const Eigen::Vector3d q = place(R, t, intensity_points, i);
+          int m = 0, n = 0;
+          lattice.nearest(grid, q.x(), q.y(), &m, &n);
+          const Eigen::Vector2d node = lattice.node(grid, m + a, n + b);
+          intensity += intensity_point_cost(map.cell_at(node.x(), node.y()), intensity_points.intensity[i], int_bound);
+        }
+        out->ndt[grid.index(k, a, b)] = ndt;
+        out->intensity[grid.index(k, a, b)] = intensity;
+      }
+    }
+  }
+}
+
+UnmatchedCounts count_unmatched(const LocalMap& map, const PoseGrid& grid, const Attitude& att, int k, int a, int b,
+                                const BodyPoints& ndt_points, const BodyPoints& intensity_points) {
+  UnmatchedCounts c;
+  const Eigen::Matrix3d R = hypothesis_rotation(grid, att, k);
+  const Eigen::Vector3d t = centre_translation(grid, att);
+  const Eigen::Vector2d o = grid.offset(a, b);
+  const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y());
+  for (size_t i = 0; i < ndt_points.size(); ++i) {
+    const Eigen::Vector3d q = place(R, t, ndt_points, i);
+    if (map.voxel_at(static_cast<float>(q.x()) + ox, static_cast<float>(q.y()) + oy, static_cast<float>(q.z())) < 0) ++c.ndt;
+  }
+  const IntensityLattice lattice(grid, map.cell_size());
+  for (size_t i = 0; i < intensity_points.size(); ++i) {
+    const Eigen::Vector3d q = place(R, t, intensity_points, i);
+    int m = 0, n = 0;
+    lattice.nearest(grid, q.x(), q.y(), &m, &n);
+    const Eigen::Vector2d node = lattice.node(grid, m + a, n + b);
+    if (map.cell_at(node.x(), node.y()).mean == kEmptyIntensityMean) ++c.intensity;
+  }
+  return c;
+}
+
+bool PoseScorer::avx512_available() {
+#if defined(__x86_64__)
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#else
+  return false;
+#endif
+}
+
+PoseScorer::PoseScorer(Kernel kernel) : kernel_(kernel) {
+  if (kernel_ == Kernel::Auto) kernel_ = avx512_available() ? Kernel::Avx512 : Kernel::Portable;
+  if (kernel_ == Kernel::Avx512 && !avx512_available()) {
+    throw std::invalid_argument("PoseScorer: this CPU has no AVX-512");
+  }
+}
+
+void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const BodyPoints& ndt_points,
+                       const BodyPoints& intensity_points, const ScoringConfig& config, CostVolume* out) {
+  check_inputs(ndt_points, intensity_points);
+  out->ndt.assign(grid.size(), 0.0);
+  out->intensity.assign(grid.size(), 0.0);
+  const size_t hyp = static_cast<size_t>(grid.n_lon()) * grid.n_lat();
+  const size_t padded = (hyp + 15) / 16 * 16;
+  std::vector<float> off_x, off_y;
+  translation_offsets(grid, &off_x, &off_y);
+  const auto [x_min, x_max] = std::minmax_element(off_x.begin(), off_x.end());
+  const auto [y_min, y_max] = std::minmax_element(off_y.begin(), off_y.end());
+  const float ox_min = *x_min, ox_max = *x_max, oy_min = *y_min, oy_max = *y_max;
+  off_x.resize(padded, off_x.back());
+  off_y.resize(padded, off_y.back());
+  const Eigen::Vector3d t = centre_translation(grid, att);
+  const IntensityLattice lattice(grid, map.cell_size());
+  const int n_yaw = grid.n_yaw();
+  const size_t n_ndt = ndt_points.size(), n_int = intensity_points.size();
+  const int threads = std::max(1, std::min(config.threads, n_yaw));
+
+  // Placement of every point for every yaw (double, as the reference), then the lattice nodes.
+  std::vector<float> bx(n_ndt * n_yaw), by(n_ndt * n_yaw), bz(n_ndt * n_yaw);
+  std::vector<int32_t> row(n_int * n_yaw), col(n_int * n_yaw);
+  auto place_yaws = [&](int first) {
+    for (int k = first; k < n_yaw; k += threads) {
+      const Eigen::Matrix3d R = hypothesis_rotation(grid, att, k);
+      const size_t o = static_cast<size_t>(k) * n_ndt;
+      for (size_t i = 0; i < n_ndt; ++i) {
+        const Eigen::Vector3d q = place(R, t, ndt_points, i);
+        bx[o + i] = static_cast<float>(q.x());
+        by[o + i] = static_cast<float>(q.y());
+        bz[o + i] = static_cast<float>(q.z());
+      }
+      const size_t oi = static_cast<size_t>(k) * n_int;
+      for (size_t i = 0; i < n_int; ++i) {
+        const Eigen::Vector3d q = place(R, t, intensity_points, i);
+        int m = 0, n = 0;
+        lattice.nearest(grid, q.x(), q.y(), &m, &n);
+        row[oi + i] = m;
+        col[oi + i] = n;
+      }
+    }
+  };
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); };
+  auto t0 = Clock::now();
+  auto run_parallel = [&](auto&& work) {
+    std::vector<std::thread> pool;
+    for (int w = 1; w < threads; ++w) pool.emplace_back(work, w);
+    work(0);
+    for (auto& th : pool) th.join();
+  };
+  run_parallel(place_yaws);
+  times_.placement_ms = ms(t0);
+  t0 = Clock::now();
+
+  int m_min = 0, m_max = -1, n_min = 0, n_max = -1;
+  if (n_int > 0) {
+    const auto [r0, r1] = std::minmax_element(row.begin(), row.end());
+    const auto [c0, c1] = std::minmax_element(col.begin(), col.end());
+    m_min = *r0;
+    m_max = *r1 + grid.n_lon() - 1;
+    n_min = *c0;
+    n_max = *c1 + grid.n_lat() - 1;
+  }
+  const size_t rows = static_cast<size_t>(m_max - m_min + 1), cols = static_cast<size_t>(n_max - n_min + 1);
+  // Only the nodes some hypothesis reads: per row, the span of columns of the points whose first
+  // row is within n_lon rows above, widened by n_lat.
+  std::vector<int> lo(rows, std::numeric_limits<int>::max()), hi(rows, std::numeric_limits<int>::min());
+  {
+    std::vector<int> first_lo(rows, std::numeric_limits<int>::max()), first_hi(rows, std::numeric_limits<int>::min());
+    for (size_t j = 0; j < row.size(); ++j) {
+      const size_t r = static_cast<size_t>(row[j] - m_min);
+      first_lo[r] = std::min(first_lo[r], col[j] - n_min);
+      first_hi[r] = std::max(first_hi[r], col[j] - n_min + grid.n_lat() - 1);
+    }
+    for (size_t r = 0; r < rows; ++r) {
+      if (first_lo[r] > first_hi[r]) continue;
+      for (size_t q = r; q < std::min(rows, r + static_cast<size_t>(grid.n_lon())); ++q) {
+        lo[q] = std::min(lo[q], first_lo[r]);
+        hi[q] = std::max(hi[q], first_hi[r]);
+      }
+    }
+  }
+  lattice_mean_.resize(rows * cols);
+  lattice_weight_.resize(rows * cols);
+  times_.lattice_nodes = 0;
+  for (size_t r = 0; r < rows; ++r) times_.lattice_nodes += lo[r] <= hi[r] ? static_cast<size_t>(hi[r] - lo[r] + 1) : 0;
+  run_parallel([&](int first) {
+    for (size_t r = static_cast<size_t>(first); r < rows; r += static_cast<size_t>(threads)) {
+      for (int c = lo[r]; c <= hi[r]; ++c) {
+        const Eigen::Vector2d node = lattice.node(grid, m_min + static_cast<int>(r), n_min + c);
+        const IntensityStat& s = map.cell_at(node.x(), node.y());
+        lattice_mean_[r * cols + static_cast<size_t>(c)] = s.mean;
+        lattice_weight_[r * cols + static_cast<size_t>(c)] = s.weight;
+      }
+    }
+  });
+  for (auto& v : row) v -= m_min;
+  for (auto& v : col) v -= n_min;
+  times_.lattice_ms = ms(t0);
+  t0 = Clock::now();
+
+  const bool avx = kernel_ == Kernel::Avx512;
+  run_parallel([&](int first) {
+    for (int k = first; k < n_yaw; k += threads) {
+      kernels::NdtYawInput ni{&map,
+                              bx.data() + static_cast<size_t>(k) * n_ndt,
+                              by.data() + static_cast<size_t>(k) * n_ndt,
+                              bz.data() + static_cast<size_t>(k) * n_ndt,
+                              n_ndt,
+                              off_x.data(),
+                              off_y.data(),
+                              hyp,
+                              padded,
+                              ox_min,
+                              ox_max,
+                              oy_min,
+                              oy_max,
+                              static_cast<float>(config.ndt_bound),
+                              out->ndt.data() + grid.index(k, 0, 0)};
+      kernels::IntensityYawInput ii{lattice_mean_.data(),
+                                    lattice_weight_.data(),
+                                    cols,
+                                    row.data() + static_cast<size_t>(k) * n_int,
+                                    col.data() + static_cast<size_t>(k) * n_int,
+                                    intensity_points.intensity.data(),
+                                    n_int,
+                                    grid.n_lon(),
+                                    grid.n_lat(),
+                                    static_cast<float>(config.intensity_bound),
+                                    out->intensity.data() + grid.index(k, 0, 0)};
+#if defined(__x86_64__)
+      if (avx) {
+        kernels::ndt_yaw_avx512(ni);
+        kernels::intensity_yaw_avx512(ii);
+        continue;
+      }
+#endif
+      kernels::ndt_yaw_portable(ni);
+      kernels::intensity_yaw_portable(ii);
+    }
+  });
+  (void)avx;
+  times_.kernels_ms = ms(t0);
+}
+
+}  // namespace milepost::lidar_localizer

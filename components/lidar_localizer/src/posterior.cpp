@@ -1,0 +1,210 @@
+#include "milepost/lidar_localizer/posterior.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace milepost::lidar_localizer {
+
+const char* mode_name(Mode mode) {
+  switch (mode) {
+    case Mode::Fused: return "fused";
+    case Mode::NdtOnly: return "ndt-only";
+    case Mode::IntensityOnly: return "intensity-only";
+  }
+  return "?";
+}
+
+bool parse_mode(const std::string& text, Mode* mode) {
+  for (Mode m : {Mode::Fused, Mode::NdtOnly, Mode::IntensityOnly}) {
+    if (text == mode_name(m)) {
+      *mode = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* status_name(Status s) {
+  switch (s) {
+    case Status::Ok: return "OK";
+    case Status::Degraded: return "DEGRADED";
+    case Status::Lost: return "LOST";
+  }
+  return "?";
+}
+
+const char* reason_name(Reason r) {
+  switch (r) {
+    case Reason::None: return "none";
+    case Reason::TooFewPoints: return "too few points";
+    case Reason::OutOfMap: return "out of map";
+    case Reason::FlatDistribution: return "flat distribution";
+    case Reason::MultiModal: return "multi-modal distribution";
+    case Reason::LikelihoodsDisagree: return "likelihoods disagree";
+  }
+  return "?";
+}
+
+namespace {
+
+Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy, const std::vector<double>& cost,
+                         const PosteriorConfig& config) {
+  Distribution d;
+  const size_t n = energy.size();
+  d.p.resize(n);
+  const double e_min = *std::min_element(energy.begin(), energy.end());
+  double sum = 0.0;
+  for (size_t h = 0; h < n; ++h) sum += d.p[h] = std::exp(-(energy[h] - e_min));
+  double sum_sq = 0.0;
+  d.lon_pdf.assign(grid.n_lon(), 0.0f);
+  d.lat_pdf.assign(grid.n_lat(), 0.0f);
+  d.yaw_pdf.assign(grid.n_yaw(), 0.0f);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int k = 0; k < grid.n_yaw(); ++k) {
+    for (int a = 0; a < grid.n_lon(); ++a) {
+      for (int b = 0; b < grid.n_lat(); ++b) {
+        const size_t h = grid.index(k, a, b);
+        const double p = d.p[h] /= sum;
+        sum_sq += p * p;
+        mean += p * Eigen::Vector3d(grid.lon_offset(a), grid.lat_offset(b), grid.yaw_offset(k));
+        d.lon_pdf[a] += static_cast<float>(p);
+        d.lat_pdf[b] += static_cast<float>(p);
+        d.yaw_pdf[k] += static_cast<float>(p);
+      }
+    }
+  }
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < grid.n_yaw(); ++k) {
+    for (int a = 0; a < grid.n_lon(); ++a) {
+      for (int b = 0; b < grid.n_lat(); ++b) {
+        const Eigen::Vector3d o = Eigen::Vector3d(grid.lon_offset(a), grid.lat_offset(b), grid.yaw_offset(k)) - mean;
+        cov += d.p[grid.index(k, a, b)] * o * o.transpose();
+      }
+    }
+  }
+  // A distribution concentrated on one hypothesis still only knows the pose to a grid step.
+  const Eigen::Vector3d step(grid.lon_step(), grid.lat_step(), grid.yaw_step());
+  cov.diagonal() += step.cwiseProduct(step) / 12.0;
+  d.mean = mean;
+  d.covariance = cov;
+  d.best = static_cast<size_t>(std::max_element(d.p.begin(), d.p.end()) - d.p.begin());
+  d.peak_probability = d.p[d.best];
+  d.effective_samples = 1.0 / sum_sq;
+  if (!cost.empty()) {
+    const auto [lo, hi] = std::minmax_element(cost.begin(), cost.end());
+    d.best_cost = *lo;
+    d.worst_cost = *hi;
+  }
+  const double half_lon = grid.config().longitudinal_range_m, half_lat = grid.config().lateral_range_m;
+  const double half_yaw = grid.config().yaw_range_deg * M_PI / 180.0;
+  d.flat = (half_lon > 0 && std::sqrt(cov(0, 0)) > config.flat_fraction * half_lon) ||
+           (half_lat > 0 && std::sqrt(cov(1, 1)) > config.flat_fraction * half_lat) ||
+           (half_yaw > 0 && std::sqrt(cov(2, 2)) > config.flat_fraction * half_yaw);
+
+  // A second mode: a local maximum (over its 26 neighbours) at least `secondary_mode_ratio` of the
+  // peak and at least `secondary_mode_distance` steps from it.
+  const int bk = static_cast<int>(d.best / (static_cast<size_t>(grid.n_lon()) * grid.n_lat()));
+  const int ba = static_cast<int>(d.best / grid.n_lat()) % grid.n_lon();
+  const int bb = static_cast<int>(d.best % grid.n_lat());
+  const double floor_p = config.secondary_mode_ratio * d.peak_probability;
+  for (int k = 0; k < grid.n_yaw() && !d.multi_modal; ++k) {
+    for (int a = 0; a < grid.n_lon() && !d.multi_modal; ++a) {
+      for (int b = 0; b < grid.n_lat(); ++b) {
+        const double p = d.p[grid.index(k, a, b)];
+        if (p < floor_p) continue;
+        const int dist = std::max({std::abs(k - bk), std::abs(a - ba), std::abs(b - bb)});
+        if (dist < config.secondary_mode_distance) continue;
+        bool local_max = true;
+        for (int dk = -1; dk <= 1 && local_max; ++dk) {
+          for (int da = -1; da <= 1 && local_max; ++da) {
+            for (int db = -1; db <= 1; ++db) {
+              const int kk = k + dk, aa = a + da, bb2 = b + db;
+              if ((dk | da | db) == 0 || kk < 0 || aa < 0 || bb2 < 0 || kk >= grid.n_yaw() || aa >= grid.n_lon() ||
+                  bb2 >= grid.n_lat()) {
+                continue;
+              }
+              if (d.p[grid.index(kk, aa, bb2)] > p) {
+                local_max = false;
+                break;
+              }
+            }
+          }
+        }
+        if (local_max) {
+          d.multi_modal = true;
+          break;
+        }
+      }
+    }
+  }
+  return d;
+}
+
+double chi2_between(const Distribution& a, const Distribution& b) {
+  const Eigen::Vector3d d = a.mean - b.mean;
+  return d.dot((a.covariance + b.covariance).ldlt().solve(d));
+}
+
+double chi2_from_centre(const Distribution& a) { return a.mean.dot(a.covariance.ldlt().solve(a.mean)); }
+
+}  // namespace
+
+Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost, double temperature,
+                          const PosteriorConfig& config) {
+  std::vector<double> energy(cost.size());
+  for (size_t h = 0; h < cost.size(); ++h) energy[h] = cost[h] / temperature;
+  return from_energy(grid, energy, cost, config);
+}
+
+Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost_a, double temperature_a,
+                          const std::vector<double>& cost_b, double temperature_b, const PosteriorConfig& config) {
+  std::vector<double> energy(cost_a.size()), cost(cost_a.size());
+  for (size_t h = 0; h < cost_a.size(); ++h) {
+    energy[h] = cost_a[h] / temperature_a + cost_b[h] / temperature_b;
+    cost[h] = cost_a[h] + cost_b[h];
+  }
+  return from_energy(grid, energy, cost, config);
+}
+
+Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCounts& counts, Mode mode,
+                 const PosteriorConfig& config) {
+  Posterior post;
+  const double t_ndt = config.ndt_temperature_per_point * std::max<uint32_t>(counts.ndt, 1);
+  const double t_int = config.intensity_temperature_per_point * std::max<uint32_t>(counts.intensity, 1);
+  post.ndt = distribution(grid, costs.ndt, t_ndt, config);
+  post.intensity = distribution(grid, costs.intensity, t_int, config);
+  post.fused = distribution(grid, costs.ndt, t_ndt, costs.intensity, t_int, config);
+  post.disagreement = chi2_between(post.ndt, post.intensity);
+
+  const bool use_ndt = mode != Mode::IntensityOnly, use_int = mode != Mode::NdtOnly;
+  post.chosen = mode == Mode::Fused ? &post.fused : mode == Mode::NdtOnly ? &post.ndt : &post.intensity;
+
+  auto set = [&](Status s, Reason r) {
+    if (static_cast<int>(s) > static_cast<int>(post.status)) {
+      post.status = s;
+      post.reason = r;
+    }
+  };
+  if ((use_ndt && counts.ndt < config.min_ndt_points) || (use_int && counts.intensity < config.min_intensity_points)) {
+    set(Status::Lost, Reason::TooFewPoints);
+  }
+  auto off_map = [&](uint32_t unmatched, uint32_t used) {
+    return used > 0 && static_cast<double>(unmatched) > config.max_unmatched_fraction * used;
+  };
+  if ((use_ndt && off_map(counts.ndt_unmatched, counts.ndt)) || (use_int && off_map(counts.intensity_unmatched, counts.intensity))) {
+    set(Status::Lost, Reason::OutOfMap);
+  }
+  if (mode == Mode::Fused && !post.ndt.flat && !post.intensity.flat && post.disagreement > config.disagreement_chi2) {
+    // Environment changes usually fool one likelihood at a time; the prior arbitrates.
+    post.chosen = chi2_from_centre(post.ndt) <= chi2_from_centre(post.intensity) ? &post.ndt : &post.intensity;
+    set(Status::Degraded, Reason::LikelihoodsDisagree);
+  }
+  if (post.chosen->flat) set(Status::Degraded, Reason::FlatDistribution);
+  if (post.chosen->multi_modal) set(Status::Degraded, Reason::MultiModal);
+  return post;
+}
+
+}  // namespace milepost::lidar_localizer

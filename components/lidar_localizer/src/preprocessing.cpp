@@ -1,0 +1,123 @@
+#include "milepost/lidar_localizer/preprocessing.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <unordered_set>
+
+namespace milepost::lidar_localizer {
+namespace {
+
+struct KeyHash {
+  size_t operator()(uint64_t k) const { return static_cast<size_t>(k * 0x9E3779B97F4A7C15ull >> 7); }
+};
+
+// 21 bits per axis, offset so +-1 million cells fit.
+uint64_t cell_key(double x, double y, double z, double inv) {
+  auto q = [inv](double v) { return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF; };
+  return q(x) | (q(y) << 21) | (q(z) << 42);
+}
+
+BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uint32_t count, uint64_t seed) {
+  if (picked.size() > count) {
+    std::mt19937_64 rng(seed);
+    // Partial Fisher-Yates: the first `count` entries become a uniform sample without replacement.
+    for (uint32_t i = 0; i < count; ++i) {
+      std::uniform_int_distribution<size_t> pick(i, picked.size() - 1);
+      std::swap(picked[i], picked[pick(rng)]);
+    }
+    picked.resize(count);
+  }
+  // Scoring reads the map around each point for every hypothesis: points in spatial order (1 m
+  // strips along x, then y) keep consecutive points' map reads in cache.
+  std::sort(picked.begin(), picked.end(), [&points](uint32_t a, uint32_t b) {
+    const int sa = static_cast<int>(std::floor(points.x[a])), sb = static_cast<int>(std::floor(points.x[b]));
+    if (sa != sb) return sa < sb;
+    return points.y[a] != points.y[b] ? points.y[a] < points.y[b] : a < b;
+  });
+  BodyPoints out;
+  out.x.reserve(picked.size());
+  out.y.reserve(picked.size());
+  out.z.reserve(picked.size());
+  out.intensity.reserve(picked.size());
+  for (uint32_t i : picked) out.push_back(points.x[i], points.y[i], points.z[i], points.intensity[i]);
+  return out;
+}
+
+BodyPoints sample_grid(const BodyPoints& points, double size_m, bool use_z, uint32_t count, uint64_t seed) {
+  if (!(size_m > 0.0)) throw std::invalid_argument("sampler: grid size must be positive");
+  const double inv = 1.0 / size_m;
+  std::unordered_set<uint64_t, KeyHash> seen;
+  seen.reserve(points.size());
+  std::vector<uint32_t> picked;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const uint64_t key = cell_key(points.x[i], points.y[i], use_z ? points.z[i] : 0.0, inv);
+    if (seen.insert(key).second) picked.push_back(static_cast<uint32_t>(i));
+  }
+  return subsample(points, std::move(picked), count, seed);
+}
+
+}  // namespace
+
+void deskew(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity, RawScan* scan) {
+  if (scan->deskewed) return;
+  BodyPoints& p = scan->points;
+  if (scan->time_offset.size() != p.size()) throw std::invalid_argument("deskew: time offsets and points differ in count");
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double dt = scan->time_offset[i];
+    const Eigen::Vector3d rot = angular_velocity * dt;
+    const double angle = rot.norm();
+    const Eigen::Vector3d q(p.x[i], p.y[i], p.z[i]);
+    const Eigen::Vector3d moved =
+        (angle > 1e-12 ? Eigen::AngleAxisd(angle, rot / angle) * q : q) + velocity * dt;
+    p.x[i] = static_cast<float>(moved.x());
+    p.y[i] = static_cast<float>(moved.y());
+    p.z[i] = static_cast<float>(moved.z());
+  }
+  scan->deskewed = true;
+}
+
+BodyPoints crop(const BodyPoints& points, const CropConfig& c, PreprocessStats* stats) {
+  PreprocessStats s;
+  s.input = static_cast<uint32_t>(points.size());
+  BodyPoints out;
+  out.x.reserve(points.size());
+  out.y.reserve(points.size());
+  out.z.reserve(points.size());
+  out.intensity.reserve(points.size());
+  const double r_min2 = c.min_range_m * c.min_range_m, r_max2 = c.max_range_m * c.max_range_m;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const float x = points.x[i], y = points.y[i], z = points.z[i], in = points.intensity[i];
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || !std::isfinite(in)) {
+      ++s.non_finite;
+      continue;
+    }
+    const double r2 = static_cast<double>(x) * x + static_cast<double>(y) * y + static_cast<double>(z) * z;
+    if (r2 < r_min2 || r2 > r_max2 || z < c.min_z_m || z > c.max_z_m) {
+      ++s.cropped;
+      continue;
+    }
+    if (x >= c.ego_rear_m && x <= c.ego_front_m && std::abs(y) <= c.ego_half_width_m && z <= c.ego_top_m) {
+      ++s.ego;
+      continue;
+    }
+    out.push_back(x, y, z, in);
+  }
+  s.kept = static_cast<uint32_t>(out.size());
+  if (stats) *stats = s;
+  return out;
+}
+
+BodyPoints sample_voxel_grid(const BodyPoints& points, double voxel_m, uint32_t count, uint64_t seed) {
+  return sample_grid(points, voxel_m, true, count, seed);
+}
+
+BodyPoints sample_grid_2d(const BodyPoints& points, double cell_m, uint32_t count, uint64_t seed) {
+  return sample_grid(points, cell_m, false, count, seed);
+}
+
+}  // namespace milepost::lidar_localizer

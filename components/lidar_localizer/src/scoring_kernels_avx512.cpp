@@ -1,0 +1,105 @@
+// AVX-512 builds of the scoring loops (this file alone is compiled with -mavx512f -mavx512dq; it
+// runs only where PoseScorer found the CPU to have them). Same arithmetic as the portable loops:
+// the voxel and cell each hypothesis reads are the same, the costs agree to float rounding.
+#include "scoring_kernels.hpp"
+
+#if defined(__x86_64__)
+
+#include "milepost/lidar_localizer/pose_scoring.hpp"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <vector>
+
+namespace milepost::lidar_localizer::kernels {
+namespace {
+
+void fold(float* acc, double* out, size_t n) {
+  size_t h = 0;
+  for (; h + 16 <= n; h += 16) {
+    const __m512 a = _mm512_loadu_ps(acc + h);
+    _mm512_storeu_pd(out + h, _mm512_add_pd(_mm512_loadu_pd(out + h), _mm512_cvtps_pd(_mm512_castps512_ps256(a))));
+    _mm512_storeu_pd(out + h + 8,
+                     _mm512_add_pd(_mm512_loadu_pd(out + h + 8), _mm512_cvtps_pd(_mm512_extractf32x8_ps(a, 1))));
+    _mm512_storeu_ps(acc + h, _mm512_setzero_ps());
+  }
+  for (; h < n; ++h) {
+    out[h] += acc[h];
+    acc[h] = 0.0f;
+  }
+}
+
+}  // namespace
+
+void ndt_yaw_avx512(const NdtYawInput& in) {
+  const LocalMap& map = *in.map;
+  std::vector<float> acc(in.padded, 0.0f);
+  VoxelBlock block;
+  const __m512 inv = _mm512_set1_ps(map.inv_voxel_size());
+  const __m512 bound = _mm512_set1_ps(in.bound);
+  const __m512i four = _mm512_set1_epi32(4);
+  for (size_t i = 0; i < in.points; ++i) {
+    const float bx = in.bx[i], by = in.by[i], bz = in.bz[i];
+    int layer = 0;
+    if (fill_voxel_block(in, bx, by, bz, &layer, &block)) {
+      const __m512 vbx = _mm512_set1_ps(bx), vby = _mm512_set1_ps(by);
+      const __m512i ix0 = _mm512_set1_epi32(block.ix0), iy0 = _mm512_set1_epi32(block.iy0);
+      const __m512 tmx = _mm512_loadu_ps(block.mx), tmy = _mm512_loadu_ps(block.my);
+      const __m512 txx = _mm512_loadu_ps(block.pxx), txy = _mm512_loadu_ps(block.pxy2);
+      const __m512 tyy = _mm512_loadu_ps(block.pyy), te = _mm512_loadu_ps(block.e);
+      const __m512 tf = _mm512_loadu_ps(block.f), tg = _mm512_loadu_ps(block.g);
+      for (size_t h = 0; h < in.padded; h += 16) {
+        const __m512 x = _mm512_add_ps(vbx, _mm512_loadu_ps(in.off_x + h));
+        const __m512 y = _mm512_add_ps(vby, _mm512_loadu_ps(in.off_y + h));
+        const __m512i cx = _mm512_cvttps_epi32(_mm512_roundscale_ps(_mm512_mul_ps(x, inv), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+        const __m512i cy = _mm512_cvttps_epi32(_mm512_roundscale_ps(_mm512_mul_ps(y, inv), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+        const __m512i s = _mm512_add_epi32(_mm512_sub_epi32(cx, ix0), _mm512_mullo_epi32(_mm512_sub_epi32(cy, iy0), four));
+        const __m512 dx = _mm512_sub_ps(x, _mm512_permutexvar_ps(s, tmx));
+        const __m512 dy = _mm512_sub_ps(y, _mm512_permutexvar_ps(s, tmy));
+        __m512 u = _mm512_fmadd_ps(_mm512_permutexvar_ps(s, txx), dx, _mm512_permutexvar_ps(s, te));
+        u = _mm512_fmadd_ps(_mm512_permutexvar_ps(s, txy), dy, u);
+        __m512 w = _mm512_fmadd_ps(_mm512_permutexvar_ps(s, tyy), dy, _mm512_permutexvar_ps(s, tf));
+        const __m512 q = _mm512_fmadd_ps(u, dx, _mm512_fmadd_ps(w, dy, _mm512_permutexvar_ps(s, tg)));
+        _mm512_storeu_ps(acc.data() + h, _mm512_add_ps(_mm512_loadu_ps(acc.data() + h), _mm512_min_ps(q, bound)));
+      }
+    } else {
+      for (size_t h = 0; h < in.hypotheses; ++h) {
+        acc[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz, in.bound);
+      }
+    }
+    if ((i + 1) % kFoldEvery == 0 || i + 1 == in.points) fold(acc.data(), in.out, in.hypotheses);
+  }
+}
+
+void intensity_yaw_avx512(const IntensityYawInput& in) {
+  const size_t hyp = static_cast<size_t>(in.n_lon) * in.n_lat;
+  std::vector<float> acc(hyp + 16, 0.0f);
+  const __m512 bound = _mm512_set1_ps(in.bound);
+  const int full = in.n_lat / 16;
+  const __mmask16 tail = static_cast<__mmask16>((1u << (in.n_lat % 16)) - 1u);
+  for (size_t i = 0; i < in.points; ++i) {
+    const __m512 intensity = _mm512_set1_ps(in.intensity[i]);
+    for (int a = 0; a < in.n_lon; ++a) {
+      const size_t base = static_cast<size_t>(in.row[i] + a) * in.cols + static_cast<size_t>(in.col[i]);
+      const float* mean = in.lattice_mean + base;
+      const float* weight = in.lattice_weight + base;
+      float* row_acc = acc.data() + static_cast<size_t>(a) * in.n_lat;
+      int c = 0;
+      for (; c < full; ++c) {
+        const __m512 d = _mm512_sub_ps(intensity, _mm512_loadu_ps(mean + 16 * c));
+        const __m512 cost = _mm512_min_ps(_mm512_mul_ps(_mm512_mul_ps(d, d), _mm512_loadu_ps(weight + 16 * c)), bound);
+        _mm512_storeu_ps(row_acc + 16 * c, _mm512_add_ps(_mm512_loadu_ps(row_acc + 16 * c), cost));
+      }
+      if (tail) {
+        const __m512 d = _mm512_sub_ps(intensity, _mm512_maskz_loadu_ps(tail, mean + 16 * c));
+        const __m512 cost = _mm512_min_ps(_mm512_mul_ps(_mm512_mul_ps(d, d), _mm512_maskz_loadu_ps(tail, weight + 16 * c)), bound);
+        _mm512_mask_storeu_ps(row_acc + 16 * c, tail, _mm512_add_ps(_mm512_maskz_loadu_ps(tail, row_acc + 16 * c), cost));
+      }
+    }
+    if ((i + 1) % kFoldEvery == 0 || i + 1 == in.points) fold(acc.data(), in.out, hyp);
+  }
+}
+
+}  // namespace milepost::lidar_localizer::kernels
+#endif  // __x86_64__

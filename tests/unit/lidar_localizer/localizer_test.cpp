@@ -1,0 +1,104 @@
+#include "milepost/lidar_localizer/localizer.hpp"
+
+#include "synthetic_scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+namespace milepost::lidar_localizer {
+namespace {
+
+const Eigen::Vector3d kUtm(512345.0, 3460123.0, 150.0);
+
+struct Scene {
+  std::vector<testing::ScenePoint> points = testing::scene_points(kUtm, -120.0, 120.0, 0.1, 11);
+  std::map<mapping::TileIndex, std::shared_ptr<const mapping::Tile>> tiles;
+  Scene() {
+    for (auto& t : testing::build_tiles(points)) tiles[t.info.index] = std::make_shared<mapping::Tile>(std::move(t));
+  }
+  TileSource source() const {
+    return [this](const mapping::TileIndex& i) -> std::shared_ptr<const mapping::Tile> {
+      auto it = tiles.find(i);
+      return it == tiles.end() ? nullptr : it->second;
+    };
+  }
+};
+
+const Scene& scene() {
+  static const Scene s;
+  return s;
+}
+
+RawScan raw_scan(const BodyPoints& p) {
+  RawScan r;
+  r.points = p;
+  r.time_offset.assign(p.size(), 0.0f);
+  return r;
+}
+
+LocalizerConfig light_config() {
+  LocalizerConfig c;
+  c.sampler.ndt_points = 2000;
+  c.sampler.intensity_points = 8000;
+  return c;
+}
+
+TEST(LidarLocalizer, RecoversThePoseFromAPriorOffBy30cmAnd03Degrees) {
+  const Scene& s = scene();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(5.0, 1.8, 0.0 + 0.02 * 1.8 + 0.001 * 5.0);
+  const double yaw = 0.0;
+  const BodyPoints scan = testing::scan_at(s.points, truth, yaw, 60.0, 200000, 3);
+  LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());
+  Prior prior;
+  prior.position = truth + Eigen::Vector3d(0.25, -0.2, 0.15);
+  prior.yaw = yaw + 0.3 * M_PI / 180.0;
+  const LocalizationResult r = loc.localize(raw_scan(scan), prior, 1);
+  const Eigen::Vector3d e = r.position - truth;
+  EXPECT_LT(std::abs(e.y()), 0.05) << "lateral error";
+  EXPECT_LT(std::abs(e.x()), 0.10) << "longitudinal error";
+  EXPECT_LT(std::abs(e.z()), 0.05) << "height error";
+  EXPECT_LT(std::abs(r.yaw - yaw) * 180.0 / M_PI, 0.1);
+  EXPECT_EQ(r.status, Status::Ok) << reason_name(r.reason);
+  EXPECT_GT(r.covariance(0, 0), 0.0);
+  EXPECT_GT(r.covariance(5, 5), 0.0);
+}
+
+TEST(LidarLocalizer, OutsideTheMapIsLost) {
+  const Scene& s = scene();
+  const BodyPoints scan = testing::scan_at(s.points, kUtm, 0.0, 60.0, 50000, 4);
+  LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());
+  Prior prior;
+  prior.position = kUtm + Eigen::Vector3d(2000.0, 0.0, 0.0);
+  const LocalizationResult r = loc.localize(raw_scan(scan), prior, 1);
+  EXPECT_EQ(r.status, Status::Lost);
+  EXPECT_EQ(r.reason, Reason::OutOfMap);
+}
+
+TEST(LidarLocalizer, TooFewPointsIsLost) {
+  const Scene& s = scene();
+  const BodyPoints scan = testing::scan_at(s.points, kUtm, 0.0, 60.0, 100, 5);
+  LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());
+  Prior prior;
+  prior.position = kUtm;
+  const LocalizationResult r = loc.localize(raw_scan(scan), prior, 1);
+  EXPECT_EQ(r.status, Status::Lost);
+  EXPECT_EQ(r.reason, Reason::TooFewPoints);
+}
+
+TEST(LidarLocalizer, SameScanAndSeedGiveTheSamePose) {
+  const Scene& s = scene();
+  const BodyPoints scan = testing::scan_at(s.points, kUtm, 0.0, 60.0, 100000, 6);
+  LidarLocalizer a(light_config(), mapping::TileGrid(64.0), s.source());
+  LidarLocalizer b(light_config(), mapping::TileGrid(64.0), s.source());
+  Prior prior;
+  prior.position = kUtm + Eigen::Vector3d(0.1, 0.1, 0.0);
+  const auto ra = a.localize(raw_scan(scan), prior, 42), rb = b.localize(raw_scan(scan), prior, 42);
+  EXPECT_EQ(ra.position, rb.position);
+  EXPECT_EQ(ra.yaw, rb.yaw);
+  EXPECT_EQ(ra.covariance, rb.covariance);
+}
+
+}  // namespace
+}  // namespace milepost::lidar_localizer

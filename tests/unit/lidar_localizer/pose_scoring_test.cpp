@@ -1,0 +1,126 @@
+#include "milepost/lidar_localizer/pose_scoring.hpp"
+
+#include "synthetic_scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace milepost::lidar_localizer {
+namespace {
+
+using testing::build_tiles;
+using testing::local_map_at;
+using testing::scan_at;
+using testing::scene_points;
+
+const Eigen::Vector3d kUtm(512345.0, 3460123.0, 150.0);
+
+struct Fixture {
+  std::vector<testing::ScenePoint> scene = scene_points(kUtm, -80.0, 80.0, 0.1, 7);
+  std::vector<mapping::Tile> tiles = build_tiles(scene);
+};
+
+const Fixture& fixture() {
+  static const Fixture f;
+  return f;
+}
+
+size_t argmin(const std::vector<double>& v) { return static_cast<size_t>(std::min_element(v.begin(), v.end()) - v.begin()); }
+
+void expect_same_costs(const CostVolume& ref, const CostVolume& fast) {
+  ASSERT_EQ(ref.ndt.size(), fast.ndt.size());
+  for (size_t h = 0; h < ref.ndt.size(); ++h) {
+    ASSERT_NEAR(fast.ndt[h], ref.ndt[h], 1e-6 * std::abs(ref.ndt[h]) + 1e-9) << "ndt hypothesis " << h;
+    ASSERT_NEAR(fast.intensity[h], ref.intensity[h], 1e-6 * std::abs(ref.intensity[h]) + 1e-9) << "intensity hypothesis " << h;
+  }
+  EXPECT_EQ(argmin(fast.ndt), argmin(ref.ndt));
+  EXPECT_EQ(argmin(fast.intensity), argmin(ref.intensity));
+}
+
+TEST(PoseScoring, FastKernelsAgreeWithTheBruteForceReference) {
+  const auto& f = fixture();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(3.0, 0.4, 0.0);
+  const double yaw = 0.3;
+  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
+  const BodyPoints ndt = scan_at(f.scene, truth, yaw, 50.0, 400, 1);
+  const BodyPoints inten = scan_at(f.scene, truth, yaw, 50.0, 1500, 2);
+  const Eigen::Vector3d local = truth - map.origin();
+  PoseGrid grid(PoseGridConfig{}, local.head<2>() + Eigen::Vector2d(0.2, -0.1), yaw + 0.002);
+  Attitude att{local.z(), 0.0, 0.0};
+  ScoringConfig config;
+  CostVolume ref, portable, avx;
+  score_reference(map, grid, att, ndt, inten, config, &ref);
+  PoseScorer(PoseScorer::Kernel::Portable).score(map, grid, att, ndt, inten, config, &portable);
+  expect_same_costs(ref, portable);
+  if (PoseScorer::avx512_available()) {
+    PoseScorer(PoseScorer::Kernel::Avx512).score(map, grid, att, ndt, inten, config, &avx);
+    expect_same_costs(ref, avx);
+  }
+}
+
+TEST(PoseScoring, AgreementHoldsForOddGridsAndOneThread) {
+  const auto& f = fixture();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(-20.0, -1.0, 0.0);
+  const double yaw = -2.5;
+  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
+  const BodyPoints ndt = scan_at(f.scene, truth, yaw, 40.0, 300, 3);
+  const BodyPoints inten = scan_at(f.scene, truth, yaw, 40.0, 700, 4);
+  const Eigen::Vector3d local = truth - map.origin();
+  PoseGridConfig gc;
+  gc.longitudinal_steps = 7;
+  gc.lateral_steps = 21;
+  gc.yaw_steps = 3;
+  gc.lateral_range_m = 0.7;
+  PoseGrid grid(gc, local.head<2>(), yaw);
+  Attitude att{local.z() + 0.05, 0.01, -0.02};
+  ScoringConfig config;
+  config.threads = 1;
+  CostVolume ref, fast;
+  score_reference(map, grid, att, ndt, inten, config, &ref);
+  PoseScorer().score(map, grid, att, ndt, inten, config, &fast);
+  expect_same_costs(ref, fast);
+}
+
+TEST(PoseScoring, TheTrueHypothesisScoresBestOnBothLikelihoods) {
+  const auto& f = fixture();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(10.0, 1.7, 0.0);
+  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
+  const BodyPoints ndt = scan_at(f.scene, truth, 0.0, 50.0, 3000, 5);
+  const BodyPoints inten = scan_at(f.scene, truth, 0.0, 50.0, 8000, 6);
+  const Eigen::Vector3d local = truth - map.origin();
+  PoseGridConfig gc;  // odd counts put a hypothesis exactly on the truth
+  gc.longitudinal_steps = gc.lateral_steps = gc.yaw_steps = 21;
+  PoseGrid grid(gc, local.head<2>(), 0.0);
+  Attitude att{local.z(), 0.0, 0.0};
+  CostVolume costs;
+  PoseScorer().score(map, grid, att, ndt, inten, ScoringConfig{}, &costs);
+  std::vector<double> sum(costs.ndt.size());
+  for (size_t h = 0; h < sum.size(); ++h) sum[h] = costs.ndt[h] + costs.intensity[h];
+  EXPECT_EQ(argmin(sum), grid.index(10, 10, 10));
+  // Lateral structure: the NDT cost (rails, crossfall) must single out the lateral offset.
+  const size_t best_ndt = argmin(costs.ndt);
+  EXPECT_EQ(best_ndt % 21, 10u);
+}
+
+TEST(PoseScoring, PointsOutsideTheMapCostTheBound) {
+  const auto& f = fixture();
+  LocalMap map = local_map_at(f.tiles, kUtm.x(), kUtm.y(), kUtm.z());
+  BodyPoints far;
+  far.push_back(0.0f, 0.0f, 500.0f, 10.0f);  // far above every layer
+  PoseGridConfig gc;
+  gc.longitudinal_steps = gc.lateral_steps = gc.yaw_steps = 2;
+  const Eigen::Vector3d local = kUtm - map.origin();
+  PoseGrid grid(gc, local.head<2>(), 0.0);
+  ScoringConfig config;
+  CostVolume costs;
+  BodyPoints far_intensity;
+  far_intensity.push_back(5000.0f, 0.0f, 0.0f, 10.0f);  // beyond the window
+  PoseScorer().score(map, grid, Attitude{local.z(), 0, 0}, far, far_intensity, config, &costs);
+  for (double c : costs.ndt) EXPECT_DOUBLE_EQ(c, config.ndt_bound);
+  for (double c : costs.intensity) EXPECT_DOUBLE_EQ(c, config.intensity_bound);
+}
+
+}  // namespace
+}  // namespace milepost::lidar_localizer
