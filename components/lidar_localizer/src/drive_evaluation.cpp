@@ -41,6 +41,9 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
     s.yaw_max_deg = std::max(s.yaw_max_deg, std::abs(f.yaw) * 180.0 / M_PI);
     if (std::abs(f.lateral) > 0.20 || std::abs(f.longitudinal) > 0.50 || std::abs(f.yaw) * 180.0 / M_PI > 0.30) ++failed;
     s.nees_mean += f.nees;
+    if (f.std_longitudinal > 0.0) s.nees_longitudinal += std::pow(f.longitudinal / f.std_longitudinal, 2);
+    if (f.std_lateral > 0.0) s.nees_lateral += std::pow(f.lateral / f.std_lateral, 2);
+    if (f.std_yaw > 0.0) s.nees_yaw += std::pow(f.yaw / f.std_yaw, 2);
     (f.status == Status::Ok ? s.ok : f.status == Status::Degraded ? s.degraded : s.lost)++;
     totals.push_back(f.times.total_ms);
   }
@@ -50,6 +53,9 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
   s.yaw_rmse_deg = std::sqrt(s.yaw_rmse_deg / n) * 180.0 / M_PI;
   s.failed_share = static_cast<double>(failed) / n;
   s.nees_mean /= n;
+  s.nees_longitudinal /= n;
+  s.nees_lateral /= n;
+  s.nees_yaw /= n;
   s.total_ms_median = percentile(totals, 0.5);
   s.total_ms_p99 = percentile(totals, 0.99);
   return s;
@@ -119,6 +125,9 @@ std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std:
       for (int j = 0; j < 3; ++j) P(i, j) = r.covariance(idx[i], idx[j]);
     }
     f.nees = err.dot(P.ldlt().solve(err));
+    f.std_longitudinal = std::sqrt(P(0, 0));
+    f.std_lateral = std::sqrt(P(1, 1));
+    f.std_yaw = std::sqrt(P(2, 2));
     f.status = r.status;
     f.reason = r.reason;
     f.times = r.times;

@@ -68,7 +68,8 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   const uint64_t s = mix(config_.sampler.seed, seed);
   const BodyPoints ndt_points = sample_voxel_grid(kept, config_.sampler.ndt_voxel_m, config_.sampler.ndt_points, s);
   const BodyPoints int_points =
-      sample_grid_2d(kept, config_.sampler.intensity_grid_m, config_.sampler.intensity_points, mix(s, 1));
+      sample_grid_2d(road_band(kept, config_.sampler.intensity_max_range_m, config_.sampler.intensity_max_z_m),
+                     config_.sampler.intensity_grid_m, config_.sampler.intensity_points, mix(s, 1));
   const BodyPoints empty;
   const BodyPoints& use_ndt = mode_ == Mode::IntensityOnly ? empty : ndt_points;
   const BodyPoints& use_int = mode_ == Mode::NdtOnly ? empty : int_points;

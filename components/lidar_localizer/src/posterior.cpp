@@ -85,9 +85,12 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
       }
     }
   }
-  // A distribution concentrated on one hypothesis still only knows the pose to a grid step.
-  const Eigen::Vector3d step(grid.lon_step(), grid.lat_step(), grid.yaw_step());
-  cov.diagonal() += step.cwiseProduct(step) / 12.0;
+  const Eigen::Vector3d scale(config.covariance_scale_longitudinal, config.covariance_scale_lateral,
+                              config.covariance_scale_yaw);
+  const Eigen::Vector3d root = scale.cwiseSqrt();
+  cov = root.asDiagonal() * cov * root.asDiagonal();
+  const Eigen::Vector3d floor = config.resolution_floor * Eigen::Vector3d(grid.lon_step(), grid.lat_step(), grid.yaw_step());
+  cov.diagonal() += floor.cwiseProduct(floor);
   d.mean = mean;
   d.covariance = cov;
   d.best = static_cast<size_t>(std::max_element(d.p.begin(), d.p.end()) - d.p.begin());

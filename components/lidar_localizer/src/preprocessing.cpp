@@ -112,6 +112,16 @@ BodyPoints crop(const BodyPoints& points, const CropConfig& c, PreprocessStats* 
   return out;
 }
 
+BodyPoints road_band(const BodyPoints& points, double max_range_m, double max_z_m) {
+  BodyPoints out;
+  const double r2 = max_range_m * max_range_m;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double x = points.x[i], y = points.y[i];
+    if (x * x + y * y <= r2 && points.z[i] <= max_z_m) out.push_back(points.x[i], points.y[i], points.z[i], points.intensity[i]);
+  }
+  return out;
+}
+
 BodyPoints sample_voxel_grid(const BodyPoints& points, double voxel_m, uint32_t count, uint64_t seed) {
   return sample_grid(points, voxel_m, true, count, seed);
 }

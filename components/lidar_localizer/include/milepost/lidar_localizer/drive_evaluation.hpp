@@ -31,6 +31,7 @@ struct FrameError {
   double longitudinal = 0.0, lateral = 0.0, vertical = 0.0, yaw = 0.0;  // m, m, m, rad
   double prior_longitudinal = 0.0, prior_lateral = 0.0, prior_yaw = 0.0;
   double nees = 0.0;  // over x, y, yaw of the reported covariance
+  double std_longitudinal = 0.0, std_lateral = 0.0, std_yaw = 0.0;  // reported, m, m, rad
   Status status = Status::Lost;
   Reason reason = Reason::None;
   StageTimes times;
@@ -42,6 +43,8 @@ struct DriveSummary {
   double lateral_max = 0.0, longitudinal_max = 0.0, yaw_max_deg = 0.0;
   double failed_share = 0.0;  // frames over the thresholds of DESIGN.md section 3
   double nees_mean = 0.0;     // expected 3
+  // Per axis, mean of (error / reported std)^2: expected 1 each.
+  double nees_longitudinal = 0.0, nees_lateral = 0.0, nees_yaw = 0.0;
   size_t ok = 0, degraded = 0, lost = 0;
   double total_ms_median = 0.0, total_ms_p99 = 0.0;
 };

@@ -28,6 +28,14 @@ struct PosteriorConfig {
   // Calibrated on simulated clips so that the reported covariance matches the error (NEES).
   double ndt_temperature_per_point = 0.05;
   double intensity_temperature_per_point = 0.05;
+  // The posterior's spread is the shape of the uncertainty; these variance factors (longitudinal,
+  // lateral, yaw) make its size match the error (per-axis NEES near 1 on simulated highway clips).
+  double covariance_scale_longitudinal = 0.4;
+  double covariance_scale_lateral = 0.5;
+  double covariance_scale_yaw = 0.13;
+  // Standard deviation floor, as a fraction of the grid step: a posterior concentrated on one
+  // hypothesis still knows the pose only to the grid's resolution.
+  double resolution_floor = 0.1;
   uint32_t min_ndt_points = 300;
   uint32_t min_intensity_points = 1000;
   double max_unmatched_fraction = 0.7;    // more points off the map at the best hypothesis: out of map
@@ -41,6 +49,10 @@ struct PosteriorConfig {
     using C = PosteriorConfig;
     s.field("ndt_temperature_per_point", &C::ndt_temperature_per_point, "NDT temperature per point used").range(1e-6, 1e3);
     s.field("intensity_temperature_per_point", &C::intensity_temperature_per_point, "intensity temperature per point used").range(1e-6, 1e3);
+    s.field("covariance_scale_longitudinal", &C::covariance_scale_longitudinal, "variance factor along x").range(1e-4, 1e4);
+    s.field("covariance_scale_lateral", &C::covariance_scale_lateral, "variance factor along y").range(1e-4, 1e4);
+    s.field("covariance_scale_yaw", &C::covariance_scale_yaw, "variance factor in yaw").range(1e-4, 1e4);
+    s.field("resolution_floor", &C::resolution_floor, "std floor as a fraction of the grid step").range(0.0, 1.0);
     s.field("min_ndt_points", &C::min_ndt_points, "fewer NDT points: LOST").range(0u, 100000u);
     s.field("min_intensity_points", &C::min_intensity_points, "fewer intensity points: LOST").range(0u, 1000000u);
     s.field("max_unmatched_fraction", &C::max_unmatched_fraction, "share of points off the map beyond which: LOST").range(0.0, 1.0);

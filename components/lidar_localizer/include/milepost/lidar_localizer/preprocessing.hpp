@@ -49,6 +49,10 @@ struct SamplerConfig {
   uint32_t ndt_points = 5000;
   double intensity_grid_m = 0.1;
   uint32_t intensity_points = 30000;
+  // The intensity map describes the road surface band (milepost-map build's defaults): points
+  // higher or farther away are not intensity candidates.
+  double intensity_max_range_m = 40.0;  // horizontal, from base_link
+  double intensity_max_z_m = 0.5;       // body frame
   uint64_t seed = 1;  // combined with the scan's own seed (its stamp), so each scan differs but repeats
 
   template <typename S>
@@ -58,6 +62,8 @@ struct SamplerConfig {
     s.field("ndt_points", &C::ndt_points, "NDT points drawn from the voxel grid").range(10u, 100000u);
     s.field("intensity_grid_m", &C::intensity_grid_m, "2D grid of the intensity sampler, m").range(0.01, 5.0);
     s.field("intensity_points", &C::intensity_points, "intensity points drawn from the grid").range(10u, 300000u);
+    s.field("intensity_max_range_m", &C::intensity_max_range_m, "intensity candidates within this horizontal range, m").range(1.0, 300.0);
+    s.field("intensity_max_z_m", &C::intensity_max_z_m, "intensity candidates at most this high (body z), m").range(-5.0, 50.0);
     s.field("seed", &C::seed, "random seed of both samplers (combined with the scan stamp)");
   }
 };
@@ -83,6 +89,9 @@ BodyPoints crop(const BodyPoints& points, const CropConfig& config, PreprocessSt
 // random without replacement, returned in spatial order (1 m strips along x, then y).
 // Deterministic in `seed`.
 BodyPoints sample_voxel_grid(const BodyPoints& points, double voxel_m, uint32_t count, uint64_t seed);
+// The points of the road surface band: horizontal range and height below the limits.
+BodyPoints road_band(const BodyPoints& points, double max_range_m, double max_z_m);
+
 // The same with 2D cells (x, y) for the intensity likelihood.
 BodyPoints sample_grid_2d(const BodyPoints& points, double cell_m, uint32_t count, uint64_t seed);
 

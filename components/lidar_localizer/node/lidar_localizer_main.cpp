@@ -1,0 +1,197 @@
+// milepost-lidar-localizer: the LiDAR localizer node. /sensors/lidar/points and the prior
+// (/localization/eskf, or /ground_truth/pose plus noise where no ESKF runs) in,
+// /localization/lidar_pose out, stamped with the scan time. Scans are localized on a worker thread,
+// so DDS callbacks never wait; when the worker falls behind, the oldest waiting scan is dropped and
+// counted.
+#include "milepost/common/node_main.hpp"
+#include "milepost/common/topics.hpp"
+#include "milepost/lidar_localizer/localizer.hpp"
+#include "milepost/lidar_localizer/messages.hpp"
+#include "milepost/lidar_localizer/prior_history.hpp"
+#include "milepost/mapping/tile_cache.hpp"
+
+#include <chrono>
+#include <condition_variable>
+#include <optional>
+#include <random>
+#include <thread>
+
+namespace milepost {
+namespace {
+
+using namespace lidar_localizer;
+
+struct LidarLocalizerNodeConfig {
+  std::string map_dir;
+  std::string prior_source = "eskf";  // eskf | ground_truth
+  double ground_truth_noise_longitudinal_m = 0.3;
+  double ground_truth_noise_lateral_m = 0.2;
+  double ground_truth_noise_yaw_deg = 0.2;
+  uint64_t ground_truth_noise_seed = 7;
+  double prior_wait_s = 0.1;               // wait this long for the prior source to pass the scan time
+  double max_prior_extrapolation_s = 0.15;
+  double map_radius_m = 150.0;
+  int map_max_tiles = 64;
+  double startup_map_wait_s = 10.0;        // before the first scan only: let the tiles around it load
+  LocalizerConfig localizer;
+
+  static void describe(config::Schema<LidarLocalizerNodeConfig>& s) {
+    using C = LidarLocalizerNodeConfig;
+    s.field("map_dir", &C::map_dir, "map directory (milepost-map build or import)")
+        .check([](const std::string& v) { return v.empty() ? std::string("is required") : std::string(); }, "a directory");
+    s.field("prior_source", &C::prior_source, "where the prior comes from").one_of({"eskf", "ground_truth"});
+    s.field("ground_truth_noise_longitudinal_m", &C::ground_truth_noise_longitudinal_m, "ground_truth prior noise, m").range(0.0, 5.0);
+    s.field("ground_truth_noise_lateral_m", &C::ground_truth_noise_lateral_m, "ground_truth prior noise, m").range(0.0, 5.0);
+    s.field("ground_truth_noise_yaw_deg", &C::ground_truth_noise_yaw_deg, "ground_truth prior noise, deg").range(0.0, 5.0);
+    s.field("ground_truth_noise_seed", &C::ground_truth_noise_seed, "seed of the ground_truth prior noise");
+    s.field("prior_wait_s", &C::prior_wait_s, "longest wait for the prior to reach the scan time, s").range(0.0, 2.0);
+    s.field("max_prior_extrapolation_s", &C::max_prior_extrapolation_s, "longest extrapolation of the prior, s").range(0.0, 2.0);
+    s.field("map_radius_m", &C::map_radius_m, "tiles within this distance are kept loaded, m").range(50.0, 2000.0);
+    s.field("map_max_tiles", &C::map_max_tiles, "resident tiles at most").range(9, 10000);
+    s.field("startup_map_wait_s", &C::startup_map_wait_s, "wait for the first tiles before the first scan, s").range(0.0, 120.0);
+    s.section("localizer", &C::localizer, "the localizer (see milepost-localize --describe)");
+  }
+};
+
+int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) {
+  if (cfg.map_dir.empty()) throw config::ConfigError("<config>", 0, "map_dir", "is required (the map directory)");
+  mapping::TileCacheOptions cache_options;
+  cache_options.radius_m = cfg.map_radius_m;
+  cache_options.max_tiles = static_cast<size_t>(cfg.map_max_tiles);
+  mapping::TileCache cache(cfg.map_dir, cache_options);
+  LidarLocalizer localizer(cfg.localizer, cache.grid(),
+                           [&cache](const mapping::TileIndex& i) { return cache.find(i); });
+  PriorHistory history;
+  auto pub = node.advertise<msg::LidarPose>(topics::kLidarPose, find_topic(topics::kLidarPose)->qos);
+  Counter& received = node.counter("scans received");
+  Counter& dropped = node.counter("scans dropped (worker behind)");
+  Counter& no_prior = node.counter("scans without a prior");
+  Counter& published = node.counter("lidar poses published");
+  Counter& bad_scans = node.counter("scans rejected (malformed)");
+  Counter& stale_prior = node.counter("prior samples rejected (out of order)");
+  Counter& ok = node.counter("status OK");
+  Counter& degraded = node.counter("status DEGRADED");
+  Counter& lost = node.counter("status LOST");
+
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::optional<msg::PointCloud> pending;
+  bool stop = false;
+
+  if (cfg.prior_source == "eskf") {
+    node.subscribe<msg::Pva>(topics::kEskf, find_topic(topics::kEskf)->qos, [&](const msg::Pva& p) {
+      if (p.status() == msg::STATUS_LOST) return;
+      StateSample s;
+      s.t = from_msg_time(p.header().stamp());
+      s.position = {p.pose().position().x(), p.pose().position().y(), p.pose().position().z()};
+      const auto& q = p.pose().orientation();
+      s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
+      s.velocity_world = {p.velocity().x(), p.velocity().y(), p.velocity().z()};
+      s.angular_velocity_body = {p.angular_velocity().x(), p.angular_velocity().y(), p.angular_velocity().z()};
+      if (!history.add(s)) stale_prior++;
+    }, 200);
+  } else {
+    node.subscribe<msg::GroundTruth>(topics::kGroundTruth, find_topic(topics::kGroundTruth)->qos, [&](const msg::GroundTruth& g) {
+      StateSample s;
+      s.t = from_msg_time(g.header().stamp());
+      s.position = {g.pose().position().x(), g.pose().position().y(), g.pose().position().z()};
+      const auto& q = g.pose().orientation();
+      s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
+      s.velocity_world = s.orientation * Eigen::Vector3d(g.twist().linear().x(), g.twist().linear().y(), g.twist().linear().z());
+      s.angular_velocity_body = {g.twist().angular().x(), g.twist().angular().y(), g.twist().angular().z()};
+      if (!history.add(s)) stale_prior++;
+    }, 200);
+  }
+  node.subscribe<msg::PointCloud>(topics::kLidarPoints, find_topic(topics::kLidarPoints)->qos, [&](const msg::PointCloud& c) {
+    received++;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (pending) dropped++;
+    pending = c;
+    wake.notify_one();
+  }, 2);
+
+  std::thread worker([&] {
+    std::mt19937_64 rng(cfg.ground_truth_noise_seed);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    bool first = true;
+    msg::LidarPose out;
+    for (;;) {
+      msg::PointCloud cloud;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        wake.wait(lock, [&] { return stop || pending.has_value(); });
+        if (stop) return;
+        cloud = std::move(*pending);
+        pending.reset();
+      }
+      const TimeNs stamp = from_msg_time(cloud.header().stamp());
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.prior_wait_s);
+      while (history.newest() < stamp && std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+      Prior prior;
+      if (!history.at(stamp, cfg.max_prior_extrapolation_s, &prior)) {
+        no_prior++;
+        continue;
+      }
+      if (cfg.prior_source == "ground_truth") {
+        const Eigen::Vector2d fwd(std::cos(prior.yaw), std::sin(prior.yaw)), left(-fwd.y(), fwd.x());
+        prior.position.head<2>() += cfg.ground_truth_noise_longitudinal_m * n01(rng) * fwd +
+                                    cfg.ground_truth_noise_lateral_m * n01(rng) * left;
+        prior.yaw += cfg.ground_truth_noise_yaw_deg * M_PI / 180.0 * n01(rng);
+      }
+      cache.update(prior.position.x(), prior.position.y());
+      if (first) {
+        first = false;
+        const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.startup_map_wait_s);
+        const mapping::TileIndex center = cache.grid().index_of(prior.position.x(), prior.position.y());
+        while (std::chrono::steady_clock::now() < until && cache.manifest().find(center) && !cache.is_loaded(center)) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the neighbours, nearest first
+      }
+      RawScan scan;
+      try {
+        scan = scan_from_msg(cloud);
+      } catch (const std::exception& e) {
+        bad_scans++;
+        LOG_WARN << "scan " << cloud.header().seq() << ": " << e.what();
+        continue;
+      }
+      const LocalizationResult r = localizer.localize(std::move(scan), prior, static_cast<uint64_t>(stamp));
+      fill_lidar_pose(r, prior, cloud.header(), static_cast<uint64_t>(dropped.load()), &out);
+      if (pub->publish(out)) published++;
+      (r.status == Status::Ok ? ok : r.status == Status::Degraded ? degraded : lost)++;
+    }
+  });
+
+  node.every(1.0, [&] {
+    const auto st = cache.stats();
+    node.set_value("tiles resident", std::to_string(st.resident));
+    node.set_value("tile misses", std::to_string(st.misses));
+    node.set_health(lost.load() > 0 && ok.load() == 0 ? msg::DIAG_WARN : msg::DIAG_OK,
+                    "OK " + std::to_string(ok.load()) + ", DEGRADED " + std::to_string(degraded.load()) + ", LOST " +
+                        std::to_string(lost.load()));
+  });
+  node.spin();
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    stop = true;
+  }
+  wake.notify_all();
+  worker.join();
+  return 0;
+}
+
+}  // namespace
+}  // namespace milepost
+
+int main(int argc, char** argv) {
+  milepost::NodeMainSpec spec;
+  spec.program = "milepost-lidar-localizer";
+  spec.component = "lidar_localizer";
+  spec.summary =
+      "Dual-likelihood LiDAR localizer (NDT + intensity, pose-sampling MLE). Subscribes /sensors/lidar/points and "
+      "/localization/eskf (or /ground_truth/pose with prior_source: ground_truth); publishes /localization/lidar_pose.";
+  return milepost::run_node<milepost::LidarLocalizerNodeConfig>(argc, argv, spec, milepost::run);
+}

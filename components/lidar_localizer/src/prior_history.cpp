@@ -1,0 +1,69 @@
+#include "milepost/lidar_localizer/prior_history.hpp"
+
+#include "milepost/lidar_localizer/messages.hpp"
+
+#include <algorithm>
+
+namespace milepost::lidar_localizer {
+namespace {
+
+Prior to_prior(const StateSample& s) {
+  Prior p;
+  p.position = s.position;
+  const Eigen::Vector3d rpy = roll_pitch_yaw(s.orientation);
+  p.roll = rpy.x();
+  p.pitch = rpy.y();
+  p.yaw = rpy.z();
+  p.velocity_body = s.orientation.conjugate() * s.velocity_world;
+  p.angular_velocity_body = s.angular_velocity_body;
+  return p;
+}
+
+}  // namespace
+
+bool PriorHistory::add(const StateSample& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!samples_.empty() && s.t <= samples_.back().t) return false;
+  samples_.push_back(s);
+  while (samples_.size() > 2 && samples_.back().t - samples_.front().t > keep_ns_) samples_.pop_front();
+  return true;
+}
+
+TimeNs PriorHistory::newest() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return samples_.empty() ? 0 : samples_.back().t;
+}
+
+bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (samples_.empty() || t < samples_.front().t) return false;
+  if (t >= samples_.back().t) {
+    const StateSample& s = samples_.back();
+    const double dt = to_seconds(t - s.t);
+    if (dt > max_extrapolation_s) return false;
+    StateSample e = s;
+    e.position += s.velocity_world * dt;
+    const Eigen::Vector3d rot = s.angular_velocity_body * dt;
+    if (rot.norm() > 0.0) e.orientation = (s.orientation * Eigen::AngleAxisd(rot.norm(), rot.normalized())).normalized();
+    *out = to_prior(e);
+    return true;
+  }
+  auto hi = std::lower_bound(samples_.begin(), samples_.end(), t, [](const StateSample& s, TimeNs x) { return s.t < x; });
+  if (hi->t == t) {
+    *out = to_prior(*hi);
+    return true;
+  }
+  const StateSample& a = *(hi - 1);
+  const StateSample& b = *hi;
+  const double f = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+  StateSample m;
+  m.t = t;
+  m.position = a.position + f * (b.position - a.position);
+  m.orientation = a.orientation.slerp(f, b.orientation).normalized();
+  m.velocity_world = a.velocity_world + f * (b.velocity_world - a.velocity_world);
+  m.angular_velocity_body = a.angular_velocity_body + f * (b.angular_velocity_body - a.angular_velocity_body);
+  *out = to_prior(m);
+  return true;
+}
+
+}  // namespace milepost::lidar_localizer
