@@ -33,6 +33,9 @@ struct LidarLocalizerNodeConfig {
   double map_radius_m = 150.0;
   int map_max_tiles = 64;
   double startup_map_wait_s = 10.0;        // before the first scan only: let the tiles around it load
+  // A prior this uncertain (the ESKF just started from GNSS) gets the wide search first.
+  double wide_search_position_std_m = 0.5;
+  double wide_search_yaw_std_deg = 0.5;
   LocalizerConfig localizer;
 
   static void describe(config::Schema<LidarLocalizerNodeConfig>& s) {
@@ -49,6 +52,8 @@ struct LidarLocalizerNodeConfig {
     s.field("map_radius_m", &C::map_radius_m, "tiles within this distance are kept loaded, m").range(50.0, 2000.0);
     s.field("map_max_tiles", &C::map_max_tiles, "resident tiles at most").range(9, 10000);
     s.field("startup_map_wait_s", &C::startup_map_wait_s, "wait for the first tiles before the first scan, s").range(0.0, 120.0);
+    s.field("wide_search_position_std_m", &C::wide_search_position_std_m, "prior position std above which the wide search runs, m").range(0.01, 100.0);
+    s.field("wide_search_yaw_std_deg", &C::wide_search_yaw_std_deg, "prior yaw std above which the wide search runs, deg").range(0.01, 180.0);
     s.section("localizer", &C::localizer, "the localizer (see milepost-localize --describe)");
   }
 };
@@ -72,6 +77,7 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
   Counter& ok = node.counter("status OK");
   Counter& degraded = node.counter("status DEGRADED");
   Counter& lost = node.counter("status LOST");
+  Counter& wide_searches = node.counter("wide searches (poor prior)");
 
   std::mutex mutex;
   std::condition_variable wake;
@@ -80,8 +86,10 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
 
   if (cfg.prior_source == "eskf") {
     node.subscribe<msg::Pva>(topics::kEskf, find_topic(topics::kEskf)->qos, [&](const msg::Pva& p) {
-      if (p.status() == msg::STATUS_LOST) return;
       StateSample s;
+      // Error state order: position, velocity, attitude (9 x 9, row-major).
+      s.position_std_m = std::sqrt(std::max(0.0, p.covariance()[0] + p.covariance()[10]));
+      s.yaw_std_rad = std::sqrt(std::max(0.0, p.covariance()[80]));
       s.t = from_msg_time(p.header().stamp());
       s.position = {p.pose().position().x(), p.pose().position().y(), p.pose().position().z()};
       const auto& q = p.pose().orientation();
@@ -130,7 +138,8 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
       Prior prior;
-      if (!history.at(stamp, cfg.max_prior_extrapolation_s, &prior)) {
+      Eigen::Vector2d uncertainty = Eigen::Vector2d::Zero();
+      if (!history.at(stamp, cfg.max_prior_extrapolation_s, &prior, &uncertainty)) {
         no_prior++;
         continue;
       }
@@ -158,7 +167,10 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
         LOG_WARN << "scan " << cloud.header().seq() << ": " << e.what();
         continue;
       }
-      const LocalizationResult r = localizer.localize(std::move(scan), prior, static_cast<uint64_t>(stamp));
+      const bool wide = uncertainty.x() > cfg.wide_search_position_std_m ||
+                        uncertainty.y() > cfg.wide_search_yaw_std_deg * M_PI / 180.0;
+      if (wide) wide_searches++;
+      const LocalizationResult r = localizer.localize(std::move(scan), prior, static_cast<uint64_t>(stamp), wide);
       fill_lidar_pose(r, prior, cloud.header(), static_cast<uint64_t>(dropped.load()), &out);
       if (pub->publish(out)) published++;
       (r.status == Status::Ok ? ok : r.status == Status::Degraded ? degraded : lost)++;

@@ -57,7 +57,7 @@ const LocalMap& LidarLocalizer::window_for(const Eigen::Vector3d& position) {
   return *local_map_;
 }
 
-LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, uint64_t seed) {
+LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, uint64_t seed, bool wide_search) {
   const auto t0 = Clock::now();
   LocalizationResult out;
   out.mode = mode_;
@@ -83,12 +83,44 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
 
   t = Clock::now();
   // z, roll and pitch come from the NDT layer in every mode: the intensity layer has no height.
-  out.optimization = optimize_height_attitude(map, lp, ndt_points, config_.optimization);
+  // With a poor prior the association is wrong and so would be the optimized attitude: the wide
+  // passes keep the prior's and optimize after each.
+  if (wide_search) {
+    out.optimization.attitude = {lp.z, lp.roll, lp.pitch};
+  } else {
+    out.optimization = optimize_height_attitude(map, lp, ndt_points, config_.optimization);
+  }
   out.times.optimization_ms = ms_since(t);
 
   t = Clock::now();
-  PoseGrid grid(config_.grid, local.head<2>(), prior.yaw);
+  Eigen::Vector2d center = local.head<2>();
+  double heading = prior.yaw;
   CostVolume costs;
+  out.wide_search = wide_search;
+  if (wide_search) {
+    // Coarse to fine: the wide grid, then one a third its size, each centred on the best
+    // hypothesis of the one before (a wide grid can hold several modes: the best, not the mean).
+    PoseGridConfig pass = config_.initialization_grid;
+    for (int level = 0; level < 2; ++level) {
+      PoseGrid wide(pass, center, heading);
+      scorer_.score(map, wide, out.optimization.attitude, use_ndt, use_int, config_.scoring, &costs);
+      PointCounts counts{static_cast<uint32_t>(use_ndt.size()), static_cast<uint32_t>(use_int.size()), 0, 0};
+      const Posterior p = decide(wide, costs, counts, mode_, config_.posterior);
+      const size_t per_yaw = static_cast<size_t>(wide.n_lon()) * wide.n_lat();
+      const size_t best = p.chosen().best;
+      const int k = static_cast<int>(best / per_yaw), a = static_cast<int>(best % per_yaw) / wide.n_lat(),
+                b = static_cast<int>(best % wide.n_lat());
+      center += wide.offset(a, b);
+      heading += wide.yaw_offset(k);
+      LocalPose recentred{center.x(), center.y(), out.optimization.attitude.z, out.optimization.attitude.roll,
+                          out.optimization.attitude.pitch, heading};
+      out.optimization = optimize_height_attitude(map, recentred, ndt_points, config_.optimization);
+      pass.longitudinal_range_m /= 3.0;
+      pass.lateral_range_m /= 3.0;
+      pass.yaw_range_deg /= 3.0;
+    }
+  }
+  PoseGrid grid(config_.grid, center, heading);
   scorer_.score(map, grid, out.optimization.attitude, use_ndt, use_int, config_.scoring, &costs);
   out.times.sampling_ms = ms_since(t);
   out.times.sampling = scorer_.last_times();
@@ -110,10 +142,10 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
     out.counts.intensity_unmatched = u.intensity;
   }
   out.posterior = decide(grid, costs, out.counts, mode_, config_.posterior);
-  const Distribution& d = *out.posterior.chosen;
+  const Distribution& d = out.posterior.chosen();
   const Eigen::Vector2d xy = grid.center() + d.mean.x() * grid.forward() + d.mean.y() * grid.left();
   out.position = map.origin() + Eigen::Vector3d(xy.x(), xy.y(), out.optimization.attitude.z);
-  out.yaw = wrap(prior.yaw + d.mean.z());
+  out.yaw = wrap(heading + d.mean.z());
   out.roll = out.optimization.attitude.roll;
   out.pitch = out.optimization.attitude.pitch;
   // Translation offsets were along the centre's axes; the right perturbation is along the reported

@@ -183,7 +183,9 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
   post.disagreement = chi2_between(post.ndt, post.intensity);
 
   const bool use_ndt = mode != Mode::IntensityOnly, use_int = mode != Mode::NdtOnly;
-  post.chosen = mode == Mode::Fused ? &post.fused : mode == Mode::NdtOnly ? &post.ndt : &post.intensity;
+  post.source = mode == Mode::Fused     ? Posterior::Source::Fused
+                : mode == Mode::NdtOnly ? Posterior::Source::Ndt
+                                        : Posterior::Source::Intensity;
 
   auto set = [&](Status s, Reason r) {
     if (static_cast<int>(s) > static_cast<int>(post.status)) {
@@ -202,11 +204,12 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
   }
   if (mode == Mode::Fused && !post.ndt.flat && !post.intensity.flat && post.disagreement > config.disagreement_chi2) {
     // Environment changes usually fool one likelihood at a time; the prior arbitrates.
-    post.chosen = chi2_from_centre(post.ndt) <= chi2_from_centre(post.intensity) ? &post.ndt : &post.intensity;
+    post.source = chi2_from_centre(post.ndt) <= chi2_from_centre(post.intensity) ? Posterior::Source::Ndt
+                                                                                 : Posterior::Source::Intensity;
     set(Status::Degraded, Reason::LikelihoodsDisagree);
   }
-  if (post.chosen->flat) set(Status::Degraded, Reason::FlatDistribution);
-  if (post.chosen->multi_modal) set(Status::Degraded, Reason::MultiModal);
+  if (post.chosen().flat) set(Status::Degraded, Reason::FlatDistribution);
+  if (post.chosen().multi_modal) set(Status::Degraded, Reason::MultiModal);
   return post;
 }
 

@@ -34,9 +34,14 @@ TimeNs PriorHistory::newest() const {
   return samples_.empty() ? 0 : samples_.back().t;
 }
 
-bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out) const {
+bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out, Eigen::Vector2d* uncertainty) const {
   std::lock_guard<std::mutex> lock(mutex_);
   if (samples_.empty() || t < samples_.front().t) return false;
+  if (uncertainty) {
+    auto it = std::lower_bound(samples_.begin(), samples_.end(), t, [](const StateSample& s, TimeNs x) { return s.t < x; });
+    const StateSample& n = it == samples_.end() ? samples_.back() : *it;
+    *uncertainty = {n.position_std_m, n.yaw_std_rad};
+  }
   if (t >= samples_.back().t) {
     const StateSample& s = samples_.back();
     const double dt = to_seconds(t - s.t);

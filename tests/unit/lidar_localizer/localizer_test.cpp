@@ -65,6 +65,22 @@ TEST(LidarLocalizer, RecoversThePoseFromAPriorOffBy30cmAnd03Degrees) {
   EXPECT_GT(r.covariance(5, 5), 0.0);
 }
 
+TEST(LidarLocalizer, AWideSearchRecoversFromAGnssGradePrior) {
+  const Scene& s = scene();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(-30.0, -1.8, 0.02 * -1.8 + 0.001 * -30.0);
+  const BodyPoints scan = testing::scan_at(s.points, truth, 0.0, 60.0, 200000, 8);
+  LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());
+  Prior prior;
+  prior.position = truth + Eigen::Vector3d(1.3, 0.9, 0.3);
+  prior.yaw = 3.0 * M_PI / 180.0;
+  const LocalizationResult narrow = loc.localize(raw_scan(scan), prior, 1, false);
+  const LocalizationResult wide = loc.localize(raw_scan(scan), prior, 1, true);
+  EXPECT_GT((narrow.position - truth).head<2>().norm(), 0.3) << "the normal grid cannot reach 1.6 m and 3 deg";
+  EXPECT_LT((wide.position - truth).head<2>().norm(), 0.1);
+  EXPECT_LT(std::abs(wide.yaw) * 180.0 / M_PI, 0.15);
+  EXPECT_TRUE(wide.wide_search);
+}
+
 TEST(LidarLocalizer, OutsideTheMapIsLost) {
   const Scene& s = scene();
   const BodyPoints scan = testing::scan_at(s.points, kUtm, 0.0, 60.0, 50000, 4);

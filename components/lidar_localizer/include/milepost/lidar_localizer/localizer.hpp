@@ -25,6 +25,9 @@ struct LocalizerConfig {
   SamplerConfig sampler;
   InitialOptimizationConfig optimization;
   PoseGridConfig grid;
+  // A first, wide pass when the prior is poor (the ESKF just started from GNSS: about 1 m and a few
+  // degrees): the same number of hypotheses over a larger range, whose mean centres the normal pass.
+  PoseGridConfig initialization_grid{20, 20, 20, 3.0, 3.0, 5.0};
   ScoringConfig scoring;
   PosteriorConfig posterior;
   LocalMapConfig local_map;
@@ -63,6 +66,7 @@ struct LocalizationResult {
   InitialOptimizationResult optimization;
   StageTimes times;
   uint32_t input_points = 0;
+  bool wide_search = false;
 };
 
 // Where tiles come from: a TileCache lookup in the node (never blocks; nullptr until loaded), a
@@ -77,7 +81,8 @@ class LidarLocalizer {
   const LocalizerConfig& config() const { return config_; }
   Mode mode() const { return mode_; }
   // `seed` varies the random samples per scan (the node uses the scan stamp) while staying repeatable.
-  LocalizationResult localize(RawScan scan, const Prior& prior, uint64_t seed);
+  // `wide_search`: run the initialization grid first (for a prior known to be poor).
+  LocalizationResult localize(RawScan scan, const Prior& prior, uint64_t seed, bool wide_search = false);
   // The window in use (rebuilt when the vehicle enters another tile or a missing tile arrives).
   const LocalMap* local_map() const { return local_map_.get(); }
   PoseScorer& scorer() { return scorer_; }
@@ -116,6 +121,7 @@ void LocalizerConfig::describe(S& s) {
   s.section("sampler", &LocalizerConfig::sampler, "the two point samplers");
   s.section("optimization", &LocalizerConfig::optimization, "initial optimization of z, roll, pitch (Ceres LM)");
   s.section("grid", &LocalizerConfig::grid, "hypothesis grid of the pose sampling");
+  s.section("initialization_grid", &LocalizerConfig::initialization_grid, "the wide first pass for a poor prior");
   s.section("scoring", &LocalizerConfig::scoring, "likelihood costs");
   s.section("posterior", &LocalizerConfig::posterior, "probabilities, covariance and status");
   s.section("local_map", &LocalizerConfig::local_map, "the map window around the vehicle");

@@ -86,7 +86,11 @@ Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost_
 
 struct Posterior {
   Distribution ndt, intensity, fused;
-  const Distribution* chosen = nullptr;  // the distribution the pose comes from
+  enum class Source { Fused, Ndt, Intensity };
+  Source source = Source::Fused;  // the distribution the pose comes from
+  const Distribution& chosen() const {
+    return source == Source::Ndt ? ndt : source == Source::Intensity ? intensity : fused;
+  }
   Status status = Status::Ok;
   Reason reason = Reason::None;
   double disagreement = 0.0;  // chi-square distance between the two likelihoods' means

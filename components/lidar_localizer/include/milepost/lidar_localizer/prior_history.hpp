@@ -17,6 +17,8 @@ struct StateSample {
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d velocity_world = Eigen::Vector3d::Zero();
   Eigen::Vector3d angular_velocity_body = Eigen::Vector3d::Zero();
+  double position_std_m = 0.0;  // horizontal, from the source's covariance (0: unknown)
+  double yaw_std_rad = 0.0;
 };
 
 class PriorHistory {
@@ -26,7 +28,8 @@ class PriorHistory {
   bool add(const StateSample& s);
   // The state at t: interpolated between the samples around it, or extrapolated with the newest
   // sample's velocity when t is at most max_extrapolation_s past it. False otherwise.
-  bool at(TimeNs t, double max_extrapolation_s, Prior* out) const;
+  // `uncertainty` (optional) receives the nearest sample's position and yaw std.
+  bool at(TimeNs t, double max_extrapolation_s, Prior* out, Eigen::Vector2d* uncertainty = nullptr) const;
   TimeNs newest() const;
 
  private:
