@@ -175,8 +175,16 @@ Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost_
 Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCounts& counts, Mode mode,
                  const PosteriorConfig& config) {
   Posterior post;
-  const double t_ndt = config.ndt_temperature_per_point * std::max<uint32_t>(counts.ndt, 1);
-  const double t_int = config.intensity_temperature_per_point * std::max<uint32_t>(counts.intensity, 1);
+  auto misfit = [](const std::vector<double>& cost, uint32_t n, double nominal) {
+    if (cost.empty() || n == 0) return 1.0;
+    return *std::min_element(cost.begin(), cost.end()) / n / nominal;
+  };
+  post.ndt_misfit = misfit(costs.ndt, counts.ndt, config.ndt_nominal_cost_per_point);
+  post.intensity_misfit = misfit(costs.intensity, counts.intensity, config.intensity_nominal_cost_per_point);
+  auto temper = [&](double m) { return std::pow(std::max(1.0, m), config.misfit_tempering_power); };
+  const double t_ndt = config.ndt_temperature_per_point * std::max<uint32_t>(counts.ndt, 1) * temper(post.ndt_misfit);
+  const double t_int =
+      config.intensity_temperature_per_point * std::max<uint32_t>(counts.intensity, 1) * temper(post.intensity_misfit);
   post.ndt = distribution(grid, costs.ndt, t_ndt, config);
   post.intensity = distribution(grid, costs.intensity, t_int, config);
   post.fused = distribution(grid, costs.ndt, t_ndt, costs.intensity, t_int, config);
@@ -203,9 +211,14 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
     set(Status::Lost, Reason::OutOfMap);
   }
   if (mode == Mode::Fused && !post.ndt.flat && !post.intensity.flat && post.disagreement > config.disagreement_chi2) {
-    // Environment changes usually fool one likelihood at a time; the prior arbitrates.
-    post.source = chi2_from_centre(post.ndt) <= chi2_from_centre(post.intensity) ? Posterior::Source::Ndt
-                                                                                 : Posterior::Source::Intensity;
+    // Environment changes usually fool one likelihood at a time, and the fooled one fits worse
+    // than usual: the better fit decides; with equal fits, the one nearer the prior.
+    if (std::abs(post.ndt_misfit - post.intensity_misfit) > 0.1) {
+      post.source = post.ndt_misfit < post.intensity_misfit ? Posterior::Source::Ndt : Posterior::Source::Intensity;
+    } else {
+      post.source = chi2_from_centre(post.ndt) <= chi2_from_centre(post.intensity) ? Posterior::Source::Ndt
+                                                                                   : Posterior::Source::Intensity;
+    }
     set(Status::Degraded, Reason::LikelihoodsDisagree);
   }
   if (post.chosen().flat) set(Status::Degraded, Reason::FlatDistribution);

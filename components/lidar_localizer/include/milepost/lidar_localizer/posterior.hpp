@@ -36,6 +36,13 @@ struct PosteriorConfig {
   // Standard deviation floor, as a fraction of the grid step: a posterior concentrated on one
   // hypothesis still knows the pose only to the grid's resolution.
   double resolution_floor = 0.1;
+  // A likelihood that fits worse than usual (mean cost per point above its nominal level: the
+  // place changed since mapping, e.g. mown grass for NDT, new paint for intensity) is tempered by
+  // (mean / nominal)^power, so the fusion leans on the one that still fits. Nominal levels are the
+  // typical-highway means of the simulated catalog.
+  double ndt_nominal_cost_per_point = 3.5;
+  double intensity_nominal_cost_per_point = 2.0;
+  double misfit_tempering_power = 2.0;
   uint32_t min_ndt_points = 300;
   uint32_t min_intensity_points = 1000;
   double max_unmatched_fraction = 0.7;    // more points off the map at the best hypothesis: out of map
@@ -53,6 +60,9 @@ struct PosteriorConfig {
     s.field("covariance_scale_lateral", &C::covariance_scale_lateral, "variance factor along y").range(1e-4, 1e4);
     s.field("covariance_scale_yaw", &C::covariance_scale_yaw, "variance factor in yaw").range(1e-4, 1e4);
     s.field("resolution_floor", &C::resolution_floor, "std floor as a fraction of the grid step").range(0.0, 1.0);
+    s.field("ndt_nominal_cost_per_point", &C::ndt_nominal_cost_per_point, "typical NDT cost per point at the best pose").range(0.01, 1000.0);
+    s.field("intensity_nominal_cost_per_point", &C::intensity_nominal_cost_per_point, "typical intensity cost per point at the best pose").range(0.01, 1000.0);
+    s.field("misfit_tempering_power", &C::misfit_tempering_power, "tempering exponent of a worse-than-usual fit (0: off)").range(0.0, 10.0);
     s.field("min_ndt_points", &C::min_ndt_points, "fewer NDT points: LOST").range(0u, 100000u);
     s.field("min_intensity_points", &C::min_intensity_points, "fewer intensity points: LOST").range(0u, 1000000u);
     s.field("max_unmatched_fraction", &C::max_unmatched_fraction, "share of points off the map beyond which: LOST").range(0.0, 1.0);
@@ -94,6 +104,7 @@ struct Posterior {
   Status status = Status::Ok;
   Reason reason = Reason::None;
   double disagreement = 0.0;  // chi-square distance between the two likelihoods' means
+  double ndt_misfit = 1.0, intensity_misfit = 1.0;  // mean best cost per point / nominal
 };
 
 struct PointCounts {
