@@ -27,10 +27,14 @@ endif()
 milepost_warnings(milepost_lidar_localizer)
 
 # Message conversions and recorded-drive evaluation (reads MCAP; kept out of the pure core).
-add_library(milepost_lidar_localizer_io STATIC src/messages.cpp src/drive_evaluation.cpp)
+add_library(milepost_lidar_localizer_io STATIC src/messages.cpp src/drive_evaluation.cpp src/prior_history.cpp)
 target_link_libraries(milepost_lidar_localizer_io PUBLIC milepost_lidar_localizer milepost_msgs milepost_common PRIVATE milepost_mcap)
 milepost_warnings(milepost_lidar_localizer_io)
 
 add_executable(milepost-localize tools/localize_main.cpp)
 target_link_libraries(milepost-localize PRIVATE milepost_lidar_localizer_io milepost_common)
 milepost_warnings(milepost-localize)
+
+add_executable(milepost-lidar-localizer node/lidar_localizer_main.cpp)
+target_link_libraries(milepost-lidar-localizer PRIVATE milepost_lidar_localizer_io milepost_mapping milepost_common)
+milepost_warnings(milepost-lidar-localizer)

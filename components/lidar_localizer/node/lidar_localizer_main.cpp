@@ -6,6 +6,7 @@
 #include "milepost/common/node_main.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
+#include "milepost/lidar_localizer/node_config.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
 #include "milepost/lidar_localizer/prior_history.hpp"
 #include "milepost/mapping/tile_cache.hpp"
@@ -21,42 +22,6 @@ namespace {
 
 using namespace lidar_localizer;
 
-struct LidarLocalizerNodeConfig {
-  std::string map_dir;
-  std::string prior_source = "eskf";  // eskf | ground_truth
-  double ground_truth_noise_longitudinal_m = 0.3;
-  double ground_truth_noise_lateral_m = 0.2;
-  double ground_truth_noise_yaw_deg = 0.2;
-  uint64_t ground_truth_noise_seed = 7;
-  double prior_wait_s = 0.1;               // wait this long for the prior source to pass the scan time
-  double max_prior_extrapolation_s = 0.15;
-  double map_radius_m = 150.0;
-  int map_max_tiles = 64;
-  double startup_map_wait_s = 10.0;        // before the first scan only: let the tiles around it load
-  // A prior this uncertain (the ESKF just started from GNSS) gets the wide search first.
-  double wide_search_position_std_m = 0.5;
-  double wide_search_yaw_std_deg = 0.5;
-  LocalizerConfig localizer;
-
-  static void describe(config::Schema<LidarLocalizerNodeConfig>& s) {
-    using C = LidarLocalizerNodeConfig;
-    s.field("map_dir", &C::map_dir, "map directory (milepost-map build or import)")
-        .check([](const std::string& v) { return v.empty() ? std::string("is required") : std::string(); }, "a directory");
-    s.field("prior_source", &C::prior_source, "where the prior comes from").one_of({"eskf", "ground_truth"});
-    s.field("ground_truth_noise_longitudinal_m", &C::ground_truth_noise_longitudinal_m, "ground_truth prior noise, m").range(0.0, 5.0);
-    s.field("ground_truth_noise_lateral_m", &C::ground_truth_noise_lateral_m, "ground_truth prior noise, m").range(0.0, 5.0);
-    s.field("ground_truth_noise_yaw_deg", &C::ground_truth_noise_yaw_deg, "ground_truth prior noise, deg").range(0.0, 5.0);
-    s.field("ground_truth_noise_seed", &C::ground_truth_noise_seed, "seed of the ground_truth prior noise");
-    s.field("prior_wait_s", &C::prior_wait_s, "longest wait for the prior to reach the scan time, s").range(0.0, 2.0);
-    s.field("max_prior_extrapolation_s", &C::max_prior_extrapolation_s, "longest extrapolation of the prior, s").range(0.0, 2.0);
-    s.field("map_radius_m", &C::map_radius_m, "tiles within this distance are kept loaded, m").range(50.0, 2000.0);
-    s.field("map_max_tiles", &C::map_max_tiles, "resident tiles at most").range(9, 10000);
-    s.field("startup_map_wait_s", &C::startup_map_wait_s, "wait for the first tiles before the first scan, s").range(0.0, 120.0);
-    s.field("wide_search_position_std_m", &C::wide_search_position_std_m, "prior position std above which the wide search runs, m").range(0.01, 100.0);
-    s.field("wide_search_yaw_std_deg", &C::wide_search_yaw_std_deg, "prior yaw std above which the wide search runs, deg").range(0.01, 180.0);
-    s.section("localizer", &C::localizer, "the localizer (see milepost-localize --describe)");
-  }
-};
 
 int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) {
   if (cfg.map_dir.empty()) throw config::ConfigError("<config>", 0, "map_dir", "is required (the map directory)");
@@ -205,5 +170,5 @@ int main(int argc, char** argv) {
   spec.summary =
       "Dual-likelihood LiDAR localizer (NDT + intensity, pose-sampling MLE). Subscribes /sensors/lidar/points and "
       "/localization/eskf (or /ground_truth/pose with prior_source: ground_truth); publishes /localization/lidar_pose.";
-  return milepost::run_node<milepost::LidarLocalizerNodeConfig>(argc, argv, spec, milepost::run);
+  return milepost::run_node<milepost::lidar_localizer::LidarLocalizerNodeConfig>(argc, argv, spec, milepost::run);
 }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace milepost::lidar_localizer {
 namespace {
@@ -71,8 +72,13 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   ceres::CauchyLoss loss(config.loss_scale);
+  // An even stride over the sample: the samplers return points in spatial order, so the first n
+  // would all lie behind the truck.
   const size_t n = std::min<size_t>(points.size(), config.points);
-  for (size_t i = 0; i < n; ++i) {
+  const double stride = n > 0 ? static_cast<double>(points.size()) / static_cast<double>(n) : 1.0;
+  std::vector<size_t> used(n);
+  for (size_t j = 0; j < n; ++j) used[j] = std::min(points.size() - 1, static_cast<size_t>(std::floor(j * stride)));
+  for (size_t i : used) {
     problem.AddResidualBlock(new NdtPointResidual(map, prior, Eigen::Vector3d(points.x[i], points.y[i], points.z[i])), &loss,
                              params);
   }
@@ -95,7 +101,7 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
   double r_sq = 0.0;
   const double* blocks[1] = {params};
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i : used) {
     NdtPointResidual res(map, prior, Eigen::Vector3d(points.x[i], points.y[i], points.z[i]));
     double r[3], J[9];
     double* jac[1] = {J};

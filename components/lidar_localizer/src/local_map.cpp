@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -109,6 +110,27 @@ void LocalMap::add_tile(const mapping::Tile& tile, const mapping::TileIndex& fir
     s.mean = static_cast<float>(c.mean());
     s.weight = static_cast<float>(1.0 / (c.variance() + noise_var));
   }
+}
+
+bool LocalMap::ground_height(float x, float y, float radius, double* z) const {
+  std::vector<float> lowest;
+  const int r = static_cast<int>(std::ceil(radius * inv_voxel_size_));
+  const int cx = column_of(x), cy = column_of(y);
+  for (int iy = cy - r; iy <= cy + r; ++iy) {
+    for (int ix = cx - r; ix <= cx + r; ++ix) {
+      for (int iz = 0; iz < nz_; ++iz) {
+        const int32_t id = voxel_id(ix, iy, iz);
+        if (id >= 0) {
+          lowest.push_back(voxels_[static_cast<size_t>(id)].mz);
+          break;
+        }
+      }
+    }
+  }
+  if (lowest.empty()) return false;
+  std::nth_element(lowest.begin(), lowest.begin() + lowest.size() / 2, lowest.end());
+  *z = lowest[lowest.size() / 2];
+  return true;
 }
 
 int LocalMap::layer_of(float z) const {

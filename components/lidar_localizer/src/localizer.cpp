@@ -86,6 +86,10 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   // With a poor prior the association is wrong and so would be the optimized attitude: the wide
   // passes keep the prior's and optimize after each.
   if (wide_search) {
+    // The prior's height may be metres off (GNSS altitude): take the road's height under the
+    // vehicle from the map (base_link sits on the road).
+    double ground = 0.0;
+    if (map.ground_height(static_cast<float>(lp.x), static_cast<float>(lp.y), 6.0f, &ground)) lp.z = ground;
     out.optimization.attitude = {lp.z, lp.roll, lp.pitch};
   } else {
     out.optimization = optimize_height_attitude(map, lp, ndt_points, config_.optimization);

@@ -11,7 +11,7 @@
 namespace milepost::lidar_localizer {
 
 struct InitialOptimizationConfig {
-  uint32_t points = 1500;        // NDT points used (the first of the NDT sample, which is random)
+  uint32_t points = 1500;        // NDT points used, an even stride over the NDT sample
   int max_iterations = 10;
   double loss_scale = 2.0;       // Cauchy loss scale on the Mahalanobis residual (robust to changed places)
   double covariance_scale = 4.0; // the Gauss-Newton covariance underrates the error of correlated points

@@ -74,6 +74,9 @@ class LocalMap {
   int column_of(float xy) const { return static_cast<int>(std::floor(xy * inv_voxel_size_)); }
   int32_t voxel_at(float x, float y, float z) const { return voxel_id(column_of(x), column_of(y), layer_of(z)); }
   const VoxelGaussian& voxel(int32_t id) const { return voxels_[static_cast<size_t>(id)]; }
+  // The road's height near local (x, y): the median over the columns within `radius` of the mean
+  // height of each column's lowest voxel. False when no column there has a voxel.
+  bool ground_height(float x, float y, float radius, double* z) const;
 
   // Intensity layer, local coordinates (x, y in double: the lattice of the pose sampler computes its
   // node positions in double).
