@@ -18,6 +18,7 @@ imu:                            # noise densities of the "tactical" grade
 lidar:
   gating: true
   gate_probability: 0.9999      # chi-square, 6 dof
+  ungated_updates_after_start: 5  # the first poses after a start correct the GNSS course
   covariance_frame: body        # body (right perturbation, the IDL) or world
   covariance_scale: 1.0
   default_xy_std_m: 0.2         # for axes the localizer leaves out

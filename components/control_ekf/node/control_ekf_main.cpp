@@ -5,34 +5,8 @@
 #include "milepost/common/node_main.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
+#include "milepost/control_ekf/node_config.hpp"
 
-namespace milepost {
-namespace {
-
-struct ControlEkfNodeConfig {
-  // The identified truck model (milepost-sindy); relative paths are relative to the config file.
-  std::string model_file;
-  control_ekf::ControlEkfConfig filter;
-  double report_period_s = 5.0;
-  static void describe(config::Schema<ControlEkfNodeConfig>& s) {
-    s.field("model_file", &ControlEkfNodeConfig::model_file,
-            "truck model file (milepost-sindy --out), relative to this config file")
-        .check([](const std::string& v) { return v.empty() ? std::string("must name a truck model file") : std::string(); },
-               "a file path");
-    s.section("filter", &ControlEkfNodeConfig::filter, "the filter's noise and timing");
-    s.field("report_period_s", &ControlEkfNodeConfig::report_period_s, "log line period, s").range(0.1, 3600.0);
-  }
-};
-
-std::string resolve(const std::string& file, const std::string& config_path) {
-  namespace fs = std::filesystem;
-  const fs::path p(file);
-  if (p.is_absolute() || config_path.empty()) return p.string();
-  return (fs::path(config_path).parent_path() / p).lexically_normal().string();
-}
-
-}  // namespace
-}  // namespace milepost
 
 int main(int argc, char** argv) {
   using namespace milepost;
@@ -40,14 +14,14 @@ int main(int argc, char** argv) {
                     "Control EKF: fuses the VCU commands with the ESKF's position, speed and heading "
                     "into a smooth, low-lag estimate for downstream control.",
                     {}};
-  return run_node<ControlEkfNodeConfig>(
-      argc, argv, spec, [](Node& node, const ControlEkfNodeConfig& cfg, const cli::ArgParser& args) {
+  return run_node<control_ekf::ControlEkfNodeConfig>(
+      argc, argv, spec, [](Node& node, const control_ekf::ControlEkfNodeConfig& cfg, const cli::ArgParser& args) {
         const std::string config_path = args.get_optional("config").value_or("");
         if (cfg.model_file.empty()) {
           throw config::ConfigError(config_path.empty() ? "<config>" : config_path, 0, "model_file",
                                     "must name a truck model file (see milepost-sindy)");
         }
-        const std::string model_path = resolve(cfg.model_file, config_path);
+        const std::string model_path = control_ekf::resolve_model_path(cfg.model_file, config_path);
         control_ekf::ControlEkf ekf(control_ekf::load_truck_model(model_path), cfg.filter);
         LOG_INFO << "model " << model_path << ": w1 " << ekf.model().w1() << ", w2 " << ekf.model().w2() << ", w3 "
                  << ekf.model().w3() << ", w4 " << ekf.model().w4();

@@ -118,6 +118,9 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
   double yaw;
   quaternion_to_rpy(q, &roll_, &pitch_, &yaw);
   z_ = pva.pose().position().z();
+  // The ESKF reaching OK after a start from GNSS (its first LiDAR fixes) moves its state by up to
+  // metres and degrees: start over from it rather than converge slowly through the truck model.
+  const bool eskf_recovered = initialized_ && eskf_status_ != msg::STATUS_OK && pva.status() == msg::STATUS_OK;
   eskf_status_ = pva.status();
   frame_id_ = pva.header().frame_id();
   ++counters_.measurements;
@@ -126,7 +129,7 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
     return true;
   }
   predict_to(z.stamp);
-  if (std::hypot(z.x - x_[kX], z.y - x_[kY]) > config_.reset_distance_m) {
+  if (eskf_recovered || std::hypot(z.x - x_[kX], z.y - x_[kY]) > config_.reset_distance_m) {
     ++counters_.resets;
     initialize(z, x_[kR], x_[kA]);
     return true;

@@ -30,6 +30,7 @@ void LidarUpdateConfig::describe(config::Schema<LidarUpdateConfig>& s) {
   s.field("default_yaw_std_deg", &C::default_yaw_std_deg, "yaw std dev when the pose lacks it, deg").range(0.001, 90.0);
   s.field("min_position_std_m", &C::min_position_std_m, "floor on the position std dev, m").range(0.0, 10.0);
   s.field("min_angle_std_deg", &C::min_angle_std_deg, "floor on the attitude std dev, deg").range(0.0, 10.0);
+  s.field("ungated_updates_after_start", &C::ungated_updates_after_start, "LiDAR poses accepted without the gate after a start").range(0, 1000);
   s.field("accept_degraded", &C::accept_degraded, "use poses the localizer marks DEGRADED");
   s.field("max_future_s", &C::max_future_s, "how far a pose may lead the newest IMU sample, s").range(0.0, 10.0);
 }

@@ -196,7 +196,8 @@ void Eskf::set_outcome(PoseMeasurement& m, Outcome o) {
 }
 
 void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
-  const PoseUpdateResult r = update_pose(x, P, m.p, m.R, m.cov, gate_nis_);
+  if (!m.gated) m.gated = counters_.lidar_accepted >= static_cast<uint64_t>(std::max(0, config_.lidar.ungated_updates_after_start));
+  const PoseUpdateResult r = update_pose(x, P, m.p, m.R, m.cov, *m.gated ? gate_nis_ : 0.0);
   set_outcome(m, r.accepted ? Outcome::Accepted : Outcome::Rejected);
 }
 

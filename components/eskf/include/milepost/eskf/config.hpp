@@ -27,6 +27,9 @@ struct ImuNoiseConfig {
 struct LidarUpdateConfig {
   bool gating = true;
   double gate_probability = 0.9999;    // chi-square probability of the 6-dof innovation gate
+  // The first poses after a start from GNSS are not gated: the GNSS course leaves the velocity's
+  // direction a few degrees off, which only LiDAR poses can correct, and a gate would refuse them.
+  int ungated_updates_after_start = 5;
   // The frame of the position block of LidarPose.covariance: "body" (the IDL's right
   // perturbation at the reported pose) or "world" (x, y, z of UTM).
   std::string covariance_frame = "body";

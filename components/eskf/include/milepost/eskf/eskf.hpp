@@ -121,6 +121,7 @@ class Eskf {
     Eigen::Matrix3d R;
     Matrix6d cov;
     Outcome outcome = Outcome::Pending;
+    std::optional<bool> gated;  // decided when first applied, kept when the history replays it
   };
   struct Fix {
     TimeNs t = 0;
