@@ -1,35 +1,33 @@
-# The demo graph: the sensors process replays the test drive of a simulated clip pair
-# (`make demo` generates it into build/demo/clip first), and the three localization slots, each
-# its own DDS participant, exchange the topics of the contract; `monitor` shows the rates for
-# 10 s and is required, so the graph ends with it (exit 1 if a topic ran below its floor).
+# The demo graph: the sensors process replays the test drive of a simulated clip pair (`make demo`
+# generates it into build/demo/clip and builds the map from its mapping drive first); the LiDAR
+# localizer, the ESKF and the Control EKF each run as their own DDS participant, exactly as on the
+# truck; the recorder writes their outputs to build/demo/run.mcap, which `make demo` then scores
+# with milepost-eval. The graph ends when the replay does (it is required).
 # `milepost-launch launch_configs/demo.yaml --set sensors.rate=0.5` slows the replay down.
 stop_timeout_s: 5
 processes:
-  - name: sensors
-    executable: milepost-replay
-    args: ["${LAUNCH_DIR}/../build/demo/clip/test.mcap", --name, sensors]
+  - name: recorder
+    executable: milepost-record
+    args: [--output, "${LAUNCH_DIR}/../build/demo/run.mcap", /localization/lidar_pose, /localization/eskf,
+           /localization/output]
   - name: lidar_localizer
-    executable: milepost-demo-node
-    args: [--name, lidar_localizer]
+    executable: milepost-lidar-localizer
     config: demo/lidar_localizer.yaml
+    args: [--set, "map_dir=${LAUNCH_DIR}/../build/demo/map"]
     restart: on-failure
     max_restarts: 2
   - name: eskf
-    executable: milepost-demo-node
-    args: [--name, eskf]
-    config: demo/eskf.yaml
+    executable: milepost-eskf
+    config: eskf.yaml
     restart: on-failure
     max_restarts: 2
   - name: control_ekf
-    executable: milepost-demo-node
-    args: [--name, control_ekf]
-    config: demo/control_ekf.yaml
+    executable: milepost-control-ekf
+    config: control_ekf.yaml
     restart: on-failure
     max_restarts: 2
-  - name: monitor
-    executable: milepost-topic
-    args: [hz, /sensors/lidar/points, /sensors/imu, /sensors/gnss, /vehicle/command,
-           /ground_truth/pose, /localization/lidar_pose, /localization/eskf,
-           /localization/output, /diagnostics, --duration, "10", --period, "2", --min-rate, "0.5"]
-    start_delay_s: 1
+  - name: sensors
+    executable: milepost-replay
+    args: ["${LAUNCH_DIR}/../build/demo/clip/test.mcap", --name, sensors]
+    start_delay_s: 3
     required: true

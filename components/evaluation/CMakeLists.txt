@@ -23,3 +23,14 @@ add_executable(milepost-eval tools/eval_main.cpp tools/error_plot.cpp)
 target_link_libraries(milepost-eval PRIVATE milepost_evaluation milepost_common ${OpenCV_LIBS})
 target_include_directories(milepost-eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 milepost_warnings(milepost-eval)
+
+# milepost-offline: the localizer, ESKF and Control EKF as libraries in one process over a recording.
+add_library(milepost_offline STATIC src/offline_pipeline.cpp)
+target_include_directories(milepost_offline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(milepost_offline
+  PUBLIC milepost_lidar_localizer_io milepost_eskf milepost_control_ekf milepost_common
+  PRIVATE milepost_record milepost_mcap milepost_msgs)
+milepost_warnings(milepost_offline)
+add_executable(milepost-offline tools/offline_main.cpp)
+target_link_libraries(milepost-offline PRIVATE milepost_offline milepost_common)
+milepost_warnings(milepost-offline)

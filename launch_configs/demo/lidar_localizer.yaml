@@ -1,3 +1,5 @@
-# The lidar_localizer slot of the graph: its inputs and its output topic.
-publish: [/localization/lidar_pose]
-subscribe: [/sensors/lidar/points, /localization/eskf]
+# The LiDAR localizer of the demo graph (milepost-lidar-localizer --help lists every key). The map
+# directory is set by demo.yaml; the prior comes from the ESKF, which starts from GNSS, so the first
+# scans run the wide search.
+prior_source: eskf
+startup_map_wait_s: 10.0

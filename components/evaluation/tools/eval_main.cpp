@@ -1,4 +1,5 @@
 // milepost-eval: a localization run against ground truth with the paper's metrics.
+#include <limits>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -85,6 +86,8 @@ int run(int argc, char** argv) {
       .option("plot", "FILE.png", "error plot; with several clips FILE_<name>.png per clip")
       .option("config", "FILE", "YAML with thresholds and evaluation settings (keys: --print-config)")
       .option("set", "KEY=VALUE", "override a configuration key, e.g. thresholds.lateral_m=0.3", std::nullopt, true)
+      .flag("from-first-ok", "score from the first estimate with status OK on (a pipeline's start-up before its first "
+            "LiDAR fix is not scored; the skipped estimates are reported)")
       .flag("print-config", "print the configuration and exit")
       .epilog(
           "Exit code: 0 every clip passes, 1 a clip fails, 2 bad input (missing topic, wrong type, no overlap with\n"
@@ -142,6 +145,18 @@ int run(int argc, char** argv) {
       const TruthTrajectory truth(read_truth(in.truth, r.truth_topic), from_seconds(config.max_truth_gap_s));
       EstimateStream stream = read_estimates(in.estimate, r.estimate_topic);
       r.estimate_type = stream.type;
+      if (args.has("from-first-ok")) {
+        TimeNs first_ok = std::numeric_limits<TimeNs>::max();
+        for (const auto& e : stream.samples) {
+          if (e.status == Status::Ok) first_ok = std::min(first_ok, e.stamp);
+        }
+        const size_t before = stream.samples.size();
+        stream.samples.erase(std::remove_if(stream.samples.begin(), stream.samples.end(),
+                                            [first_ok](const EstimateSample& e) { return e.stamp < first_ok; }),
+                             stream.samples.end());
+        std::cerr << in.estimate << ": " << (before - stream.samples.size())
+                  << " estimates before the first OK one are not scored\n";
+      }
       try {
         r.evaluation = evaluate_clip(truth, std::move(stream.samples), config);
       } catch (const InputError& e) {

@@ -246,6 +246,22 @@ class Reader {
   std::string expand(std::string text) const {
     replace_all(text, "${LAUNCH_DIR}", launch_dir_);
     replace_all(text, "${BIN_DIR}", bin_dir_);
+    // ${env:NAME} and ${env:NAME:-default}: the launcher's environment, so one graph can be
+    // pointed at another recording or map without editing it.
+    for (size_t at = text.find("${env:"); at != std::string::npos; at = text.find("${env:", at)) {
+      const size_t end = text.find('}', at);
+      if (end == std::string::npos) break;
+      std::string spec = text.substr(at + 6, end - at - 6), fallback;
+      const size_t dash = spec.find(":-");
+      if (dash != std::string::npos) {
+        fallback = spec.substr(dash + 2);
+        spec = spec.substr(0, dash);
+      }
+      const char* value = std::getenv(spec.c_str());
+      const std::string replacement = value && *value ? std::string(value) : fallback;
+      text.replace(at, end - at + 1, replacement);
+      at += replacement.size();
+    }
     return text;
   }
 

@@ -19,7 +19,7 @@
 #include "milepost/common/time.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/mcap/writer.hpp"
-#include "milepost/record/recording.hpp"
+#include "milepost/record/contract_writer.hpp"
 
 namespace milepost::sim {
 namespace {
@@ -50,63 +50,6 @@ msg::Vector3 vec3(const Eigen::Vector3d& v) {
   return m;
 }
 
-// Writes messages of the contract's topics with the recorder's schemas, channel metadata and
-// file options, so a generated drive reads exactly like a recording.
-class DriveRecording {
- public:
-  explicit DriveRecording(const std::string& path) {
-    mcap::WriterOptions wo;
-    wo.profile = "";
-    wo.library = "milepost-record";
-    const record::RecordingOptions defaults;
-    wo.compression = defaults.compression;
-    wo.chunk_size = defaults.chunk_size;
-    writer_ = std::make_unique<mcap::Writer>(path, wo);
-  }
-
-  template <typename T>
-  void write(const std::string& topic, TimeNs t, const T& sample) {
-    mcap::Message m;
-    m.channel_id = channel(topic);
-    m.sequence = sequences_[topic]++;
-    m.log_time = static_cast<mcap::Timestamp>(t);
-    m.publish_time = static_cast<mcap::Timestamp>(t);
-    m.data = msg::serialize(sample);
-    writer_->write(m);
-  }
-
-  uint64_t close() {
-    writer_->close();
-    return writer_->position();
-  }
-
- private:
-  uint16_t channel(const std::string& topic) {
-    auto it = channels_.find(topic);
-    if (it != channels_.end()) return it->second;
-    const TopicSpec* spec = find_topic(topic);
-    if (spec == nullptr) throw std::logic_error(topic + " is not a topic of the contract");
-    uint16_t schema_id = 0;
-    auto sc = schemas_.find(spec->type);
-    if (sc != schemas_.end()) {
-      schema_id = sc->second;
-    } else {
-      const record::SchemaChoice choice = record::schema_for_type(spec->type);
-      if (choice.known) {
-        schema_id = writer_->add_schema(choice.name, choice.encoding, mcap::Bytes(choice.text.begin(), choice.text.end()));
-      }
-      schemas_[spec->type] = schema_id;
-    }
-    const uint16_t id =
-        writer_->add_channel(schema_id, topic, "cdr", record::channel_metadata(spec->type, qos_spec(spec->qos)));
-    channels_[topic] = id;
-    return id;
-  }
-
-  std::unique_ptr<mcap::Writer> writer_;
-  std::map<std::string, uint16_t> schemas_, channels_;
-  std::map<std::string, uint32_t> sequences_;
-};
 
 std::string number(double v) {
   char buf[64];
@@ -228,7 +171,7 @@ DriveSummary record_drive(DriveData& d, const LidarRig& rig, const std::string& 
                          const std::function<void(const ClipProgress&)>& progress) {
   DriveSummary summary;
   summary.file = path;
-  DriveRecording rec(path);
+  record::ContractWriter rec(path);
   const ImuSpec& imu_spec = d.imu_spec;
   const GnssSpec gnss_spec;
   const auto& truth = d.log.truth;

@@ -1,0 +1,37 @@
+#pragma once
+// The offline runner: the LiDAR localizer, the ESKF and the Control EKF as libraries in one
+// process over a recording (DESIGN.md section 1: any process can be replayed), in message order,
+// writing their outputs as MCAP. Deterministic: the same input gives the same output bytes. The
+// components are wired as the nodes are: the localizer's prior is the ESKF's published state at the
+// scan time, each LiDAR pose goes back into the ESKF, each ESKF state into the Control EKF.
+#include "milepost/control_ekf/node_config.hpp"
+#include "milepost/eskf/config.hpp"
+#include "milepost/lidar_localizer/node_config.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace milepost::evaluation {
+
+struct OfflineInputs {
+  std::string recording;         // MCAP with /sensors/imu, /sensors/lidar/points, /sensors/gnss, /vehicle/command
+  std::string output;            // MCAP to write
+  lidar_localizer::LidarLocalizerNodeConfig localizer;  // map_dir must be set
+  eskf::EskfConfig eskf;
+  control_ekf::ControlEkfNodeConfig control_ekf;
+  std::string control_ekf_model;  // resolved model file path
+  double duration_s = 0.0;        // 0: the whole recording
+};
+
+struct OfflineStats {
+  uint64_t imu = 0, scans = 0, scans_localized = 0, scans_without_prior = 0, gnss = 0, commands = 0;
+  uint64_t lidar_poses = 0, eskf_states = 0, outputs = 0;
+  uint64_t lidar_ok = 0, lidar_degraded = 0, lidar_lost = 0, wide_searches = 0;
+  double localizer_ms_total = 0.0;
+};
+
+// Throws std::runtime_error naming the file on unreadable input.
+OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const OfflineStats&)>& progress = {});
+
+}  // namespace milepost::evaluation

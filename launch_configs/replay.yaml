@@ -1,0 +1,28 @@
+# Replay test graph (DESIGN.md section 1): a recorded drive through the five processes of the
+# stack, each its own DDS participant: the replayer, the LiDAR localizer, the ESKF, the Control
+# EKF and the recorder of their outputs. The graph ends when the replay does.
+#   MILEPOST_REPLAY_INPUT=clip/test.mcap MILEPOST_REPLAY_MAP=clip/map MILEPOST_REPLAY_OUTPUT=run.mcap \
+#     milepost-launch launch_configs/replay.yaml [--set replayer.rate=0.5]
+# The recording then scores with milepost-eval and compares with milepost-offline's.
+stop_timeout_s: 5
+processes:
+  - name: recorder
+    executable: milepost-record
+    args: [--output, "${env:MILEPOST_REPLAY_OUTPUT:-run.mcap}", /localization/lidar_pose, /localization/eskf,
+           /localization/output]
+  - name: lidar_localizer
+    executable: milepost-lidar-localizer
+    config: demo/lidar_localizer.yaml
+    set: {map_dir: "${env:MILEPOST_REPLAY_MAP:-map}"}
+  - name: eskf
+    executable: milepost-eskf
+    config: eskf.yaml
+  - name: control_ekf
+    executable: milepost-control-ekf
+    config: control_ekf.yaml
+  - name: replayer
+    executable: milepost-replay
+    args: ["${env:MILEPOST_REPLAY_INPUT:-test.mcap}", --name, replayer]
+    set: {rate: "${env:MILEPOST_REPLAY_RATE:-1}"}
+    start_delay_s: 3
+    required: true
