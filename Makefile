@@ -38,9 +38,9 @@ demo: build
 	rm -f $(BUILD_DIR)/demo/run.mcap
 	$(BUILD_DIR)/bin/milepost-launch launch_configs/demo.yaml
 	-$(BUILD_DIR)/bin/milepost-eval --truth $(BUILD_DIR)/demo/clip/test.mcap --estimate $(BUILD_DIR)/demo/run.mcap \
-	  --topic /localization/lidar_pose --name lidar_pose --plot $(BUILD_DIR)/demo/errors_lidar_pose.png
+	  --from-first-ok --topic /localization/lidar_pose --name lidar_pose --plot $(BUILD_DIR)/demo/errors_lidar_pose.png
 	-$(BUILD_DIR)/bin/milepost-eval --truth $(BUILD_DIR)/demo/clip/test.mcap --estimate $(BUILD_DIR)/demo/run.mcap \
-	  --topic /localization/output --name output --plot $(BUILD_DIR)/demo/errors_output.png
+	  --from-first-ok --topic /localization/output --name output --plot $(BUILD_DIR)/demo/errors_output.png
 	@echo "demo clip: $(BUILD_DIR)/demo/clip (mapping.mcap, test.mcap, scenario.yaml, birdseye.png)"
 	@echo "demo map:  $(BUILD_DIR)/demo/map (map.yaml, tiles), picture $(BUILD_DIR)/demo/map.png"
 	@echo "demo run:  $(BUILD_DIR)/demo/run.mcap; error plots $(BUILD_DIR)/demo/errors_lidar_pose.png, $(BUILD_DIR)/demo/errors_output.png"

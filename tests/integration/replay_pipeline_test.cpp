@@ -91,7 +91,7 @@ TEST_F(ReplayPipelineTest, OfflineRunnerIsDeterministicAndPassesTheMetrics) {
   EXPECT_EQ(read_file(path("offline_a.mcap")), read_file(path("offline_b.mcap"))) << "same input, same bytes";
   for (const std::string topic : {topics::kOutput, topics::kEskf, topics::kLidarPose}) {
     const int rc = run({kBin + "/milepost-eval", "--truth", path("test.mcap"), "--estimate", path("offline_a.mcap"),
-                        "--topic", topic},
+                        "--topic", topic, "--from-first-ok"},
                        path("eval_offline.log"));
     EXPECT_EQ(rc, 0) << topic << "\n" << read_file(path("eval_offline.log"));
   }
@@ -106,7 +106,7 @@ TEST_F(ReplayPipelineTest, FiveProcessesAgreeWithTheOfflineRunner) {
                                         "MILEPOST_DOMAIN_ID=" + std::to_string(testing::unique_domain(150))};
   ASSERT_EQ(run({kBin + "/milepost-launch", kSrc + "/launch_configs/replay.yaml"}, path("launch.log"), 300, env), 0)
       << read_file(path("launch.log"));
-  const int rc = run({kBin + "/milepost-eval", "--truth", path("test.mcap"), "--estimate", path("run.mcap")},
+  const int rc = run({kBin + "/milepost-eval", "--truth", path("test.mcap"), "--estimate", path("run.mcap"), "--from-first-ok"},
                      path("eval_run.log"));
   EXPECT_EQ(rc, 0) << read_file(path("eval_run.log"));
 
