@@ -46,6 +46,7 @@ bench: build
 	$(BUILD_DIR)/bin/milepost-bench-map
 	$(BUILD_DIR)/bin/milepost-bench-point-cloud
 	$(BUILD_DIR)/bin/milepost-bench-eskf
+	$(BUILD_DIR)/bin/milepost-bench-localizer
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR).configure.log

@@ -31,6 +31,9 @@ add_library(milepost_lidar_localizer_io STATIC src/messages.cpp src/drive_evalua
 target_link_libraries(milepost_lidar_localizer_io PUBLIC milepost_lidar_localizer milepost_msgs milepost_common PRIVATE milepost_mcap)
 milepost_warnings(milepost_lidar_localizer_io)
 
+# milepost-localize: one scan file or a recorded drive; OpenCV draws the marginals of --plot.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_executable(milepost-localize tools/localize_main.cpp)
-target_link_libraries(milepost-localize PRIVATE milepost_lidar_localizer_io milepost_common)
+target_link_libraries(milepost-localize PRIVATE milepost_lidar_localizer_io milepost_mapping milepost_common ${OpenCV_LIBS})
+target_include_directories(milepost-localize SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 milepost_warnings(milepost-localize)

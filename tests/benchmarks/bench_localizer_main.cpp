@@ -1,12 +1,28 @@
 // milepost-bench-localizer: time per stage and per scan of the LiDAR localizer on a simulated
-// highway clip, for the paper's configuration and a lighter one, and the brute-force reference
-// for comparison.
+// highway clip, for the paper's configuration and a lighter one; one scan through the brute-force
+// reference for comparison; and the same scans through PCL's NDT at Autoware's defaults, the
+// matcher the paper compares against.
 #include "milepost/common/cli.hpp"
+#include "milepost/common/time.hpp"
+#include "milepost/common/topics.hpp"
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
 #include "milepost/mapping/drive_map.hpp"
 #include "milepost/mapping/manifest.hpp"
+#include "milepost/mcap/indexed_reader.hpp"
 #include "milepost/sim/clip.hpp"
+
+#include <milepost/msg/serialization.hpp>
+
+#include <Eigen/Dense>
+
+#if MILEPOST_BENCH_WITH_PCL
+#include <pcl/filters/random_sample.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/ndt.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +30,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -39,16 +56,247 @@ void print_rows(const std::vector<Row>& rows) {
   for (const auto& r : rows) std::printf("  %-26s %7.2f ms %6.2f ms\n", r.name.c_str(), percentile(r.v, 0.5), percentile(r.v, 0.99));
 }
 
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+constexpr double kDeg = M_PI / 180.0;
+
+// One scan of the test drive with its ground truth and the noisy prior evaluate_drive gives it.
+struct DriveScan {
+  TimeNs stamp = 0;
+  RawScan scan;
+  TruthSample truth;
+  Prior prior;
+};
+
+// The scans evaluate_drive localizes (the first `max_scans` inside the ground truth), with the same
+// prior noise drawn in the same order, so the matchers below see the same inputs and priors.
+std::vector<DriveScan> read_drive_scans(const std::string& drive, size_t max_scans, const PriorNoise& pn) {
+  const TruthTrack truth(drive);
+  std::mt19937_64 rng(pn.seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<DriveScan> out;
+  mcap::IndexedReader reader(drive);
+  mcap::ReadMessagesOptions opt;
+  opt.topics = {topics::kLidarPoints};
+  msg::PointCloud cloud;
+  reader.read_messages(opt, [&](const mcap::MessageView& v) {
+    if (out.size() >= max_scans) return false;
+    msg::deserialize(v.message.data, cloud, "a " + topics::kLidarPoints + " message in " + drive);
+    DriveScan d;
+    d.stamp = from_msg_time(cloud.header().stamp());
+    if (!truth.at(d.stamp, &d.truth)) return true;
+    const Eigen::Vector3d rpy = roll_pitch_yaw(d.truth.orientation);
+    const double e_lon = pn.longitudinal_m * n01(rng), e_lat = pn.lateral_m * n01(rng), e_z = pn.vertical_m * n01(rng);
+    const double e_yaw = pn.yaw_deg * kDeg * n01(rng);
+    const double e_roll = pn.roll_pitch_deg * kDeg * n01(rng), e_pitch = pn.roll_pitch_deg * kDeg * n01(rng);
+    const Eigen::Vector2d fwd(std::cos(rpy.z()), std::sin(rpy.z())), left(-fwd.y(), fwd.x());
+    d.prior.position = d.truth.position;
+    d.prior.position.head<2>() += e_lon * fwd + e_lat * left;
+    d.prior.position.z() += e_z;
+    d.prior.roll = rpy.x() + e_roll;
+    d.prior.pitch = rpy.y() + e_pitch;
+    d.prior.yaw = wrap(rpy.z() + e_yaw);
+    d.prior.velocity_body = d.truth.velocity_body;
+    d.prior.angular_velocity_body = d.truth.angular_velocity_body;
+    d.scan = scan_from_msg(cloud);
+    out.push_back(std::move(d));
+    return true;
+  });
+  return out;
+}
+
+// The brute-force reference (score_reference) against PoseScorer on one scan at the paper's
+// configuration: the same map window, grid, attitude and point samples.
+void bench_reference(const std::string& map, const DriveScan& d) {
+  const LocalizerConfig config;  // the paper's configuration
+  DirectoryTileSource tiles(map);
+  LidarLocalizer localizer(config, tiles.grid(), tiles);
+  const LocalizationResult r = localizer.localize(d.scan, d.prior, static_cast<uint64_t>(d.stamp));
+  const LocalMap& window = *localizer.local_map();
+  RawScan scan = d.scan;
+  deskew(d.prior.velocity_body, d.prior.angular_velocity_body, &scan);
+  const BodyPoints kept = crop(scan.points, config.crop);
+  const BodyPoints ndt = sample_voxel_grid(kept, config.sampler.ndt_voxel_m, config.sampler.ndt_points, 1);
+  const BodyPoints intensity = sample_grid_2d(kept, config.sampler.intensity_grid_m, config.sampler.intensity_points, 2);
+  const PoseGrid& grid = *r.grid;
+  const Attitude& att = r.optimization.attitude;
+
+  CostVolume ref, fast;
+  auto t = Clock::now();
+  score_reference(window, grid, att, ndt, intensity, config.scoring, &ref);
+  const double ref_ms = ms_since(t);
+  std::vector<double> fast_ms;
+  for (int i = 0; i < 5; ++i) {
+    t = Clock::now();
+    localizer.scorer().score(window, grid, att, ndt, intensity, config.scoring, &fast);
+    fast_ms.push_back(ms_since(t));
+  }
+  double ndt_diff = 0.0, int_diff = 0.0;
+  for (size_t h = 0; h < ref.ndt.size(); ++h) {
+    ndt_diff = std::max(ndt_diff, std::abs(ref.ndt[h] - fast.ndt[h]) / std::max(1.0, std::abs(ref.ndt[h])));
+    int_diff = std::max(int_diff, std::abs(ref.intensity[h] - fast.intensity[h]) / std::max(1.0, std::abs(ref.intensity[h])));
+  }
+  std::printf("\nbrute-force reference, one scan, paper configuration (%zu hypotheses x (%zu NDT + %zu intensity points))\n",
+              grid.size(), ndt.size(), intensity.size());
+  std::printf("  score_reference (one thread)   %9.1f ms\n", ref_ms);
+  std::printf("  PoseScorer (%d threads, %s) %6.2f ms median of 5  -> %.0fx faster\n", config.scoring.threads,
+              localizer.scorer().kernel() == PoseScorer::Kernel::Avx512 ? "AVX-512" : "portable",
+              percentile(fast_ms, 0.5), ref_ms / percentile(fast_ms, 0.5));
+  std::printf("  largest relative cost difference: NDT %.2e, intensity %.2e\n", ndt_diff, int_diff);
+}
+
+#if MILEPOST_BENCH_WITH_PCL
+// The mapping drive's points placed with the ground truth at each point's own time (as the map
+// builder places them), relative to `origin` so float keeps millimetres, on a 0.2 m voxel grid
+// (the usual density of an Autoware pointcloud_map.pcd).
+pcl::PointCloud<pcl::PointXYZ>::Ptr mapping_drive_cloud(const std::string& mcap_path, const Eigen::Vector3d& origin,
+                                                        const mapping::DriveMapOptions& opt, size_t* raw_points) {
+  const TruthTrack truth(mcap_path);
+  auto dense = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  mcap::IndexedReader reader(mcap_path);
+  mcap::ReadMessagesOptions ro;
+  ro.topics = {topics::kLidarPoints};
+  msg::PointCloud cloud;
+  reader.read_messages(ro, [&](const mcap::MessageView& v) {
+    msg::deserialize(v.message.data, cloud, "a " + topics::kLidarPoints + " message in " + mcap_path);
+    const RawScan s = scan_from_msg(cloud);
+    const TimeNs stamp = from_msg_time(cloud.header().stamp());
+    float last = std::nanf("");
+    bool have = false;
+    TruthSample pose;
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    for (size_t i = 0; i < s.points.size(); ++i) {
+      if (!(s.time_offset[i] == last)) {  // neighbours share a firing time: one interpolation each
+        last = s.time_offset[i];
+        have = truth.at(stamp + static_cast<TimeNs>(std::llround(static_cast<double>(last) * 1e9)), &pose);
+        if (have) R = pose.orientation.toRotationMatrix();
+      }
+      const Eigen::Vector3d body(s.points.x[i], s.points.y[i], s.points.z[i]);
+      if (!have || !body.allFinite() || body.norm() > opt.max_range_m) continue;
+      const Eigen::Vector3d w = pose.position + R * body;
+      if (w.z() - pose.position.z() > opt.max_height_m) continue;
+      const Eigen::Vector3d l = w - origin;
+      dense->push_back(pcl::PointXYZ(static_cast<float>(l.x()), static_cast<float>(l.y()), static_cast<float>(l.z())));
+    }
+    return true;
+  });
+  *raw_points = dense->size();
+  auto target = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setLeafSize(0.2f, 0.2f, 0.2f);
+  grid.setInputCloud(dense);
+  grid.filter(*target);
+  return target;
+}
+
+// PCL's NormalDistributionsTransform at Autoware's ndt_scan_matcher defaults on the same scans and
+// priors: resolution 2.0 m, step size 0.1, transformation epsilon 0.01, 30 iterations; the source
+// is the scan (deskewed with the truth's motion and cropped as the localizer crops it) on a 3 m
+// voxel grid, then a random 1500 points.
+void bench_pcl_ndt(const std::string& clip, const std::vector<DriveScan>& scans) {
+  const std::string mapping_mcap = (fs::path(clip) / "mapping.mcap").string();
+  if (!fs::exists(mapping_mcap)) {
+    std::printf("\nPCL NDT: skipped, %s is absent (the target is built from the mapping drive)\n", mapping_mcap.c_str());
+    return;
+  }
+  const Eigen::Vector3d origin = scans.front().truth.position.array().round().matrix();
+  auto t = Clock::now();
+  size_t raw = 0;
+  const mapping::DriveMapOptions map_options;  // the map builder's range and height limits
+  const auto target = mapping_drive_cloud(mapping_mcap, origin, map_options, &raw);
+  pcl::NormalDistributionsTransform<pcl::PointXYZ, pcl::PointXYZ> ndt;
+  ndt.setResolution(2.0f);
+  ndt.setStepSize(0.1);
+  ndt.setTransformationEpsilon(0.01);
+  ndt.setMaximumIterations(30);
+  ndt.setInputTarget(target);
+  const double target_ms = ms_since(t);
+
+  const CropConfig crop_config;
+  std::vector<double> filter_ms, align_ms, iterations, lat, lon, yaw;
+  size_t converged = 0;
+  for (const DriveScan& d : scans) {
+    t = Clock::now();
+    RawScan scan = d.scan;
+    deskew(d.truth.velocity_body, d.truth.angular_velocity_body, &scan);
+    const BodyPoints kept = crop(scan.points, crop_config);
+    auto body = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    body->reserve(kept.size());
+    for (size_t i = 0; i < kept.size(); ++i) body->push_back(pcl::PointXYZ(kept.x[i], kept.y[i], kept.z[i]));
+    auto voxels = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    pcl::VoxelGrid<pcl::PointXYZ> vg;
+    vg.setLeafSize(3.0f, 3.0f, 3.0f);
+    vg.setInputCloud(body);
+    vg.filter(*voxels);
+    auto source = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    pcl::RandomSample<pcl::PointXYZ> rs;
+    rs.setSample(1500);
+    rs.setSeed(static_cast<unsigned int>(d.stamp % 1000003));
+    rs.setInputCloud(voxels);
+    rs.filter(*source);
+    filter_ms.push_back(ms_since(t));
+
+    Eigen::Matrix4f guess = Eigen::Matrix4f::Identity();
+    guess.block<3, 3>(0, 0) = quaternion_from_rpy(d.prior.roll, d.prior.pitch, d.prior.yaw).toRotationMatrix().cast<float>();
+    guess.block<3, 1>(0, 3) = (d.prior.position - origin).cast<float>();
+    pcl::PointCloud<pcl::PointXYZ> aligned;
+    t = Clock::now();
+    ndt.setInputSource(source);
+    ndt.align(aligned, guess);
+    align_ms.push_back(ms_since(t));
+    iterations.push_back(ndt.getFinalNumIteration());
+    if (ndt.hasConverged()) ++converged;
+
+    const Eigen::Matrix4d T = ndt.getFinalTransformation().cast<double>();
+    const Eigen::Matrix3d R_gt = d.truth.orientation.toRotationMatrix();
+    const Eigen::Vector3d e = R_gt.transpose() * (T.block<3, 1>(0, 3) + origin - d.truth.position);
+    lon.push_back(e.x());
+    lat.push_back(e.y());
+    yaw.push_back(wrap(roll_pitch_yaw(Eigen::Quaterniond(T.block<3, 3>(0, 0))).z() -
+                       roll_pitch_yaw(d.truth.orientation).z()) / kDeg);
+  }
+  auto rmse = [](const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x * x;
+    return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+  };
+  auto max_abs = [](const std::vector<double>& v) {
+    double m = 0.0;
+    for (double x : v) m = std::max(m, std::abs(x));
+    return m;
+  };
+  std::printf("\nPCL %d.%d.%d NormalDistributionsTransform at Autoware's defaults (%zu scans, one thread)\n",
+              PCL_MAJOR_VERSION, PCL_MINOR_VERSION, PCL_REVISION_VERSION, scans.size());
+  std::printf("  target: the mapping drive's own points (%zu, placed with the ground truth), 0.2 m voxel grid -> %zu points\n"
+              "          for the whole clip (every pose's 80 m surroundings), built once in %.0f ms (not counted)\n",
+              raw, target->size(), target_ms);
+  std::printf("  source: cropped scan, 3 m voxel grid, random 1500 points; resolution 2 m, step 0.1, epsilon 0.01, 30 iterations\n");
+  std::printf("  %-26s %9s %9s\n", "stage", "median", "p99");
+  std::printf("  %-26s %7.2f ms %6.2f ms\n", "source filters", percentile(filter_ms, 0.5), percentile(filter_ms, 0.99));
+  std::printf("  %-26s %7.2f ms %6.2f ms\n", "align", percentile(align_ms, 0.5), percentile(align_ms, 0.99));
+  std::printf("  iterations median %.0f, max %.0f; converged %zu of %zu\n", percentile(iterations, 0.5),
+              percentile(iterations, 1.0), converged, scans.size());
+  std::printf("  error vs ground truth: lateral RMSE %.3f m (max %.3f), longitudinal RMSE %.3f m (max %.3f), yaw RMSE %.3f deg (max %.3f)\n",
+              rmse(lat), max_abs(lat), rmse(lon), max_abs(lon), rmse(yaw), max_abs(yaw));
+}
+#endif
+
 int run(int argc, char** argv) {
   cli::ArgParser args("milepost-bench-localizer",
                       "Times the LiDAR localizer per stage on a simulated highway clip (generated unless --clip is "
                       "given): the paper's configuration (8000 hypotheses, 5000 NDT points, 30000 intensity points) "
-                      "and a lighter one, plus one scan through the brute-force reference.");
-  args.option("clip", "DIR", "a clip directory with test.mcap and map/ (default: generate one)")
+                      "and a lighter one, plus one scan through the brute-force reference, and the same scans "
+                      "through PCL's NDT at Autoware's defaults (error and time per scan).");
+  args.option("clip", "DIR", "a clip directory with test.mcap, mapping.mcap and map/ (default: generate one)")
       .option("scans", "N", "scans per configuration", "40")
-      .option("work", "DIR", "where a generated clip goes", "/tmp/milepost-bench-localizer");
+      .option("work", "DIR", "where a generated clip goes", "/tmp/milepost-bench-localizer")
+      .flag("skip-reference", "do not run the brute-force reference (it takes tens of seconds)")
+      .flag("skip-pcl", "do not run PCL's NDT");
   if (!args.parse(argc, argv)) return 0;
-  const size_t scans = static_cast<size_t>(args.get_int("scans"));
+  const long long scans_arg = args.get_int("scans");
+  if (scans_arg < 1) throw cli::UsageError("--scans: must be at least 1");
+  const size_t scans = static_cast<size_t>(scans_arg);
   std::string clip = args.get_optional("clip").value_or("");
   if (clip.empty()) {
     clip = args.get("work");
@@ -61,7 +309,7 @@ int run(int argc, char** argv) {
       sim::generate_clip_pair(sim::load_scenario(std::string(MILEPOST_SOURCE_DIR) + "/components/sim/scenarios/highway_1.yaml"), o);
       mapping::MapBuilder builder;
       mapping::add_drive(builder, (fs::path(clip) / "mapping.mcap").string(), mapping::DriveMapOptions{});
-      mapping::write_map((fs::path(clip) / "map").string(), builder.build(), mapping::ManifestInfo{14, mapping::Hemisphere::North, "", {}});
+      mapping::write_map((fs::path(clip) / "map").string(), builder.build(), mapping::ManifestInfo{14, mapping::Hemisphere::North, "unknown", {"mapping.mcap"}});
     }
   }
   const std::string drive = (fs::path(clip) / "test.mcap").string(), map = (fs::path(clip) / "map").string();
@@ -95,10 +343,24 @@ int run(int argc, char** argv) {
       rows[8].v.push_back(f.times.sampling.kernels_ms);
     });
     const DriveSummary s = summarize(frames);
-    std::cout << "\n" << var.name << " (" << frames.size() << " scans; lateral RMSE " << s.lateral_rmse << " m)\n";
+    std::printf("\n%s (%zu scans)\n", var.name.c_str(), frames.size());
+    std::printf("  error vs ground truth: lateral RMSE %.3f m (max %.3f), longitudinal RMSE %.3f m (max %.3f), yaw RMSE %.3f deg (max %.3f)\n",
+                s.lateral_rmse, s.lateral_max, s.longitudinal_rmse, s.longitudinal_max, s.yaw_rmse_deg, s.yaw_max_deg);
     print_rows(rows);
   }
-  std::cout << "\ntarget (paper configuration): total median <= 46 ms, p99 <= 60 ms\n";
+  std::cout << "\ntarget (paper configuration): total median <= 46 ms, p99 <= 60 ms" << std::endl;
+
+  const bool reference = !args.has("skip-reference"), pcl = !args.has("skip-pcl");
+  if (reference || pcl) {
+    const std::vector<DriveScan> drive_scans = read_drive_scans(drive, scans, DriveEvaluationOptions{}.noise);
+    if (drive_scans.empty()) throw std::runtime_error(drive + ": no scan within the ground truth's time span");
+    if (reference) bench_reference(map, drive_scans.front());
+#if MILEPOST_BENCH_WITH_PCL
+    if (pcl) bench_pcl_ndt(clip, drive_scans);
+#else
+    if (pcl) std::printf("\nPCL NDT: not built (PCL was not found when this benchmark was configured)\n");
+#endif
+  }
   return 0;
 }
 

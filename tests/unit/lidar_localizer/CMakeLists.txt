@@ -1,3 +1,12 @@
 milepost_gtest(milepost_lidar_localizer_test
   SOURCES pose_scoring_test.cpp localizer_test.cpp
   LIBS milepost_lidar_localizer milepost_mapping milepost_common)
+# Two real HDL-32E scans (fast_gicp's test pair, under /work/shared/data/real); skipped without them.
+milepost_gtest(milepost_lidar_localizer_real_scan_test
+  SOURCES real_scan_test.cpp
+  LIBS milepost_lidar_localizer_io milepost_mapping milepost_common)
+# milepost-localize --scan through the executable, on a map made with milepost-map import.
+milepost_gtest(milepost_localize_cli_test
+  SOURCES localize_cli_test.cpp
+  LIBS milepost_lidar_localizer milepost_mapping milepost_common)
+add_dependencies(milepost_localize_cli_test milepost-localize milepost-map)
