@@ -208,7 +208,10 @@ void bench_pcl_ndt(const std::string& clip, const std::vector<DriveScan>& scans)
   pcl::NormalDistributionsTransform<pcl::PointXYZ, pcl::PointXYZ> ndt;
   ndt.setResolution(2.0f);
   ndt.setStepSize(0.1);
-  ndt.setTransformationEpsilon(0.01);
+  // Autoware's trans_epsilon 0.01 stops when a step moves less than 0.01 m (ndt_omp compares the
+  // step's norm); PCL >= 1.12 compares the squared translation of the step, so the same rule is 1e-4
+  // here (0.01 would stop after the first step, which the 0.1 step size keeps below 0.1 m).
+  ndt.setTransformationEpsilon(0.01 * 0.01);
   ndt.setMaximumIterations(30);
   ndt.setInputTarget(target);
   const double target_ms = ms_since(t);
@@ -271,7 +274,7 @@ void bench_pcl_ndt(const std::string& clip, const std::vector<DriveScan>& scans)
   std::printf("  target: the mapping drive's own points (%zu, placed with the ground truth), 0.2 m voxel grid -> %zu points\n"
               "          for the whole clip (every pose's 80 m surroundings), built once in %.0f ms (not counted)\n",
               raw, target->size(), target_ms);
-  std::printf("  source: cropped scan, 3 m voxel grid, random 1500 points; resolution 2 m, step 0.1, epsilon 0.01, 30 iterations\n");
+  std::printf("  source: cropped scan, 3 m voxel grid, random 1500 points; resolution 2 m, step 0.1, epsilon 0.01 m, 30 iterations\n");
   std::printf("  %-26s %9s %9s\n", "stage", "median", "p99");
   std::printf("  %-26s %7.2f ms %6.2f ms\n", "source filters", percentile(filter_ms, 0.5), percentile(filter_ms, 0.99));
   std::printf("  %-26s %7.2f ms %6.2f ms\n", "align", percentile(align_ms, 0.5), percentile(align_ms, 0.99));

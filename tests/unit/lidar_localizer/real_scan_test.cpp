@@ -17,6 +17,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <ostream>
 #include <string>
 
 namespace milepost::lidar_localizer {
@@ -102,6 +103,8 @@ struct Perturbation {
   const char* name;
   double lon_m, lat_m, yaw_deg;
 };
+
+void PrintTo(const Perturbation& p, std::ostream* os) { *os << p.name; }
 
 class RealHdl32ScanPair : public ::testing::TestWithParam<Perturbation> {};
 
