@@ -312,7 +312,7 @@ int run(int argc, char** argv) {
       sim::generate_clip_pair(sim::load_scenario(std::string(MILEPOST_SOURCE_DIR) + "/components/sim/scenarios/highway_1.yaml"), o);
       mapping::MapBuilder builder;
       mapping::add_drive(builder, (fs::path(clip) / "mapping.mcap").string(), mapping::DriveMapOptions{});
-      mapping::write_map((fs::path(clip) / "map").string(), builder.build(), mapping::ManifestInfo{14, mapping::Hemisphere::North, "unknown", {"mapping.mcap"}});
+      mapping::write_map((fs::path(clip) / "map").string(), builder.build(), mapping::ManifestInfo{14, mapping::Hemisphere::North, "unknown", {"mapping.mcap"}, {}});
     }
   }
   const std::string drive = (fs::path(clip) / "test.mcap").string(), map = (fs::path(clip) / "map").string();

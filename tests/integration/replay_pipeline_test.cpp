@@ -72,7 +72,7 @@ class ReplayPipelineTest : public ::testing::Test {
     sim::generate_clip_pair(sim::load_scenario(kSrc + "/components/sim/scenarios/highway_1.yaml"), o);
     mapping::MapBuilder builder;
     mapping::add_drive(builder, (dir_ / "mapping.mcap").string(), mapping::DriveMapOptions{});
-    mapping::write_map((dir_ / "map").string(), builder.build(), mapping::ManifestInfo{14, mapping::Hemisphere::North, "", {}});
+    mapping::write_map((dir_ / "map").string(), builder.build(), mapping::ManifestInfo{14, mapping::Hemisphere::North, "unknown", {"mapping.mcap"}, {}});
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
   static std::string path(const std::string& name) { return (dir_ / name).string(); }
@@ -89,7 +89,7 @@ TEST_F(ReplayPipelineTest, OfflineRunnerIsDeterministicAndPassesTheMetrics) {
   ASSERT_EQ(run(offline(path("offline_a.mcap")), path("offline_a.log")), 0) << read_file(path("offline_a.log"));
   ASSERT_EQ(run(offline(path("offline_b.mcap")), path("offline_b.log")), 0) << read_file(path("offline_b.log"));
   EXPECT_EQ(read_file(path("offline_a.mcap")), read_file(path("offline_b.mcap"))) << "same input, same bytes";
-  for (const std::string topic : {topics::kOutput, topics::kEskf, topics::kLidarPose}) {
+  for (const std::string& topic : {topics::kOutput, topics::kEskf, topics::kLidarPose}) {
     const int rc = run({kBin + "/milepost-eval", "--truth", path("test.mcap"), "--estimate", path("offline_a.mcap"),
                         "--topic", topic, "--from-first-ok"},
                        path("eval_offline.log"));
