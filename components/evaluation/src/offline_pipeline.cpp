@@ -52,6 +52,8 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
         pending.pop_front();
         continue;
       }
+      prior.position_std_m = uncertainty.x();
+      prior.yaw_std_rad = uncertainty.y();
       const bool wide = uncertainty.x() > in.localizer.wide_search_position_std_m ||
                         uncertainty.y() > in.localizer.wide_search_yaw_std_deg * M_PI / 180.0;
       if (wide) ++st.wide_searches;

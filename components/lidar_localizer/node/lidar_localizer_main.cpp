@@ -132,6 +132,8 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
         LOG_WARN << "scan " << cloud.header().seq() << ": " << e.what();
         continue;
       }
+      prior.position_std_m = uncertainty.x();
+      prior.yaw_std_rad = uncertainty.y();
       const bool wide = uncertainty.x() > cfg.wide_search_position_std_m ||
                         uncertainty.y() > cfg.wide_search_yaw_std_deg * M_PI / 180.0;
       if (wide) wide_searches++;

@@ -111,7 +111,28 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
       PointCounts counts{static_cast<uint32_t>(use_ndt.size()), static_cast<uint32_t>(use_int.size()), 0, 0};
       const Posterior p = decide(wide, costs, counts, mode_, config_.posterior);
       const size_t per_yaw = static_cast<size_t>(wide.n_lon()) * wide.n_lat();
-      const size_t best = p.chosen().best;
+      size_t best = p.chosen().best;
+      if (prior.position_std_m > 0.0 && prior.yaw_std_rad > 0.0) {
+        // Likelihood times the prior's Gaussian: of several modes, the one the prior supports.
+        double best_score = -1.0;
+        const std::vector<double>& pr = p.chosen().p;
+        for (int kk = 0; kk < wide.n_yaw(); ++kk) {
+          for (int aa = 0; aa < wide.n_lon(); ++aa) {
+            for (int bb = 0; bb < wide.n_lat(); ++bb) {
+              const Eigen::Vector2d o = center - local.head<2>() + wide.offset(aa, bb);
+              const double dyaw = heading - prior.yaw + wide.yaw_offset(kk);
+              const double d2 = o.squaredNorm() / (prior.position_std_m * prior.position_std_m) +
+                                dyaw * dyaw / (prior.yaw_std_rad * prior.yaw_std_rad);
+              const size_t h = wide.index(kk, aa, bb);
+              const double score = pr[h] * std::exp(-0.5 * d2);
+              if (score > best_score) {
+                best_score = score;
+                best = h;
+              }
+            }
+          }
+        }
+      }
       const int k = static_cast<int>(best / per_yaw), a = static_cast<int>(best % per_yaw) / wide.n_lat(),
                 b = static_cast<int>(best % wide.n_lat());
       center += wide.offset(a, b);

@@ -44,6 +44,10 @@ struct Prior {
   double roll = 0.0, pitch = 0.0, yaw = 0.0;
   Eigen::Vector3d velocity_body = Eigen::Vector3d::Zero();          // for deskewing, m/s
   Eigen::Vector3d angular_velocity_body = Eigen::Vector3d::Zero();  // rad/s
+  // The prior's own uncertainty (0: unknown). The wide search weighs its hypotheses with it: on a
+  // homogeneous highway the longitudinal likelihood has several modes metres apart.
+  double position_std_m = 0.0;
+  double yaw_std_rad = 0.0;
 };
 
 struct StageTimes {
