@@ -100,10 +100,10 @@ TEST_F(DriveMapTest, SkipsPointsBeyondRangeAndAboveTheTruck) {
   EXPECT_EQ(all_stats.points_added, stats.points_added + 2u * static_cast<uint64_t>(drive.scans));
 }
 
-TEST_F(DriveMapTest, IntensityBandDefaultsAreTheRoadSurfaceWithinFortyMetres) {
+TEST_F(DriveMapTest, IntensityBandDefaultsAreTheRoadSurfaceWithinTwelveMetres) {
   // The LiDAR localizer restricts its intensity points to the same band.
   const DriveMapOptions d;
-  EXPECT_EQ(d.intensity_max_range_m, 40.0);
+  EXPECT_EQ(d.intensity_max_range_m, 12.0);
   EXPECT_EQ(d.intensity_max_height_m, 0.5);
 }
 
@@ -121,6 +121,7 @@ TEST_F(DriveMapTest, WallAboveTheIntensityBandGoesIntoVoxelsButNotCells) {
   // Between the ground (body z -2) and the foot of the wall (body z -1): cells see the ground only.
   DriveMapOptions ground_only;
   ground_only.intensity_max_height_m = -1.5;
+  ground_only.intensity_max_range_m = 100.0;  // the height alone decides here
   MapBuilder builder;
   DriveMapStats stats;
   add_drive(builder, path("drive.mcap"), ground_only, &stats);
@@ -140,10 +141,12 @@ TEST_F(DriveMapTest, WallAboveTheIntensityBandGoesIntoVoxelsButNotCells) {
   EXPECT_EQ(stats.points_ndt_only, 101u * 21u * static_cast<uint64_t>(drive.scans));
   EXPECT_EQ(cell_points(tiles), stats.points_added - stats.points_ndt_only);
 
-  // The default band (body z <= 0.5) keeps the foot of the wall, the rest goes to the NDT layer only.
+  // The default height (body z <= 0.5) keeps the foot of the wall, the rest goes to the NDT layer only.
   MapBuilder with_defaults;
   DriveMapStats default_stats;
-  add_drive(with_defaults, path("drive.mcap"), DriveMapOptions{}, &default_stats);
+  DriveMapOptions default_height;
+  default_height.intensity_max_range_m = 100.0;
+  add_drive(with_defaults, path("drive.mcap"), default_height, &default_stats);
   EXPECT_EQ(default_stats.points_added, stats.points_added);
   EXPECT_GT(default_stats.points_ndt_only, 0u);
   EXPECT_LT(default_stats.points_ndt_only, stats.points_ndt_only);

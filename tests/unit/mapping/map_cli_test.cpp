@@ -72,9 +72,9 @@ TEST_F(MapCliTest, BuildThenInfoVerifyExitsZero) {
   EXPECT_EQ(m.info.build_time, "2026-01-01T00:00:00Z");
   EXPECT_EQ(m.info.utm_zone, 14);
   ASSERT_TRUE(m.info.intensity_band.has_value());
-  EXPECT_EQ(m.info.intensity_band->max_range_m, 40.0);
+  EXPECT_EQ(m.info.intensity_band->max_range_m, 12.0);
   EXPECT_EQ(m.info.intensity_band->max_height_m, 0.5);
-  EXPECT_NE(i.out.find("intensity band: within 40.0 m, up to 0.50 m high"), std::string::npos) << i.out;
+  EXPECT_NE(i.out.find("intensity band: within 12.0 m, up to 0.50 m high"), std::string::npos) << i.out;
 }
 
 TEST_F(MapCliTest, IntensityBandOptionsReachTheCellsAndTheManifest) {

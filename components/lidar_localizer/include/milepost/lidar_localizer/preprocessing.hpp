@@ -51,7 +51,7 @@ struct SamplerConfig {
   uint32_t intensity_points = 30000;
   // The intensity map describes the road surface band (milepost-map build's defaults): points
   // higher or farther away are not intensity candidates.
-  double intensity_max_range_m = 40.0;  // horizontal, from base_link
+  double intensity_max_range_m = 12.0;  // horizontal, from base_link
   double intensity_max_z_m = 0.5;       // body frame
   uint64_t seed = 1;  // combined with the scan's own seed (its stamp), so each scan differs but repeats
 

@@ -19,8 +19,10 @@ struct DriveMapOptions {
   // intensity_max_range_m of base_link horizontally (body x, y) and no higher than
   // intensity_max_height_m in the body frame (base_link sits on the ground). Walls, poles,
   // vehicles and far sparse ground outside the band still go into the NDT layer. The LiDAR
-  // localizer restricts its intensity points to the same band.
-  double intensity_max_range_m = 40.0;
+  // localizer restricts its intensity points to the same band. 12 m holds the markings of the
+  // ego's and the neighbouring lanes; the localizer is as accurate with it as with 40 m on the
+  // simulated highway, and the map meets 10 MB/km.
+  double intensity_max_range_m = 12.0;
   double intensity_max_height_m = 0.5;
 };
 
