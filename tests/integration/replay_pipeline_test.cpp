@@ -116,9 +116,10 @@ TEST_F(ReplayPipelineTest, FiveProcessesAgreeWithTheOfflineRunner) {
   const auto off = lidar_poses(path("offline_a.mcap"));
   ASSERT_GT(live.size(), 20u);
   // The five processes see the same data in another timing: a LiDAR pose reaches the ESKF after
-  // some IMU samples, so the next scan's prior (the grid's centre) can differ by millimetres, and
-  // the pose sampling answers to a fraction of its 5 cm grid step. Hence the bounds below: typical
-  // agreement within 1 cm, every scan within 10 cm and 0.02 deg.
+  // some IMU samples, and the node's tiles arrive from a background loader, so the next scan's prior
+  // (the grid's centre) and window can differ, and the pose sampling answers to a fraction of its
+  // 5 cm grid step. Measured: median 0.8-1.5 cm, max 8-9 cm, yaw 0.005-0.013 deg. Hence the bounds
+  // below, which a wiring fault (metres, or scans missing) would break.
   std::vector<double> d_m;
   double worst_deg = 0.0;
   for (const auto& [t, p] : live) {
@@ -131,7 +132,7 @@ TEST_F(ReplayPipelineTest, FiveProcessesAgreeWithTheOfflineRunner) {
   std::sort(d_m.begin(), d_m.end());
   const double median = d_m[d_m.size() / 2], worst = d_m.back();
   std::printf("%zu scans compared: median %.4f m, max %.4f m, yaw max %.4f deg\n", d_m.size(), median, worst, worst_deg);
-  EXPECT_LT(median, 0.01);
+  EXPECT_LT(median, 0.03);
   EXPECT_LT(worst, 0.10);
   EXPECT_LT(worst_deg, 0.02);
 }
