@@ -375,7 +375,15 @@ int run_drive(const cli::ArgParser& args, const LocalizerConfig& config) {
            "nees,status,reason,total_ms,sampling_ms,optimization_ms\n";
   }
   size_t n = 0;
-  const auto frames = evaluate_drive(drive, map, config, options, [&](const FrameError& f, const LocalizationResult&) {
+  const auto plot = args.get_optional("plot");
+  if (plot && fs::path(*plot).extension() != ".png") throw cli::UsageError("--plot: the file must end in .png, got '" + *plot + "'");
+  const size_t plot_scan = static_cast<size_t>(std::max<long long>(0, args.get_int("plot-scan")));
+  const auto frames = evaluate_drive(drive, map, config, options, [&](const FrameError& f, const LocalizationResult& r) {
+    if (plot && n == plot_scan) {
+      write_plot(*plot, r,
+                 fs::path(drive).parent_path().filename().string() + " scan " + std::to_string(plot_scan) + ", " + config.mode);
+      if (!args.has("json")) std::cerr << "wrote " << *plot << "\n";
+    }
     ++n;
     if (csv.is_open()) {
       csv << f.stamp_ns << ',' << f.longitudinal << ',' << f.lateral << ',' << f.vertical << ',' << f.yaw * 180.0 / M_PI << ','
@@ -422,7 +430,8 @@ int run(int argc, char** argv) {
       .option("prior", "X,Y,Z,ROLL,PITCH,YAW",
               "with --scan: the prior pose in the map's frame; position in m, angles in DEGREES "
               "(R = Rz(yaw) Ry(pitch) Rx(roll), yaw counter-clockwise from the map's x axis)")
-      .option("plot", "FILE.png", "with --scan: draw the longitudinal, lateral and yaw marginal distributions")
+      .option("plot", "FILE.png", "draw the longitudinal, lateral and yaw marginal distributions (with --drive: of scan --plot-scan)")
+      .option("plot-scan", "K", "with --drive and --plot: the localized scan to draw, from 0", "0")
       .option("drive", "FILE.mcap", "a recorded drive with /sensors/lidar/points and /ground_truth/pose")
       .option("mode", "M", "fused, ndt-only or intensity-only (overrides the config)")
       .option("config", "FILE.yaml", "localizer configuration (see --describe)")
@@ -451,7 +460,7 @@ int run(int argc, char** argv) {
   const bool scan = args.get_optional("scan").has_value(), drive = args.get_optional("drive").has_value();
   if (scan == drive) throw cli::UsageError(scan ? "give either --scan or --drive, not both" : "give --scan or --drive");
   if (!scan) {
-    for (const char* only_scan : {"prior", "plot"}) {
+    for (const char* only_scan : {"prior"}) {
       if (args.get_optional(only_scan)) throw cli::UsageError(std::string("--") + only_scan + " goes with --scan");
     }
   }
