@@ -51,9 +51,15 @@ struct Row {
   std::vector<double> v;
 };
 
+// The first scan reads and decodes the map's tiles from disk (the node's tile cache does that in
+// the background, ahead of the vehicle): the columns after "p99" leave it out.
 void print_rows(const std::vector<Row>& rows) {
-  std::printf("  %-26s %9s %9s\n", "stage", "median", "p99");
-  for (const auto& r : rows) std::printf("  %-26s %7.2f ms %6.2f ms\n", r.name.c_str(), percentile(r.v, 0.5), percentile(r.v, 0.99));
+  std::printf("  %-26s %9s %9s   %s\n", "stage", "median", "p99", "p99 and max after the first scan");
+  for (const auto& r : rows) {
+    const std::vector<double> rest(r.v.size() > 1 ? r.v.begin() + 1 : r.v.end(), r.v.end());
+    std::printf("  %-26s %7.2f ms %6.2f ms   %6.2f ms %6.2f ms\n", r.name.c_str(), percentile(r.v, 0.5), percentile(r.v, 0.99),
+                percentile(rest, 0.99), rest.empty() ? 0.0 : *std::max_element(rest.begin(), rest.end()));
+  }
 }
 
 using Clock = std::chrono::steady_clock;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -67,13 +68,20 @@ void deskew(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velo
   if (scan->deskewed) return;
   BodyPoints& p = scan->points;
   if (scan->time_offset.size() != p.size()) throw std::invalid_argument("deskew: time offsets and points differ in count");
+  // Points come in firing order, so neighbours share a time offset: one rotation per distinct offset.
+  float last_dt = std::numeric_limits<float>::quiet_NaN();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < p.size(); ++i) {
-    const double dt = scan->time_offset[i];
-    const Eigen::Vector3d rot = angular_velocity * dt;
-    const double angle = rot.norm();
-    const Eigen::Vector3d q(p.x[i], p.y[i], p.z[i]);
-    const Eigen::Vector3d moved =
-        (angle > 1e-12 ? Eigen::AngleAxisd(angle, rot / angle) * q : q) + velocity * dt;
+    if (!(scan->time_offset[i] == last_dt)) {
+      last_dt = scan->time_offset[i];
+      const double dt = last_dt;
+      const Eigen::Vector3d rot = angular_velocity * dt;
+      const double angle = rot.norm();
+      R = angle > 1e-12 ? Eigen::AngleAxisd(angle, rot / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+      shift = velocity * dt;
+    }
+    const Eigen::Vector3d moved = R * Eigen::Vector3d(p.x[i], p.y[i], p.z[i]) + shift;
     p.x[i] = static_cast<float>(moved.x());
     p.y[i] = static_cast<float>(moved.y());
     p.z[i] = static_cast<float>(moved.z());
