@@ -14,7 +14,8 @@ add_library(milepost_common STATIC
   src/topics.cpp
   src/discovery.cpp
   src/idl_reflection.cpp
-  src/cdr_value.cpp)
+  src/cdr_value.cpp
+  src/chi_square.cpp)
 target_include_directories(milepost_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(milepost_common PUBLIC milepost_msgs fastrtps fastcdr yaml-cpp Threads::Threads)
 target_compile_definitions(milepost_common PRIVATE

@@ -4,7 +4,6 @@
 find_package(Eigen3 REQUIRED NO_MODULE)
 
 add_library(milepost_evaluation STATIC
-  src/chi_square.cpp
   src/truth.cpp
   src/estimate.cpp
   src/clip_metrics.cpp

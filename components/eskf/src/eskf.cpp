@@ -1,5 +1,7 @@
 #include "milepost/eskf/eskf.hpp"
 
+#include "milepost/common/chi_square.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>

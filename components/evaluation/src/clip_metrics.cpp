@@ -4,7 +4,7 @@
 #include <cmath>
 #include <map>
 
-#include "milepost/evaluation/chi_square.hpp"
+#include "milepost/common/chi_square.hpp"
 
 namespace milepost::evaluation {
 namespace {

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "milepost/eskf/error_state.hpp"
+#include "milepost/common/chi_square.hpp"
 
 namespace milepost::eskf {
 namespace {

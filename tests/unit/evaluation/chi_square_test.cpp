@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "milepost/evaluation/chi_square.hpp"
+#include "milepost/common/chi_square.hpp"
 
 namespace milepost::evaluation {
 namespace {

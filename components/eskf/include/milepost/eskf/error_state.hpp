@@ -63,10 +63,4 @@ struct PoseUpdateResult {
 PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Eigen::Vector3d& p_m,
                              const Eigen::Matrix3d& R_m, const Matrix6d& cov, double gate_nis);
 
-// The chi-square quantile: the NIS below which a consistent innovation of `dof` degrees of
-// freedom falls with probability `probability`.
-double chi_square_quantile(double probability, int dof);
-// The chi-square CDF (regularized lower incomplete gamma P(dof/2, x/2)).
-double chi_square_cdf(double x, int dof);
-
 }  // namespace milepost::eskf

@@ -1,10 +1,10 @@
-#include "milepost/evaluation/chi_square.hpp"
+#include "milepost/common/chi_square.hpp"
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
-namespace milepost::evaluation {
+namespace milepost {
 namespace {
 
 // Regularized lower incomplete gamma P(a, x): the series for x < a + 1, otherwise one minus the
@@ -67,4 +67,4 @@ double chi_square_quantile(double p, double dof) {
   return 0.5 * (lo + hi);
 }
 
-}  // namespace milepost::evaluation
+}  // namespace milepost
