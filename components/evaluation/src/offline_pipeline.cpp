@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <deque>
+#include <map>
 
 namespace milepost::evaluation {
 
@@ -46,16 +47,12 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       const TimeNs stamp = from_msg_time(cloud.header().stamp());
       if (!flush && history.newest() < stamp) return;
       Prior prior;
-      Eigen::Vector2d uncertainty = Eigen::Vector2d::Zero();
-      if (!history.at(stamp, in.localizer.max_prior_extrapolation_s, &prior, &uncertainty)) {
+      if (!history.at(stamp, in.localizer.max_prior_extrapolation_s, &prior)) {
         ++st.scans_without_prior;
         pending.pop_front();
         continue;
       }
-      prior.position_std_m = uncertainty.x();
-      prior.yaw_std_rad = uncertainty.y();
-      const bool wide = uncertainty.x() > in.localizer.wide_search_position_std_m ||
-                        uncertainty.y() > in.localizer.wide_search_yaw_std_deg * M_PI / 180.0;
+      const bool wide = in.localizer.wants_wide_search(prior);
       if (wide) ++st.wide_searches;
       const LocalizationResult r = localizer.localize(scan_from_msg(cloud), prior, static_cast<uint64_t>(stamp), wide);
       st.localizer_ms_total += r.times.total_ms;
@@ -74,29 +71,23 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
     }
   };
 
+  // Error context per topic, made once rather than per message.
+  std::map<std::string, std::string> contexts;
+  for (const std::string& topic : opt.topics) contexts[topic] = "a " + topic + " message in " + in.recording;
+  auto context = [&contexts](const std::string& topic) -> const std::string& { return contexts.at(topic); };
   reader.read_messages(opt, [&](const mcap::MessageView& v) {
     const std::string& topic = v.channel.topic;
     const TimeNs t = static_cast<TimeNs>(v.message.log_time);
     if (first < 0) first = t;
     if (in.duration_s > 0.0 && to_seconds(t - first) > in.duration_s) return false;
-    const std::string what = "a " + topic + " message in " + in.recording;
     if (topic == topics::kImu) {
-      msg::deserialize(v.message.data, imu, what);
+      msg::deserialize(v.message.data, imu, context(topic));
       ++st.imu;
       if (filter.on_imu(imu) && filter.output(&pva)) {
         const TimeNs ts = from_msg_time(pva.header().stamp());
         out.write(topics::kEskf, ts, pva);
         ++st.eskf_states;
-        StateSample s;
-        s.t = ts;
-        s.position = {pva.pose().position().x(), pva.pose().position().y(), pva.pose().position().z()};
-        const auto& q = pva.pose().orientation();
-        s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
-        s.velocity_world = {pva.velocity().x(), pva.velocity().y(), pva.velocity().z()};
-        s.angular_velocity_body = {pva.angular_velocity().x(), pva.angular_velocity().y(), pva.angular_velocity().z()};
-        s.position_std_m = std::sqrt(std::max(0.0, pva.covariance()[0] + pva.covariance()[10]));
-        s.yaw_std_rad = std::sqrt(std::max(0.0, pva.covariance()[80]));
-        history.add(s);
+        history.add(state_from_pva(pva));
         if (cekf.on_eskf(pva) && cekf.output(&output)) {
           out.write(topics::kOutput, ts, output);
           ++st.outputs;
@@ -105,18 +96,18 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       }
     } else if (topic == topics::kLidarPoints) {
       pending.emplace_back();
-      msg::deserialize(v.message.data, pending.back(), what);
+      msg::deserialize(v.message.data, pending.back(), context(topic));
       ++st.scans;
       if (!filter.started()) {  // no prior yet, as for the node
         ++st.scans_without_prior;
         pending.pop_back();
       }
     } else if (topic == topics::kGnss) {
-      msg::deserialize(v.message.data, gnss, what);
+      msg::deserialize(v.message.data, gnss, context(topic));
       ++st.gnss;
       filter.on_gnss(gnss);
     } else if (topic == topics::kVehicleCommand) {
-      msg::deserialize(v.message.data, command, what);
+      msg::deserialize(v.message.data, command, context(topic));
       ++st.commands;
       cekf.on_command(command);
     }

@@ -51,28 +51,11 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
 
   if (cfg.prior_source == "eskf") {
     node.subscribe<msg::Pva>(topics::kEskf, find_topic(topics::kEskf)->qos, [&](const msg::Pva& p) {
-      StateSample s;
-      // Error state order: position, velocity, attitude (9 x 9, row-major).
-      s.position_std_m = std::sqrt(std::max(0.0, p.covariance()[0] + p.covariance()[10]));
-      s.yaw_std_rad = std::sqrt(std::max(0.0, p.covariance()[80]));
-      s.t = from_msg_time(p.header().stamp());
-      s.position = {p.pose().position().x(), p.pose().position().y(), p.pose().position().z()};
-      const auto& q = p.pose().orientation();
-      s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
-      s.velocity_world = {p.velocity().x(), p.velocity().y(), p.velocity().z()};
-      s.angular_velocity_body = {p.angular_velocity().x(), p.angular_velocity().y(), p.angular_velocity().z()};
-      if (!history.add(s)) stale_prior++;
+      if (!history.add(state_from_pva(p))) stale_prior++;
     }, 200);
   } else {
     node.subscribe<msg::GroundTruth>(topics::kGroundTruth, find_topic(topics::kGroundTruth)->qos, [&](const msg::GroundTruth& g) {
-      StateSample s;
-      s.t = from_msg_time(g.header().stamp());
-      s.position = {g.pose().position().x(), g.pose().position().y(), g.pose().position().z()};
-      const auto& q = g.pose().orientation();
-      s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
-      s.velocity_world = s.orientation * Eigen::Vector3d(g.twist().linear().x(), g.twist().linear().y(), g.twist().linear().z());
-      s.angular_velocity_body = {g.twist().angular().x(), g.twist().angular().y(), g.twist().angular().z()};
-      if (!history.add(s)) stale_prior++;
+      if (!history.add(state_from_truth(g))) stale_prior++;
     }, 200);
   }
   node.subscribe<msg::PointCloud>(topics::kLidarPoints, find_topic(topics::kLidarPoints)->qos, [&](const msg::PointCloud& c) {
@@ -103,8 +86,7 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
       Prior prior;
-      Eigen::Vector2d uncertainty = Eigen::Vector2d::Zero();
-      if (!history.at(stamp, cfg.max_prior_extrapolation_s, &prior, &uncertainty)) {
+      if (!history.at(stamp, cfg.max_prior_extrapolation_s, &prior)) {
         no_prior++;
         continue;
       }
@@ -132,10 +114,7 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
         LOG_WARN << "scan " << cloud.header().seq() << ": " << e.what();
         continue;
       }
-      prior.position_std_m = uncertainty.x();
-      prior.yaw_std_rad = uncertainty.y();
-      const bool wide = uncertainty.x() > cfg.wide_search_position_std_m ||
-                        uncertainty.y() > cfg.wide_search_yaw_std_deg * M_PI / 180.0;
+      const bool wide = cfg.wants_wide_search(prior);
       if (wide) wide_searches++;
       const LocalizationResult r = localizer.localize(std::move(scan), prior, static_cast<uint64_t>(stamp), wide);
       fill_lidar_pose(r, prior, cloud.header(), static_cast<uint64_t>(dropped.load()), &out);

@@ -3,6 +3,7 @@
 #include "milepost/lidar_localizer/messages.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace milepost::lidar_localizer {
 namespace {
@@ -16,10 +17,37 @@ Prior to_prior(const StateSample& s) {
   p.yaw = rpy.z();
   p.velocity_body = s.orientation.conjugate() * s.velocity_world;
   p.angular_velocity_body = s.angular_velocity_body;
+  p.position_std_m = s.position_std_m;
+  p.yaw_std_rad = s.yaw_std_rad;
   return p;
 }
 
 }  // namespace
+
+StateSample state_from_pva(const msg::Pva& p) {
+  StateSample s;
+  s.t = from_msg_time(p.header().stamp());
+  s.position = {p.pose().position().x(), p.pose().position().y(), p.pose().position().z()};
+  const auto& q = p.pose().orientation();
+  s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
+  s.velocity_world = {p.velocity().x(), p.velocity().y(), p.velocity().z()};
+  s.angular_velocity_body = {p.angular_velocity().x(), p.angular_velocity().y(), p.angular_velocity().z()};
+  // Error state order: position, velocity, attitude (9 x 9, row-major).
+  s.position_std_m = std::sqrt(std::max(0.0, p.covariance()[0] + p.covariance()[10]));
+  s.yaw_std_rad = std::sqrt(std::max(0.0, p.covariance()[80]));
+  return s;
+}
+
+StateSample state_from_truth(const msg::GroundTruth& g) {
+  StateSample s;
+  s.t = from_msg_time(g.header().stamp());
+  s.position = {g.pose().position().x(), g.pose().position().y(), g.pose().position().z()};
+  const auto& q = g.pose().orientation();
+  s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
+  s.velocity_world = s.orientation * Eigen::Vector3d(g.twist().linear().x(), g.twist().linear().y(), g.twist().linear().z());
+  s.angular_velocity_body = {g.twist().angular().x(), g.twist().angular().y(), g.twist().angular().z()};
+  return s;
+}
 
 bool PriorHistory::add(const StateSample& s) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -34,14 +62,9 @@ TimeNs PriorHistory::newest() const {
   return samples_.empty() ? 0 : samples_.back().t;
 }
 
-bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out, Eigen::Vector2d* uncertainty) const {
+bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out) const {
   std::lock_guard<std::mutex> lock(mutex_);
   if (samples_.empty() || t < samples_.front().t) return false;
-  if (uncertainty) {
-    auto it = std::lower_bound(samples_.begin(), samples_.end(), t, [](const StateSample& s, TimeNs x) { return s.t < x; });
-    const StateSample& n = it == samples_.end() ? samples_.back() : *it;
-    *uncertainty = {n.position_std_m, n.yaw_std_rad};
-  }
   if (t >= samples_.back().t) {
     const StateSample& s = samples_.back();
     const double dt = to_seconds(t - s.t);
@@ -53,7 +76,7 @@ bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out, Eigen::V
     *out = to_prior(e);
     return true;
   }
-  auto hi = std::lower_bound(samples_.begin(), samples_.end(), t, [](const StateSample& s, TimeNs x) { return s.t < x; });
+  const auto hi = std::lower_bound(samples_.begin(), samples_.end(), t, [](const StateSample& s, TimeNs x) { return s.t < x; });
   if (hi->t == t) {
     *out = to_prior(*hi);
     return true;
@@ -67,6 +90,8 @@ bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out, Eigen::V
   m.orientation = a.orientation.slerp(f, b.orientation).normalized();
   m.velocity_world = a.velocity_world + f * (b.velocity_world - a.velocity_world);
   m.angular_velocity_body = a.angular_velocity_body + f * (b.angular_velocity_body - a.angular_velocity_body);
+  m.position_std_m = b.position_std_m;  // the uncertainty of the sample after t
+  m.yaw_std_rad = b.yaw_std_rad;
   *out = to_prior(m);
   return true;
 }

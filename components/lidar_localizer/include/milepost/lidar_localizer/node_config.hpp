@@ -4,6 +4,7 @@
 #include "milepost/common/config.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
 
+#include <cmath>
 #include <string>
 
 namespace milepost::lidar_localizer {
@@ -24,6 +25,11 @@ struct LidarLocalizerNodeConfig {
   double wide_search_position_std_m = 0.5;
   double wide_search_yaw_std_deg = 0.5;
   LocalizerConfig localizer;
+
+  // Whether a prior this uncertain gets the wide search first.
+  bool wants_wide_search(const Prior& prior) const {
+    return prior.position_std_m > wide_search_position_std_m || prior.yaw_std_rad > wide_search_yaw_std_deg * M_PI / 180.0;
+  }
 
   static void describe(config::Schema<LidarLocalizerNodeConfig>& s) {
     using C = LidarLocalizerNodeConfig;

@@ -4,6 +4,8 @@
 #include "milepost/common/time.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
 
+#include <milepost/msg/types.hpp>
+
 #include <Eigen/Geometry>
 
 #include <deque>
@@ -21,6 +23,11 @@ struct StateSample {
   double yaw_std_rad = 0.0;
 };
 
+// The ESKF's published state (its position and yaw std from the 9 x 9 error covariance), and a
+// ground-truth sample (no uncertainty), as prior samples.
+StateSample state_from_pva(const msg::Pva& pva);
+StateSample state_from_truth(const msg::GroundTruth& truth);
+
 class PriorHistory {
  public:
   explicit PriorHistory(double keep_s = 2.0) : keep_ns_(static_cast<TimeNs>(keep_s * 1e9)) {}
@@ -28,8 +35,9 @@ class PriorHistory {
   bool add(const StateSample& s);
   // The state at t: interpolated between the samples around it, or extrapolated with the newest
   // sample's velocity when t is at most max_extrapolation_s past it. False otherwise.
-  // `uncertainty` (optional) receives the nearest sample's position and yaw std.
-  bool at(TimeNs t, double max_extrapolation_s, Prior* out, Eigen::Vector2d* uncertainty = nullptr) const;
+  // The prior's position and yaw std are those of the sample at or after t (the newest when
+  // extrapolating).
+  bool at(TimeNs t, double max_extrapolation_s, Prior* out) const;
   TimeNs newest() const;
 
  private:
