@@ -3,6 +3,7 @@
 // over the scans of a recorded drive with a ground-truth prior plus noise (errors, NEES and timing
 // per drive).
 #include "milepost/common/cli.hpp"
+#include "milepost/common/text.hpp"
 #include "milepost/common/config.hpp"
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
@@ -27,6 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace lidar_localizer;
+using text::fixed;
+using text::json_number;
 
 constexpr const char* kProgram = "milepost-localize";
 constexpr double kDeg = M_PI / 180.0;
@@ -56,19 +59,6 @@ std::vector<double> parse_list(const std::string& text, size_t n, const std::str
     throw cli::UsageError(what + ": expected " + std::to_string(n) + " comma-separated numbers, got '" + text + "'");
   }
   return v;
-}
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "milepost/common/cli.hpp"
+#include "milepost/common/text.hpp"
 #include "milepost/mapping/drive_map.hpp"
 #include "milepost/mapping/manifest.hpp"
 #include "milepost/mapping/map_builder.hpp"
@@ -26,6 +27,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace mapping;
+using text::fixed;
+using text::json_number;
+using text::json_string;
 
 constexpr const char* kProgram = "milepost-map";
 constexpr const char* kSummary =
@@ -39,12 +43,6 @@ constexpr const char* kSummary =
     "  render  draw the intensity and elevation layers of a map as a PNG\n"
     "\n"
     "Run 'milepost-map COMMAND --help' for the options of a command.";
-
-std::string fixed(double value, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, value);
-  return buf;
-}
 
 std::string megabytes(uint64_t bytes) { return fixed(static_cast<double>(bytes) / 1e6, 3) + " MB"; }
 
@@ -454,29 +452,6 @@ MapDiffThresholds parse_min_change(const std::string& text) {
     }
   }
   return th;
-}
-
-std::string json_number(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
 }
 
 int cmd_diff(const std::vector<std::string>& argv) {
