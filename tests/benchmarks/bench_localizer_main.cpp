@@ -340,7 +340,9 @@ int run(int argc, char** argv) {
                           {"  sampling: placement", {}}, {"  sampling: lattice", {}}, {"  sampling: kernels", {}}};
     DriveEvaluationOptions opt;
     opt.max_scans = scans;
-    const auto frames = evaluate_drive(drive, map, var.config, opt, [&](const FrameError& f, const LocalizationResult&) {
+    size_t windows[4] = {0, 0, 0, 0};
+    const auto frames = evaluate_drive(drive, map, var.config, opt, [&](const FrameError& f, const LocalizationResult& r) {
+      ++windows[static_cast<int>(r.window)];
       rows[0].v.push_back(f.times.preprocess_ms);
       rows[1].v.push_back(f.times.map_ms);
       rows[2].v.push_back(f.times.optimization_ms);
@@ -356,6 +358,8 @@ int run(int argc, char** argv) {
     std::printf("  error vs ground truth: lateral RMSE %.3f m (max %.3f), longitudinal RMSE %.3f m (max %.3f), yaw RMSE %.3f deg (max %.3f)\n",
                 s.lateral_rmse, s.lateral_max, s.longitudinal_rmse, s.longitudinal_max, s.yaw_rmse_deg, s.yaw_max_deg);
     print_rows(rows);
+    std::printf("  map windows: %zu prefetched (%zu of them waited for), %zu built on the scan's path (the first scan's included)\n",
+                windows[1] + windows[2], windows[2], windows[3]);
   }
   std::cout << "\ntarget (paper configuration): total median <= 46 ms, p99 <= 60 ms" << std::endl;
 

@@ -4,12 +4,20 @@
 
 #include <Eigen/Geometry>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <list>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
+#include <thread>
 
 namespace milepost::lidar_localizer {
 namespace {
@@ -33,10 +41,121 @@ LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::Til
   if (!parse_mode(config.mode, &mode_)) throw std::invalid_argument("LidarLocalizer: unknown mode '" + config.mode + "'");
   PoseGrid check(config.grid, Eigen::Vector2d::Zero(), 0.0);  // throws on a bad grid
   (void)check;
+  prefetcher_ = std::make_unique<Prefetcher>(*this);
 }
 
-const LocalMap& LidarLocalizer::window_for(const Eigen::Vector3d& position) {
-  const mapping::TileIndex center = grid_.index_of(position.x(), position.y());
+// The next window, built on a thread of its own at low priority (nice 10, about a tenth of a core
+// against a busy one): it runs mostly where the scan's threads leave a core free (preprocessing and
+// the LM are single-threaded, and scans are 100 ms apart). SCHED_IDLE would starve on a loaded
+// machine. A scan that needs the window before it is done waits for it at normal priority.
+// It also frees the windows the scan's thread has finished with (tens of MB each).
+struct LidarLocalizer::Prefetcher {
+  static constexpr int kNice = 10;
+  struct Built {
+    std::shared_ptr<const LocalMap> map;  // null when the build threw: the scan's path builds and reports
+    size_t tiles = 0;
+  };
+
+  explicit Prefetcher(const LidarLocalizer& owner) : owner_(owner), thread_([this] { run(); }) {}
+  ~Prefetcher() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+
+  void request(const mapping::TileIndex& center, double z) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (wanted_ && *wanted_ == center) return;
+    wanted_ = center;
+    z_ = z;
+    pending_ = true;
+    result_.reset();
+    wake_.notify_all();
+  }
+
+  // The window requested for `center`; nullopt if another was requested or the build has not
+  // started (the caller builds it: that is no slower). A build under way is finished at normal
+  // priority, since an idle-priority thread on a loaded machine would hardly run.
+  std::optional<Built> take(const mapping::TileIndex& center, bool* waited) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!wanted_ || *wanted_ != center) return std::nullopt;
+    if (pending_) {
+      pending_ = false;
+      wanted_.reset();
+      return std::nullopt;
+    }
+    if (building_) {
+      setpriority(PRIO_PROCESS, static_cast<id_t>(tid_), 0);  // needs CAP_SYS_NICE or RLIMIT_NICE; else it stays low
+      if (waited) *waited = true;
+    }
+    wake_.wait(lock, [&] { return !building_; });
+    wanted_.reset();
+    std::optional<Built> out = std::move(result_);
+    result_.reset();
+    return out;
+  }
+
+  void retire(std::shared_ptr<const LocalMap> map) {
+    if (!map) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    retired_.push_back(std::move(map));
+    wake_.notify_all();
+  }
+
+ private:
+  void run() {
+    tid_ = static_cast<pid_t>(syscall(SYS_gettid));
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [&] { return stop_ || pending_ || !retired_.empty(); });
+      if (stop_) return;
+      if (!retired_.empty()) {
+        std::vector<std::shared_ptr<const LocalMap>> drop;
+        drop.swap(retired_);
+        lock.unlock();
+        drop.clear();
+        lock.lock();
+        continue;
+      }
+      const mapping::TileIndex center = *wanted_;
+      const double z = z_;
+      pending_ = false;
+      building_ = true;
+      lock.unlock();
+      setpriority(PRIO_PROCESS, static_cast<id_t>(tid_), kNice);  // best effort: normal priority otherwise
+      Built built;
+      try {
+        const auto tiles = owner_.window_tiles(center);
+        built.tiles = tiles.size();
+        built.map = std::make_shared<const LocalMap>(tiles, owner_.grid_, center, z, owner_.config_.local_map);
+      } catch (const std::exception&) {
+        built.map.reset();
+      }
+      lock.lock();
+      building_ = false;
+      if (!pending_ && wanted_ && *wanted_ == center) result_ = std::move(built);
+      wake_.notify_all();
+    }
+  }
+
+  const LidarLocalizer& owner_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false, pending_ = false, building_ = false;
+  std::optional<mapping::TileIndex> wanted_;
+  double z_ = 0.0;
+  std::atomic<pid_t> tid_{0};
+  std::optional<Built> result_;
+  std::vector<std::shared_ptr<const LocalMap>> retired_;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
+LidarLocalizer::~LidarLocalizer() = default;
+
+std::vector<std::shared_ptr<const mapping::Tile>> LidarLocalizer::window_tiles(const mapping::TileIndex& center) const {
   const int r = config_.local_map.tile_radius;
   std::vector<std::shared_ptr<const mapping::Tile>> tiles;
   for (int dy = -r; dy <= r; ++dy) {
@@ -44,15 +163,52 @@ const LocalMap& LidarLocalizer::window_for(const Eigen::Vector3d& position) {
       if (auto t = tiles_({center.x + dx, center.y + dy})) tiles.push_back(std::move(t));
     }
   }
-  // Rebuild on a new centre tile, when a tile that was missing has arrived, or when the vehicle's
-  // height has left the window's layers.
-  const bool height_ok = local_map_ && [&] {
-    const int layer = local_map_->layer_of(static_cast<float>(position.z() - local_map_->origin().z()));
-    return layer > 2 && layer < local_map_->nz() - 3;
-  }();
-  if (!local_map_ || local_map_->center() != center || tiles.size() != window_tiles_ || !height_ok) {
-    local_map_ = std::make_unique<LocalMap>(tiles, grid_, center, position.z(), config_.local_map);
+  return tiles;
+}
+
+bool LidarLocalizer::height_fits(const LocalMap& map, double z) const {
+  const int layer = map.layer_of(static_cast<float>(z - map.origin().z()));
+  return layer > 2 && layer < map.nz() - 3;
+}
+
+const LocalMap& LidarLocalizer::window_for(const Prior& prior, LocalizationResult::Window* how) {
+  const Eigen::Vector3d& position = prior.position;
+  const mapping::TileIndex center = grid_.index_of(position.x(), position.y());
+  const auto tiles = window_tiles(center);
+  // A new window on a new centre tile, when a tile that was missing has arrived, or when the
+  // vehicle's height has left the window's layers. The prefetched one serves if it was built from
+  // the same tiles; its content does not depend on when it was built.
+  if (!local_map_ || local_map_->center() != center || tiles.size() != window_tiles_ ||
+      !height_fits(*local_map_, position.z())) {
+    std::shared_ptr<const LocalMap> next;
+    bool waited = false;
+    std::optional<Prefetcher::Built> pre = prefetcher_->take(center, &waited);
+    if (pre && pre->map && pre->tiles == tiles.size() && height_fits(*pre->map, position.z())) {
+      next = std::move(pre->map);
+      *how = waited ? LocalizationResult::Window::PrefetchWaited : LocalizationResult::Window::Prefetched;
+    } else {
+      next = std::make_shared<const LocalMap>(tiles, grid_, center, position.z(), config_.local_map);
+      *how = LocalizationResult::Window::Built;
+    }
+    prefetcher_->retire(std::move(local_map_));
+    local_map_ = std::move(next);
     window_tiles_ = tiles.size();
+  }
+  const double lookahead = config_.local_map.prefetch_lookahead_s;
+  if (lookahead > 0.0) {
+    const double c = std::cos(prior.yaw), s = std::sin(prior.yaw);
+    const Eigen::Vector3d& v = prior.velocity_body;
+    const Eigen::Vector2d travel = lookahead * Eigen::Vector2d(c * v.x() - s * v.y(), s * v.x() + c * v.y());
+    // The first tile the path enters (the lookahead may reach beyond it), in 1 m steps.
+    const int steps = static_cast<int>(std::ceil(travel.norm()));
+    for (int i = 1; i <= steps; ++i) {
+      const Eigen::Vector2d p = position.head<2>() + travel * (static_cast<double>(i) / steps);
+      const mapping::TileIndex next = grid_.index_of(p.x(), p.y());
+      if (next != center) {
+        prefetcher_->request(next, position.z());
+        break;
+      }
+    }
   }
   return *local_map_;
 }
@@ -76,7 +232,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   out.times.preprocess_ms = ms_since(t0);
 
   auto t = Clock::now();
-  const LocalMap& map = window_for(prior.position);
+  const LocalMap& map = window_for(prior, &out.window);
   out.times.map_ms = ms_since(t);
   const Eigen::Vector3d local = prior.position - map.origin();
   LocalPose lp{local.x(), local.y(), local.z(), prior.roll, prior.pitch, prior.yaw};
@@ -210,12 +366,18 @@ DirectoryTileSource::DirectoryTileSource(const std::string& map_dir, size_t keep
 }
 
 std::shared_ptr<const mapping::Tile> DirectoryTileSource::operator()(const mapping::TileIndex& index) {
-  std::lock_guard<std::mutex> lock(state_->mutex);
-  auto it = state_->tiles.find(index);
-  if (it != state_->tiles.end()) return it->second;
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    auto it = state_->tiles.find(index);
+    if (it != state_->tiles.end()) return it->second;
+  }
   const mapping::ManifestTile* entry = state_->manifest.find(index);
   if (!entry) return nullptr;
+  // Read without the lock: the window prefetcher reads at idle priority while the scan's thread
+  // looks up the tiles it already has.
   auto tile = std::make_shared<const mapping::Tile>(mapping::read_map_tile(state_->dir, state_->manifest, *entry));
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  if (auto it = state_->tiles.find(index); it != state_->tiles.end()) return it->second;  // read twice at once
   state_->tiles[index] = tile;
   state_->order.push_front(index);
   while (state_->order.size() > state_->keep) {

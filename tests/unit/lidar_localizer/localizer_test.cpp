@@ -116,5 +116,41 @@ TEST(LidarLocalizer, SameScanAndSeedGiveTheSamePose) {
   EXPECT_EQ(ra.covariance, rb.covariance);
 }
 
+
+// Entering a tile swaps in the window the prefetcher built ahead of the vehicle; the poses are
+// those of a localizer that builds every window on the scan's path.
+TEST(LidarLocalizer, PrefetchedWindowsGiveTheSamePosesAsWindowsBuiltOnEntry) {
+  const Scene& s = scene();
+  LocalizerConfig ahead = light_config(), on_entry = light_config();
+  ahead.local_map.prefetch_lookahead_s = 2.0;
+  on_entry.local_map.prefetch_lookahead_s = 0.0;
+  LidarLocalizer a(ahead, mapping::TileGrid(64.0), s.source());
+  LidarLocalizer b(on_entry, mapping::TileGrid(64.0), s.source());
+  const mapping::TileGrid grid(64.0);
+  int tiles_entered = 0;
+  mapping::TileIndex last = grid.index_of(kUtm.x() - 45.0, kUtm.y());
+  for (int k = 0; k < 20; ++k) {  // 33 m/s, a scan every 5 m: two tile borders
+    const double x = -45.0 + 5.0 * k;
+    const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(x, 1.8, 0.02 * 1.8 + 0.001 * x);
+    const BodyPoints scan = testing::scan_at(s.points, truth, 0.0, 60.0, 60000, 20 + k);
+    Prior prior;
+    prior.position = truth + Eigen::Vector3d(0.2, -0.1, 0.1);
+    prior.velocity_body = Eigen::Vector3d(33.0, 0.0, 0.0);
+    const LocalizationResult ra = a.localize(raw_scan(scan), prior, k), rb = b.localize(raw_scan(scan), prior, k);
+    EXPECT_EQ(ra.position, rb.position) << "scan " << k;
+    EXPECT_EQ(ra.yaw, rb.yaw) << "scan " << k;
+    const mapping::TileIndex here = grid.index_of(prior.position.x(), prior.position.y());
+    if (k > 0 && here != last) {
+      ++tiles_entered;
+      EXPECT_NE(ra.window, LocalizationResult::Window::Built) << "scan " << k << " entered a tile";
+      EXPECT_EQ(rb.window, LocalizationResult::Window::Built) << "scan " << k;
+    } else if (k > 0) {
+      EXPECT_EQ(ra.window, LocalizationResult::Window::Kept) << "scan " << k;
+    }
+    last = here;
+  }
+  EXPECT_EQ(tiles_entered, 2);
+}
+
 }  // namespace
 }  // namespace milepost::lidar_localizer

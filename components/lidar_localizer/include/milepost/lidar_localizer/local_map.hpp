@@ -34,6 +34,10 @@ struct LocalMapConfig {
   double intensity_noise = 4.0;     // intensity units: the sensor's own noise, added to the cell's spread
   double z_below_m = 10.0;          // NDT layers kept below and above the vehicle's height
   double z_above_m = 20.0;
+  // The next window is built on a background thread when the vehicle's position this far ahead
+  // (at its current velocity) lies in another tile, so entering the tile swaps windows instead of
+  // building one on the scan's path. 0 builds on entry.
+  double prefetch_lookahead_s = 2.0;
 
   template <typename S>
   static void describe(S& s) {
@@ -42,6 +46,9 @@ struct LocalMapConfig {
     s.field("intensity_noise", &C::intensity_noise, "sensor intensity noise added to each cell's spread").range(0.01, 100.0);
     s.field("z_below_m", &C::z_below_m, "NDT layers kept below the vehicle, m").range(1.0, 100.0);
     s.field("z_above_m", &C::z_above_m, "NDT layers kept above the vehicle, m").range(1.0, 200.0);
+    s.field("prefetch_lookahead_s", &C::prefetch_lookahead_s,
+            "build the next window in the background when the position this far ahead is in another tile, s (0: off)")
+        .range(0.0, 30.0);
   }
 };
 

@@ -71,16 +71,23 @@ struct LocalizationResult {
   StageTimes times;
   uint32_t input_points = 0;
   bool wide_search = false;
+  // How this scan got its map window: the one in use, the prefetched one (ready, or finished while
+  // the scan waited), or one built on the scan's path.
+  enum class Window { Kept, Prefetched, PrefetchWaited, Built } window = Window::Kept;
 };
 
 // Where tiles come from: a TileCache lookup in the node (never blocks; nullptr until loaded), a
-// synchronous reader offline.
+// synchronous reader offline. Called from the scan's thread and from the window prefetcher's, so
+// it must be safe to call concurrently.
 using TileSource = std::function<std::shared_ptr<const mapping::Tile>(const mapping::TileIndex&)>;
 
 class LidarLocalizer {
  public:
   // Throws std::invalid_argument on a bad mode or grid.
   LidarLocalizer(const LocalizerConfig& config, const mapping::TileGrid& grid, TileSource tiles);
+  ~LidarLocalizer();  // stops the window prefetcher
+  LidarLocalizer(const LidarLocalizer&) = delete;
+  LidarLocalizer& operator=(const LidarLocalizer&) = delete;
 
   const LocalizerConfig& config() const { return config_; }
   Mode mode() const { return mode_; }
@@ -92,15 +99,19 @@ class LidarLocalizer {
   PoseScorer& scorer() { return scorer_; }
 
  private:
-  const LocalMap& window_for(const Eigen::Vector3d& position);
+  struct Prefetcher;
+  std::vector<std::shared_ptr<const mapping::Tile>> window_tiles(const mapping::TileIndex& center) const;
+  bool height_fits(const LocalMap& map, double z) const;
+  const LocalMap& window_for(const Prior& prior, LocalizationResult::Window* how);
 
   LocalizerConfig config_;
   Mode mode_;
   mapping::TileGrid grid_;
   TileSource tiles_;
-  std::unique_ptr<LocalMap> local_map_;
+  std::shared_ptr<const LocalMap> local_map_;
   size_t window_tiles_ = 0;
   PoseScorer scorer_;
+  std::unique_ptr<Prefetcher> prefetcher_;
 };
 
 // Reads tiles from a map directory on demand (synchronously) and keeps the recent ones: the tile
