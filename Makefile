@@ -54,6 +54,7 @@ bench: build
 	$(BUILD_DIR)/bin/milepost-bench-eskf
 	$(BUILD_DIR)/bin/milepost-bench-control-ekf
 	$(BUILD_DIR)/bin/milepost-bench-localizer
+	$(BUILD_DIR)/bin/milepost-bench-e2e
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR).configure.log

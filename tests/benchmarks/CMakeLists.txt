@@ -48,3 +48,15 @@ target_link_libraries(milepost-bench-control-ekf PRIVATE milepost_control_ekf)
 target_compile_definitions(milepost-bench-control-ekf PRIVATE
   MILEPOST_CONTROL_EKF_MODELS_DIR="${MILEPOST_CONTROL_EKF_MODELS_DIR}")
 milepost_warnings(milepost-bench-control-ekf)
+
+# The five processes of launch_configs/replay.yaml end to end; process_util.hpp (wait_exit, read_file) is
+# header-only and free of GoogleTest.
+add_executable(milepost-bench-e2e bench_e2e_main.cpp)
+target_link_libraries(milepost-bench-e2e PRIVATE milepost_sim_clip milepost_mapping milepost_msgs milepost_common)
+target_include_directories(milepost-bench-e2e PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
+target_compile_definitions(milepost-bench-e2e PRIVATE
+  MILEPOST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  MILEPOST_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+milepost_warnings(milepost-bench-e2e)
+add_dependencies(milepost-bench-e2e milepost-launch milepost-replay milepost-record milepost-lidar-localizer
+  milepost-eskf milepost-control-ekf)
