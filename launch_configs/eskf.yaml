@@ -2,7 +2,7 @@
 # `milepost-eskf --help` lists the allowed ranges; `--print-config` shows what a run uses.
 estimate_gyro_bias: true        # gyro bias in the error state (see README, ESKF)
 estimate_accel_bias: true       # accelerometer bias in the error state
-history_s: 1.0                  # IMU and state history for delayed LiDAR poses, s
+history_s: 2.0                  # IMU and state history for delayed LiDAR poses, s
 
 imu:                            # noise densities of the "tactical" grade
   gyro_noise_density: 5.0e-5    # rad/s/sqrt(Hz)
@@ -29,6 +29,7 @@ lidar:
   min_angle_std_deg: 0.005
   accept_degraded: true
   max_future_s: 0.5
+  apply_delay_s: 0.0             # 0: a pose is applied on arrival; replay.yaml sets 0.05 (reproducible)
 
 bootstrap:
   utm_zone: 0                   # 0: the standard zone of the first fix

@@ -62,6 +62,7 @@ std::vector<std::pair<std::string, uint64_t>> EskfCounters::named() const {
           {"lidar rejected status", lidar_rejected_status},
           {"lidar rejected duplicate", lidar_rejected_duplicate},
           {"lidar before start", lidar_before_start},
+          {"lidar after apply time", lidar_after_apply_time},
           {"delayed updates", delayed_updates},
           {"replayed imu steps", replayed_imu_steps},
           {"gnss received", gnss_received},
@@ -89,6 +90,7 @@ void Eskf::reset() {
   measurements_.clear();
   fixes_.clear();
   start_poses_.clear();
+  held_.clear();
   accepted_before_history_.reset();
   bootstrap_source_ = BootstrapSource::None;
   start_t_ = 0;
@@ -156,12 +158,23 @@ bool Eskf::on_imu(TimeNs t, const Vector3d& gyro, const Vector3d& accel) {
   }
   if (!started()) {
     try_bootstrap(t, gyro, accel);
+    release_held_poses(t);
     return true;
   }
   history_.push_back(advance(history_.back(), t, gyro, accel));
   ++output_seq_;
   trim();
+  release_held_poses(t);
   return true;
+}
+
+void Eskf::release_held_poses(TimeNs t) {
+  const TimeNs delay = from_seconds(config_.lidar.apply_delay_s);
+  while (!held_.empty() && held_.front().t + delay <= t) {
+    const PoseMeasurement m = held_.front();
+    held_.pop_front();
+    use_pose(m);
+  }
 }
 
 Eskf::Step Eskf::advance(const Step& from, TimeNs t, const Vector3d& gyro, const Vector3d& accel) {
@@ -253,15 +266,16 @@ std::optional<Matrix6d> Eskf::measurement_covariance(const msg::LidarPose& pose,
 
 bool Eskf::on_lidar_pose(const msg::LidarPose& pose) {
   ++counters_.lidar_received;
+  // Status first: a LOST pose may carry no position at all (NaN).
+  if (pose.status() == msg::STATUS_LOST || (pose.status() == msg::STATUS_DEGRADED && !config_.lidar.accept_degraded)) {
+    ++counters_.lidar_rejected_status;
+    return false;
+  }
   const Vector3d p = vec(pose.pose().position());
   const auto& o = pose.pose().orientation();
   Eigen::Quaterniond q(o.w(), o.x(), o.y(), o.z());
   if (!finite(p) || !q.coeffs().allFinite() || std::abs(q.norm() - 1.0) > 1e-3) {
     ++counters_.lidar_rejected_invalid;
-    return false;
-  }
-  if (pose.status() == msg::STATUS_LOST || (pose.status() == msg::STATUS_DEGRADED && !config_.lidar.accept_degraded)) {
-    ++counters_.lidar_rejected_status;
     return false;
   }
   const Matrix3d R = q.normalized().toRotationMatrix();
@@ -274,15 +288,32 @@ bool Eskf::on_lidar_pose(const msg::LidarPose& pose) {
 }
 
 bool Eskf::on_pose(TimeNs t, const Vector3d& p, const Matrix3d& R, const Matrix6d& cov) {
+  PoseMeasurement m;
+  m.t = t;
+  m.p = p;
+  m.R = R;
+  m.cov = cov;
+  if (config_.lidar.apply_delay_s > 0.0) {
+    if (!last_imu_t_ || t + from_seconds(config_.lidar.apply_delay_s) > *last_imu_t_) {
+      auto at = std::upper_bound(held_.begin(), held_.end(), t, [](TimeNs s, const PoseMeasurement& h) { return s < h.t; });
+      held_.insert(at, m);
+      if (held_.size() > 64) {  // no IMU for seconds: the oldest could never be replayed anyway
+        held_.pop_front();
+        ++counters_.lidar_rejected_too_old;
+      }
+      return true;  // its outcome is counted when it is applied
+    }
+    ++counters_.lidar_after_apply_time;
+  }
+  return use_pose(m);
+}
+
+bool Eskf::use_pose(const PoseMeasurement& pose) {
+  const TimeNs t = pose.t;
   if (!started()) {
     ++counters_.lidar_before_start;
     if (!config_.bootstrap.use_lidar_pose) return false;
-    PoseMeasurement m;
-    m.t = t;
-    m.p = p;
-    m.R = R;
-    m.cov = cov;
-    start_poses_.push_back(m);
+    start_poses_.push_back(pose);
     while (start_poses_.size() > 4) start_poses_.pop_front();
     return true;
   }
@@ -300,12 +331,7 @@ bool Eskf::on_pose(TimeNs t, const Vector3d& p, const Matrix3d& R, const Matrix6
     ++counters_.lidar_rejected_duplicate;
     return false;
   }
-  PoseMeasurement m;
-  m.t = t;
-  m.p = p;
-  m.R = R;
-  m.cov = cov;
-  measurements_.insert(at, m);
+  measurements_.insert(at, pose);
   if (t > history_.back().t) return true;  // applied when the IMU reaches it
 
   // Rewind to the last state before t and replay every later IMU step, this pose included.

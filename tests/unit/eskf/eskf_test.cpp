@@ -120,6 +120,48 @@ TEST_P(DelayedUpdate, GivesTheStateOfAFilterFedInStampOrder) {
 
 INSTANTIATE_TEST_SUITE_P(Eskf, DelayedUpdate, ::testing::Values(TimeNs{3'000'000}, TimeNs{0}));
 
+// With lidar.apply_delay_s, the outputs do not depend on when within the delay a pose arrives:
+// the property a paced replay relies on to reproduce an offline run.
+TEST(Eskf, ApplyDelayMakesEveryOutputIndependentOfThePoseArrivalTime) {
+  const sim::DriveLog log = drive(6.0);
+  const sim::ImuSpec imu;
+  const Stream base = make_stream(log, imu, 5, 0.0, 0.0);
+  auto arriving_after = [&](double delay_s) {
+    Stream s = base;
+    for (Event& e : s.events) {
+      if (!e.is_imu) e.arrival = from_msg_time(e.pose.header().stamp()) + from_seconds(delay_s);
+    }
+    std::stable_sort(s.events.begin(), s.events.end(), [](const Event& a, const Event& b) {
+      return a.arrival != b.arrival ? a.arrival < b.arrival : a.order < b.order;
+    });
+    return s;
+  };
+  const Stream soon = arriving_after(0.002), late = arriving_after(0.045);
+  auto outputs = [&](const Stream& s, double apply_delay_s) {
+    EskfConfig c = config_for(imu);
+    c.lidar.apply_delay_s = apply_delay_s;
+    Eskf f(c);
+    start_at_truth(f, log, s.imu.front());
+    std::vector<Eigen::Vector3d> out;
+    for (const Event& e : s.events) {
+      feed(f, e);
+      if (e.is_imu && f.started()) out.push_back(f.state().p);
+    }
+    EXPECT_EQ(f.counters().lidar_after_apply_time, 0u);
+    EXPECT_GT(f.counters().lidar_accepted, 50u);
+    return out;
+  };
+  const auto a = outputs(soon, 0.05), b = outputs(late, 0.05);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "output " << i;
+  // Applied on arrival instead, the outputs between a pose's stamp and its arrival differ.
+  const auto c = outputs(soon, 0.0), d = outputs(late, 0.0);
+  ASSERT_EQ(c.size(), d.size());
+  double largest = 0.0;
+  for (size_t i = 0; i < c.size(); ++i) largest = std::max(largest, (c[i] - d[i]).norm());
+  EXPECT_GT(largest, 1e-4);
+}
+
 TEST(Eskf, PoseOlderThanTheHistoryIsRejectedAndCounted) {
   const sim::DriveLog log = drive(4.0);
   const sim::ImuSpec imu;

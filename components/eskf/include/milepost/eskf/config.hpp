@@ -46,6 +46,10 @@ struct LidarUpdateConfig {
   double min_angle_std_deg = 0.005;
   bool accept_degraded = true;         // use poses the localizer marks DEGRADED
   double max_future_s = 0.5;           // a pose ahead of the newest IMU sample waits at most this
+  // 0: a pose is applied when it arrives. Above 0: a pose stamped t is applied with the IMU sample
+  // that reaches t + apply_delay_s (or on arrival, if later), so which outputs carry it does not
+  // depend on how long the localizer took: a replay paced to this delay reproduces an offline run.
+  double apply_delay_s = 0.0;
 
   static void describe(config::Schema<LidarUpdateConfig>& s);
 };
@@ -80,7 +84,7 @@ struct StatusConfig {
 struct EskfConfig {
   bool estimate_gyro_bias = true;
   bool estimate_accel_bias = true;
-  double history_s = 1.0;              // IMU and state history kept for delayed LiDAR poses
+  double history_s = 2.0;              // IMU and state history kept for delayed LiDAR poses
   ImuNoiseConfig imu;
   LidarUpdateConfig lidar;
   BootstrapConfig bootstrap;

@@ -46,6 +46,7 @@ struct EskfCounters {
   uint64_t lidar_rejected_status = 0;      // the localizer said LOST (or DEGRADED, if not accepted)
   uint64_t lidar_rejected_duplicate = 0;   // a second pose with the same stamp
   uint64_t lidar_before_start = 0;         // before the start (kept for it if use_lidar_pose)
+  uint64_t lidar_after_apply_time = 0;     // arrived after its stamp + lidar.apply_delay_s (applied at once)
   uint64_t delayed_updates = 0;            // updates that rewound the history
   uint64_t replayed_imu_steps = 0;
   uint64_t gnss_received = 0;
@@ -133,6 +134,8 @@ class Eskf {
   void apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P);
   void set_outcome(PoseMeasurement& m, Outcome o);
   void trim();
+  bool use_pose(const PoseMeasurement& m);
+  void release_held_poses(TimeNs t);
   bool try_bootstrap(TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
   std::optional<Matrix6d> measurement_covariance(const msg::LidarPose& pose, const Eigen::Matrix3d& R) const;
   TimeNs last_accepted_time() const;
@@ -152,6 +155,7 @@ class Eskf {
   int utm_zone_ = 0;
   std::deque<Fix> fixes_;
   std::deque<PoseMeasurement> start_poses_;
+  std::deque<PoseMeasurement> held_;  // waiting for their apply time, by stamp
 };
 
 }  // namespace milepost::eskf
