@@ -49,6 +49,11 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       Prior prior;
       if (!history.at(stamp, in.localizer.max_prior_extrapolation_s, &prior)) {
         ++st.scans_without_prior;
+        fill_unlocalized_lidar_pose(cloud.header(), msg::REASON_NO_PRIOR, localizer.mode(), 0, &lidar_pose);
+        out.write(topics::kLidarPose, std::max(stamp, history.newest()), lidar_pose);
+        ++st.lidar_poses;
+        ++st.lidar_lost;
+        filter.on_lidar_pose(lidar_pose);
         pending.pop_front();
         continue;
       }
@@ -100,6 +105,11 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       ++st.scans;
       if (!filter.started()) {  // no prior yet, as for the node
         ++st.scans_without_prior;
+        fill_unlocalized_lidar_pose(pending.back().header(), msg::REASON_NO_PRIOR, localizer.mode(), 0, &lidar_pose);
+        out.write(topics::kLidarPose, t, lidar_pose);
+        ++st.lidar_poses;
+        ++st.lidar_lost;
+        filter.on_lidar_pose(lidar_pose);
         pending.pop_back();
       }
     } else if (topic == topics::kGnss) {

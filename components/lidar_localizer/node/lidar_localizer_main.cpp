@@ -88,6 +88,9 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
       Prior prior;
       if (!history.at(stamp, cfg.max_prior_extrapolation_s, &prior)) {
         no_prior++;
+        fill_unlocalized_lidar_pose(cloud.header(), msg::REASON_NO_PRIOR, localizer.mode(), static_cast<uint64_t>(dropped.load()), &out);
+        if (pub->publish(out)) published++;
+        lost++;
         continue;
       }
       if (cfg.prior_source == "ground_truth") {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace milepost::lidar_localizer {
@@ -110,6 +111,26 @@ void fill_lidar_pose(const LocalizationResult& r, const Prior& prior, const msg:
   out->optimization_ms(r.times.optimization_ms);
   out->sampling_ms(r.times.sampling_ms);
   out->total_ms(r.times.total_ms);
+  out->dropped_scans(dropped_scans);
+}
+
+void fill_unlocalized_lidar_pose(const msg::Header& scan_header, msg::StatusReason reason, Mode mode, uint64_t dropped_scans,
+                                 msg::LidarPose* out) {
+  *out = msg::LidarPose{};
+  out->header().stamp(scan_header.stamp());
+  out->header().frame_id("utm");
+  out->header().seq(scan_header.seq());
+  const double none = std::numeric_limits<double>::quiet_NaN();  // no pose: not a position at the origin
+  for (msg::Pose* p : {&out->pose(), &out->prior()}) {
+    p->position().x(none);
+    p->position().y(none);
+    p->position().z(none);
+    p->orientation().w(1.0);
+  }
+  for (double& c : out->covariance()) c = none;
+  out->status(msg::STATUS_LOST);
+  out->reason(reason);
+  out->mode(mode == Mode::Fused ? msg::MODE_FUSED : mode == Mode::NdtOnly ? msg::MODE_NDT_ONLY : msg::MODE_INTENSITY_ONLY);
   out->dropped_scans(dropped_scans);
 }
 

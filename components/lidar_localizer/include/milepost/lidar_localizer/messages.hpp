@@ -22,6 +22,11 @@ Eigen::Quaterniond quaternion_from_rpy(double roll, double pitch, double yaw);
 
 void fill_lidar_pose(const LocalizationResult& r, const Prior& prior, const msg::Header& scan_header, uint64_t dropped_scans,
                      msg::LidarPose* out);
+// A scan that was not localized (no prior yet): LOST with the reason and NaN for the pose and
+// covariance, so every scan has its LidarPose and a reader can tell a scan the localizer passed
+// over from one it never saw.
+void fill_unlocalized_lidar_pose(const msg::Header& scan_header, msg::StatusReason reason, Mode mode, uint64_t dropped_scans,
+                                 msg::LidarPose* out);
 
 struct TruthSample {
   TimeNs t = 0;
