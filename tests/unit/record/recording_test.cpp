@@ -192,6 +192,26 @@ TEST_F(ReplaySelectionTest, ReliableOverrideAndRecordedQos) {
   EXPECT_TRUE(ReplaySource({file_}, sel).topics()[0].qos.reliable);
 }
 
+// The replayer's pacing matches answers to scans by header stamp, from the bytes alone.
+TEST(Replay, HeaderStampIsReadFromAnyMessagesBytes) {
+  msg::LidarPose pose;
+  pose.header().stamp().sec(1700604801);
+  pose.header().stamp().nanosec(100000000);
+  pose.header().frame_id("utm");
+  EXPECT_EQ(header_stamp_of(msg::serialize(pose)), std::optional<int64_t>(1700604801100000000LL));
+  msg::PointCloud cloud;
+  cloud.header().stamp().sec(-2);
+  cloud.header().stamp().nanosec(5);
+  EXPECT_EQ(header_stamp_of(msg::serialize(cloud)), std::optional<int64_t>(-1999999995LL));
+  // Big-endian CDR, written by hand: encapsulation 00 00, sec 1, nanosec 2.
+  const std::vector<uint8_t> be = {0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 2};
+  EXPECT_EQ(header_stamp_of(be), std::optional<int64_t>(1000000002LL));
+  EXPECT_FALSE(header_stamp_of({0, 1, 0, 0, 1, 0}).has_value()) << "too short";
+  EXPECT_FALSE(header_stamp_of({0, 7, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}).has_value()) << "not XCDR1";
+  const std::vector<uint8_t> bad_ns = {0, 1, 0, 0, 0, 0, 0, 0, 0xff, 0xff, 0xff, 0xff};
+  EXPECT_FALSE(header_stamp_of(bad_ns).has_value()) << "nanoseconds beyond a second";
+}
+
 TEST(Replay, RemapSyntaxAndRos2TypeNames) {
   EXPECT_EQ(parse_remap("/a:=/b"), (std::pair<std::string, std::string>{"/a", "/b"}));
   EXPECT_THROW(parse_remap("/a=/b"), std::invalid_argument);

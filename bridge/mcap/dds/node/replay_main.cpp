@@ -11,9 +11,11 @@
 #include <deque>
 #include <iomanip>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "milepost/common/node_main.hpp"
+#include "milepost/common/topics.hpp"
 #include "milepost/record/replay.hpp"
 
 namespace milepost::record {
@@ -31,6 +33,14 @@ struct ReplayConfig {
   double start_delay_s = 0.0;
   std::string qos = "recorded";
   double progress_period_s = 5.0;
+  // Pacing: each message of pace_topic waits for its answer (a sample with its header stamp) on
+  // pace_response_topic before anything recorded pace_hold_s or more after it is played, and the
+  // clock then resumes where it stopped. The downstream then sees the same inputs in the same
+  // order whatever the machine's speed: a replay that reproduces an offline run.
+  std::string pace_topic;
+  std::string pace_response_topic = "/localization/lidar_pose";
+  double pace_hold_s = 0.05;
+  double pace_timeout_s = 10.0;
 
   static void describe(config::Schema<ReplayConfig>& s) {
     s.field("rate", &ReplayConfig::rate, "playback rate (1 = recorded timing; 0 = as fast as subscribers keep up)")
@@ -58,6 +68,15 @@ struct ReplayConfig {
         .range(0.0, 3600.0);
     s.field("qos", &ReplayConfig::qos, "writer QoS: as recorded, or reliable for every topic").one_of({"recorded", "reliable"});
     s.field("progress_period_s", &ReplayConfig::progress_period_s, "progress line period").range(0.1, 3600.0);
+    s.field("pace_topic", &ReplayConfig::pace_topic,
+            "recorded topic whose messages wait for an answer before later ones play (empty: no pacing)");
+    s.field("pace_response_topic", &ReplayConfig::pace_response_topic,
+            "topic of the answers (a topic of the contract; matched by header stamp)")
+        .check([](const std::string& t) { return find_topic(t) ? std::string() : "not a topic of the contract"; },
+               "a topic of the contract");
+    s.field("pace_hold_s", &ReplayConfig::pace_hold_s,
+            "recording time after a paced message from which messages wait for its answer, s").range(0.0, 10.0);
+    s.field("pace_timeout_s", &ReplayConfig::pace_timeout_s, "longest wait for one answer, s").range(0.01, 3600.0);
   }
 };
 
@@ -72,11 +91,32 @@ int replay(Node& node, const ReplayConfig& cfg, const std::vector<std::string>& 
   if (source.topics().empty()) throw std::runtime_error("the recording has no topic to play");
 
   std::vector<std::shared_ptr<Publisher<RawSample>>> writers;
+  size_t pace_index = SIZE_MAX;
   for (const auto& t : source.topics()) {
+    if (!cfg.pace_topic.empty() && t.recorded_topic == cfg.pace_topic) pace_index = writers.size();
     writers.push_back(node.advertise_raw(t.topic, t.dds_type, t.qos));
     LOG_INFO << "playing " << t.recorded_topic << (t.topic != t.recorded_topic ? " as " + t.topic : "") << " ["
              << t.dds_type << ", " << (t.qos.reliable ? "reliable" : "best-effort")
              << (t.qos.transient_local ? ", transient-local" : "") << "]";
+  }
+  // Answers to paced messages, by header stamp.
+  std::mutex answers_mutex;
+  std::condition_variable answers_cv;
+  std::set<int64_t> answers;
+  std::shared_ptr<Subscription<RawSample>> answer_reader;
+  Counter& pace_timeouts = node.counter("pace timeouts");
+  if (!cfg.pace_topic.empty()) {
+    if (pace_index == SIZE_MAX) throw config::ConfigError("<config>", 0, "pace_topic", "'" + cfg.pace_topic + "' is not in the recording");
+    const TopicSpec* spec = find_topic(cfg.pace_response_topic);
+    answer_reader = node.subscribe_raw(cfg.pace_response_topic, spec->type, qos_spec(spec->qos),
+                                       [&](const RawSample& s, const ReceiveInfo&) {
+                                         const std::optional<int64_t> stamp = header_stamp_of(s.data);
+                                         if (!stamp) return;
+                                         std::lock_guard<std::mutex> lock(answers_mutex);
+                                         answers.insert(*stamp);
+                                         answers_cv.notify_all();
+                                       });
+    LOG_INFO << "pacing: " << cfg.pace_topic << " waits for " << cfg.pace_response_topic << " (hold " << cfg.pace_hold_s << " s)";
   }
   if (cfg.wait_for_subscribers) {
     for (size_t i = 0; i < writers.size(); ++i) {
@@ -142,6 +182,12 @@ int replay(Node& node, const ReplayConfig& cfg, const std::vector<std::string>& 
   std::thread player([&] {
     RawSample sample;
     bool new_pass = true;
+    struct Awaited {
+      uint64_t log_time;
+      int64_t stamp;
+    };
+    std::deque<Awaited> awaited;  // paced messages without an answer yet, oldest first
+    const uint64_t hold_ns = static_cast<uint64_t>(std::llround(cfg.pace_hold_s * 1e9));
     auto wall_start = std::chrono::steady_clock::now();
     const uint64_t t0 = source.start_time();
     for (;;) {
@@ -176,6 +222,26 @@ int replay(Node& node, const ReplayConfig& cfg, const std::vector<std::string>& 
         if (cfg.rate == 0) wall_start = std::chrono::steady_clock::now();
         new_pass = false;
       }
+      // Pacing: the oldest unanswered paced message holds back everything from its hold time on.
+      while (!stop && !awaited.empty() && item.log_time >= awaited.front().log_time + hold_ns) {
+        const auto wait_start = std::chrono::steady_clock::now();
+        std::unique_lock<std::mutex> lock(answers_mutex);
+        const bool answered = answers_cv.wait_for(lock, std::chrono::duration<double>(cfg.pace_timeout_s), [&] {
+          return stop || answers.count(awaited.front().stamp) > 0;
+        });
+        answers.erase(answers.begin(), answers.upper_bound(awaited.front().stamp));
+        lock.unlock();
+        if (!answered) {
+          pace_timeouts++;
+          LOG_WARN << "no answer on " << cfg.pace_response_topic << " for stamp " << awaited.front().stamp << " after "
+                   << cfg.pace_timeout_s << " s; playing on";
+        }
+        awaited.pop_front();
+        // The answer's readers (the next stage) get it over their own path; a moment for it to land.
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        wall_start += std::chrono::steady_clock::now() - wait_start;  // the recording's clock stood still
+      }
+      if (stop) break;
       if (cfg.rate > 0) {
         const auto due = wall_start + std::chrono::nanoseconds(static_cast<int64_t>((item.log_time - t0) / cfg.rate));
         // Sleep in slices so a stop request is honoured quickly.
@@ -198,6 +264,9 @@ int replay(Node& node, const ReplayConfig& cfg, const std::vector<std::string>& 
       }
       published++;
       position_ns = item.log_time - t0;
+      if (item.topic == pace_index) {
+        if (const std::optional<int64_t> stamp = header_stamp_of(sample.data)) awaited.push_back({item.log_time, *stamp});
+      }
     }
     // Let reliable readers receive the end of the recording before the writers go away.
     if (!stop) {

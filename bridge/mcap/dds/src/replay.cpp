@@ -28,6 +28,21 @@ std::string dds_type_of(const mcap::Channel& channel, const mcap::Schema* schema
   return name;
 }
 
+std::optional<int64_t> header_stamp_of(const std::vector<uint8_t>& d) {
+  // Encapsulation (00 00: CDR big-endian, 00 01: little-endian), then int32 sec, uint32 nanosec.
+  if (d.size() < 12 || d[0] != 0 || d[1] > 1) return std::nullopt;
+  const bool little = d[1] == 1;
+  auto u32 = [&](size_t at) {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= static_cast<uint32_t>(d[at + (little ? i : 3 - i)]) << (8 * i);
+    return v;
+  };
+  const int64_t sec = static_cast<int32_t>(u32(4));
+  const uint32_t nsec = u32(8);
+  if (nsec >= 1000000000u) return std::nullopt;
+  return sec * 1000000000LL + nsec;
+}
+
 std::pair<std::string, std::string> parse_remap(const std::string& text) {
   const auto p = text.find(":=");
   if (p == std::string::npos || p == 0 || p + 2 >= text.size()) {

@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,10 @@ struct ReplaySelection {
 // The DDS type a channel is published under: its recorded dds_type, else its schema name
 // (ROS 2 "pkg/msg/Name" becomes "pkg::msg::dds_::Name_"). Empty when neither says.
 std::string dds_type_of(const mcap::Channel& channel, const mcap::Schema* schema);
+
+// The header stamp of a serialized milepost message (every type begins with a Header, whose
+// first field is the stamp), in ns; nullopt when the bytes are too short or not XCDR1.
+std::optional<int64_t> header_stamp_of(const std::vector<uint8_t>& serialized);
 
 // "from:=to" -> {from, to}; throws std::invalid_argument for anything else.
 std::pair<std::string, std::string> parse_remap(const std::string& text);
