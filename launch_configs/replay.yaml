@@ -4,6 +4,12 @@
 #   MILEPOST_REPLAY_INPUT=clip/test.mcap MILEPOST_REPLAY_MAP=clip/map MILEPOST_REPLAY_OUTPUT=run.mcap \
 #     milepost-launch launch_configs/replay.yaml [--set replayer.rate=0.5]
 # The recording then scores with milepost-eval and compares with milepost-offline's.
+# Reproducible by default: the replayer holds the recording from 50 ms after each scan until that
+# scan's LiDAR pose is out, and the ESKF applies each pose with the IMU sample 50 ms after its
+# stamp, so the outputs are those of
+#   milepost-offline ... --set eskf.lidar.apply_delay_s=0.05
+# whatever the machine's speed. For timing as deployed (poses applied on arrival, scans dropped
+# when the localizer falls behind): --set replayer.pace_topic= --set eskf.lidar.apply_delay_s=0
 stop_timeout_s: 5
 processes:
   - name: recorder
@@ -17,12 +23,13 @@ processes:
   - name: eskf
     executable: milepost-eskf
     config: eskf.yaml
+    set: {lidar.apply_delay_s: 0.05}
   - name: control_ekf
     executable: milepost-control-ekf
     config: control_ekf.yaml
   - name: replayer
     executable: milepost-replay
     args: ["${env:MILEPOST_REPLAY_INPUT:-test.mcap}", --name, replayer]
-    set: {rate: "${env:MILEPOST_REPLAY_RATE:-1}"}
+    set: {rate: "${env:MILEPOST_REPLAY_RATE:-1}", pace_topic: /sensors/lidar/points, pace_hold_s: 0.05}
     start_delay_s: 3
     required: true

@@ -36,6 +36,8 @@ const std::string kSrc = MILEPOST_SOURCE_DIR;
 struct Pose {
   Eigen::Vector3d p;
   double yaw;
+  uint64_t dropped_scans = 0;
+  int status = 0;
 };
 
 std::map<TimeNs, Pose> lidar_poses(const std::string& path) {
@@ -50,7 +52,22 @@ std::map<TimeNs, Pose> lidar_poses(const std::string& path) {
     const Eigen::Quaterniond qq(q.w(), q.x(), q.y(), q.z());
     const Eigen::Matrix3d R = qq.toRotationMatrix();
     out[from_msg_time(m.header().stamp())] = {{m.pose().position().x(), m.pose().position().y(), m.pose().position().z()},
-                                              std::atan2(R(1, 0), R(0, 0))};
+                                              std::atan2(R(1, 0), R(0, 0)), m.dropped_scans(), static_cast<int>(m.status())};
+    return true;
+  });
+  return out;
+}
+
+std::map<TimeNs, Pose> outputs(const std::string& path) {
+  std::map<TimeNs, Pose> out;
+  mcap::IndexedReader reader(path);
+  mcap::ReadMessagesOptions opt;
+  opt.topics = {topics::kOutput};
+  msg::LocalizationOutput m;
+  reader.read_messages(opt, [&](const mcap::MessageView& v) {
+    msg::deserialize(v.message.data, m, "output");
+    out[from_msg_time(m.header().stamp())] = {{m.pose().position().x(), m.pose().position().y(), m.pose().position().z()},
+                                              m.heading()};
     return true;
   });
   return out;
@@ -81,7 +98,8 @@ class ReplayPipelineTest : public ::testing::Test {
   static std::vector<std::string> offline(const std::string& out) {
     return {kBin + "/milepost-offline", "--input", path("test.mcap"), "--map", path("map"), "--out", out,
             "--localizer-config", kSrc + "/launch_configs/demo/lidar_localizer.yaml", "--eskf-config",
-            kSrc + "/launch_configs/eskf.yaml", "--control-ekf-config", kSrc + "/launch_configs/control_ekf.yaml"};
+            kSrc + "/launch_configs/eskf.yaml", "--control-ekf-config", kSrc + "/launch_configs/control_ekf.yaml",
+            "--set", "eskf.lidar.apply_delay_s=0.05"};  // as launch_configs/replay.yaml runs the ESKF
   }
   static fs::path dir_;
 };
@@ -104,7 +122,7 @@ TEST_F(ReplayPipelineTest, FiveProcessesAgreeWithTheOfflineRunner) {
     ASSERT_EQ(run(offline(path("offline_a.mcap")), path("offline_a.log")), 0) << read_file(path("offline_a.log"));
   }
   const std::vector<std::string> env = {"MILEPOST_REPLAY_INPUT=" + path("test.mcap"), "MILEPOST_REPLAY_MAP=" + path("map"),
-                                        "MILEPOST_REPLAY_OUTPUT=" + path("run.mcap"), "MILEPOST_REPLAY_RATE=0.5",
+                                        "MILEPOST_REPLAY_OUTPUT=" + path("run.mcap"), "MILEPOST_REPLAY_RATE=1",
                                         "MILEPOST_DOMAIN_ID=" + std::to_string(testing::unique_domain(150))};
   ASSERT_EQ(run({kBin + "/milepost-launch", kSrc + "/launch_configs/replay.yaml"}, path("launch.log"), 300, env), 0)
       << read_file(path("launch.log"));
@@ -115,26 +133,44 @@ TEST_F(ReplayPipelineTest, FiveProcessesAgreeWithTheOfflineRunner) {
   const auto live = lidar_poses(path("run.mcap"));
   const auto off = lidar_poses(path("offline_a.mcap"));
   ASSERT_GT(live.size(), 20u);
-  // The five processes see the same data in another timing: a LiDAR pose reaches the ESKF after
-  // some IMU samples, and the node's tiles arrive from a background loader, so the next scan's prior
-  // (the grid's centre) and window can differ, and the pose sampling answers to a fraction of its
-  // 5 cm grid step. Measured: median 0.8-1.5 cm, max 8-9 cm, yaw 0.005-0.013 deg. Hence the bounds
-  // below, which a wiring fault (metres, or scans missing) would break.
+  // The replay is paced (each scan's pose is out before the recording plays on past 50 ms after
+  // it) and the ESKF applies each pose 50 ms after its stamp: the five processes see the inputs
+  // the offline runner sees, in the same order, so they compute the same numbers.
+  EXPECT_EQ(live.size(), off.size()) << "every scan has its pose, live and offline";
+  EXPECT_EQ(live.rbegin()->second.dropped_scans, 0u) << "a paced replay drops no scan";
   std::vector<double> d_m;
   double worst_deg = 0.0;
   for (const auto& [t, p] : live) {
     auto it = off.find(t);
-    if (it == off.end()) continue;
+    ASSERT_NE(it, off.end()) << "scan " << t << " has no offline pose";
+    EXPECT_EQ(p.status, it->second.status) << "scan " << t;
+    if (!p.p.allFinite() || !it->second.p.allFinite()) {  // not localized (no prior yet): both
+      EXPECT_EQ(p.p.allFinite(), it->second.p.allFinite()) << "scan " << t;
+      continue;
+    }
     d_m.push_back((p.p - it->second.p).head<2>().norm());
     worst_deg = std::max(worst_deg, std::abs(std::remainder(p.yaw - it->second.yaw, 2 * M_PI)) * 180.0 / M_PI);
   }
-  ASSERT_GT(d_m.size(), live.size() * 8 / 10) << "most live scans were localized offline too";
-  std::sort(d_m.begin(), d_m.end());
-  const double median = d_m[d_m.size() / 2], worst = d_m.back();
-  std::printf("%zu scans compared: median %.4f m, max %.4f m, yaw max %.4f deg\n", d_m.size(), median, worst, worst_deg);
-  EXPECT_LT(median, 0.03);
-  EXPECT_LT(worst, 0.10);
-  EXPECT_LT(worst_deg, 0.02);
+  ASSERT_GT(d_m.size(), 20u);
+  const double worst = *std::max_element(d_m.begin(), d_m.end());
+  std::printf("lidar poses, %zu scans compared: max %.3g m, yaw max %.3g deg\n", d_m.size(), worst, worst_deg);
+
+  const auto live_out = outputs(path("run.mcap")), off_out = outputs(path("offline_a.mcap"));
+  std::vector<double> o_m;
+  double o_deg = 0.0;
+  for (const auto& [t, p] : live_out) {
+    auto it = off_out.find(t);
+    if (it == off_out.end()) continue;
+    o_m.push_back((p.p - it->second.p).head<2>().norm());
+    o_deg = std::max(o_deg, std::abs(std::remainder(p.yaw - it->second.yaw, 2 * M_PI)) * 180.0 / M_PI);
+  }
+  ASSERT_GT(o_m.size(), live_out.size() * 9 / 10) << "the outputs have their offline counterparts";
+  const double o_worst = *std::max_element(o_m.begin(), o_m.end());
+  std::printf("outputs, %zu samples compared: max %.3g m, heading max %.3g deg\n", o_m.size(), o_worst, o_deg);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(worst_deg, 0.01);
+  EXPECT_LT(o_worst, 0.01);
+  EXPECT_LT(o_deg, 0.01);
 }
 
 }  // namespace
