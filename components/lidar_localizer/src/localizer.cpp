@@ -34,6 +34,18 @@ uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of the pair: per-scan seed
 
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
+// At most n of the points, an even stride through them (the samples are in spatial order: a
+// prefix would be one side of the vehicle).
+BodyPoints every_nth(const BodyPoints& in, size_t n) {
+  if (in.size() <= n) return in;
+  BodyPoints out;
+  for (size_t i = 0; i < n; ++i) {
+    const size_t j = i * in.size() / n;
+    out.push_back(in.x[j], in.y[j], in.z[j], in.intensity[j]);
+  }
+  return out;
+}
+
 }  // namespace
 
 LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::TileGrid& grid, TileSource tiles)
@@ -261,10 +273,12 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
     // Coarse to fine: the wide grid, then one a third its size, each centred on the best
     // hypothesis of the one before (a wide grid can hold several modes: the best, not the mean).
     PoseGridConfig pass = config_.initialization_grid;
+    const BodyPoints wide_ndt = every_nth(use_ndt, static_cast<size_t>(config_.initialization_ndt_points));
+    const BodyPoints wide_int = every_nth(use_int, static_cast<size_t>(config_.initialization_intensity_points));
     for (int level = 0; level < 2; ++level) {
       PoseGrid wide(pass, center, heading);
-      scorer_.score(map, wide, out.optimization.attitude, use_ndt, use_int, config_.scoring, &costs);
-      PointCounts counts{static_cast<uint32_t>(use_ndt.size()), static_cast<uint32_t>(use_int.size()), 0, 0};
+      scorer_.score(map, wide, out.optimization.attitude, wide_ndt, wide_int, config_.scoring, &costs);
+      PointCounts counts{static_cast<uint32_t>(wide_ndt.size()), static_cast<uint32_t>(wide_int.size()), 0, 0};
       const Posterior p = decide(wide, costs, counts, mode_, config_.posterior);
       const size_t per_yaw = static_cast<size_t>(wide.n_lon()) * wide.n_lat();
       size_t best = p.chosen().best;

@@ -28,6 +28,10 @@ struct LocalizerConfig {
   // A first, wide pass when the prior is poor (the ESKF just started from GNSS: about 1 m and a few
   // degrees): the same number of hypotheses over a larger range, whose mean centres the normal pass.
   PoseGridConfig initialization_grid{20, 20, 20, 3.0, 3.0, 5.0};
+  // Points the wide passes score (an even stride through each sample): they only have to find
+  // the mode, and over their range the fast kernels cost about seven times the normal pass's.
+  int initialization_ndt_points = 2000;
+  int initialization_intensity_points = 10000;
   ScoringConfig scoring;
   PosteriorConfig posterior;
   LocalMapConfig local_map;
@@ -137,6 +141,10 @@ void LocalizerConfig::describe(S& s) {
   s.section("optimization", &LocalizerConfig::optimization, "initial optimization of z, roll, pitch (Ceres LM)");
   s.section("grid", &LocalizerConfig::grid, "hypothesis grid of the pose sampling");
   s.section("initialization_grid", &LocalizerConfig::initialization_grid, "the wide first pass for a poor prior");
+  s.field("initialization_ndt_points", &LocalizerConfig::initialization_ndt_points, "NDT points of the wide passes")
+      .range(100, 100000);
+  s.field("initialization_intensity_points", &LocalizerConfig::initialization_intensity_points,
+          "intensity points of the wide passes").range(100, 1000000);
   s.section("scoring", &LocalizerConfig::scoring, "likelihood costs");
   s.section("posterior", &LocalizerConfig::posterior, "probabilities, covariance and status");
   s.section("local_map", &LocalizerConfig::local_map, "the map window around the vehicle");
