@@ -3,7 +3,10 @@
 # localizer, the ESKF and the Control EKF each run as their own DDS participant, exactly as on the
 # truck; the recorder writes their outputs to build/demo/run.mcap, which `make demo` then scores
 # with milepost-eval. The graph ends when the replay does (it is required).
-# `milepost-launch launch_configs/demo.yaml --set sensors.rate=0.5` slows the replay down.
+# Paced like replay.yaml (each scan's pose is out before the drive plays on past 50 ms after the
+# scan, and the ESKF applies each pose 50 ms after its stamp), so the table is the same on a slow
+# machine as on a fast one. `--set sensors.pace_topic= --set eskf.lidar.apply_delay_s=0` runs it
+# as deployed; `--set sensors.rate=0.5` slows the replay down.
 stop_timeout_s: 5
 processes:
   - name: recorder
@@ -19,6 +22,7 @@ processes:
   - name: eskf
     executable: milepost-eskf
     config: eskf.yaml
+    set: {lidar.apply_delay_s: 0.05}
     restart: on-failure
     max_restarts: 2
   - name: control_ekf
@@ -29,5 +33,6 @@ processes:
   - name: sensors
     executable: milepost-replay
     args: ["${LAUNCH_DIR}/../build/demo/clip/test.mcap", --name, sensors]
+    set: {pace_topic: /sensors/lidar/points, pace_hold_s: 0.05}
     start_delay_s: 3
     required: true

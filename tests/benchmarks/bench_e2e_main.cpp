@@ -285,6 +285,7 @@ int run(const cli::ArgParser& args) {
   const double timeout_s = args.get_double("timeout");
   if (!(timeout_s > 0.0)) throw cli::UsageError("--timeout must be positive, got " + args.get("timeout"));
   const bool cloud_reader = !args.has("no-cloud-reader");
+  const bool paced = args.has("paced");
 
   const std::string bin = args.get_optional("bin-dir").value_or(self_dir());
   const std::string launch = bin + "/milepost-launch";
@@ -355,8 +356,9 @@ int run(const cli::ArgParser& args) {
     } spinner{node, std::thread([&node] { node.spin(); })};
 
     const std::string load_before = load_average();
-    std::printf("running five processes (%s, replay rate %g, domain %lld%s)...\n", fs::path(launch_file).filename().c_str(),
-                rate, domain, cloud_reader ? "" : ", without the point-cloud reader");
+    std::printf("running five processes (%s, replay rate %g, domain %lld%s%s)...\n", fs::path(launch_file).filename().c_str(),
+                rate, domain, cloud_reader ? "" : ", without the point-cloud reader",
+                paced ? ", paced: each pose applied 50 ms after its scan" : ", as deployed: poses applied on arrival");
     std::fflush(stdout);
     const std::string log_file = (work / "launch.log").string();
     const std::vector<std::string> env = {"MILEPOST_REPLAY_INPUT=" + (clip / "test.mcap").string(),
@@ -366,7 +368,16 @@ int run(const cli::ArgParser& args) {
                                           "MILEPOST_DOMAIN_ID=" + std::to_string(domain)};
     const auto started = Clock::now();
     const double cpu_before = cpu_seconds();
-    child.pid = spawn_launcher({launch, launch_file}, env, log_file);
+    // replay.yaml is paced for reproducibility; latency as deployed is without it: poses applied on
+    // arrival, the replay at the recording's clock, scans dropped when the localizer falls behind.
+    std::vector<std::string> launch_argv = {launch, launch_file};
+    if (!paced) {
+      for (const char* s : {"replayer.pace_topic=", "eskf.lidar.apply_delay_s=0"}) {
+        launch_argv.push_back("--set");
+        launch_argv.push_back(s);
+      }
+    }
+    child.pid = spawn_launcher(launch_argv, env, log_file);
     if (child.pid <= 0) {
       throw std::runtime_error("cannot start " + launch);
     }
@@ -562,6 +573,7 @@ int main(int argc, char** argv) {
         .option("launch-file", "FILE", "the graph", src + "/launch_configs/replay.yaml")
         .flag("no-cloud-reader", "do not read /sensors/lidar/points (stages from the LiDAR pose on only): shows what the extra reader of the big topic costs")
         .flag("per-scan", "also print every scan's stages")
+        .flag("paced", "keep replay.yaml's pacing and 50 ms apply delay (reproducible; latency then includes the delay)")
         .option("json", "FILE", "also write the figures as JSON");
     if (!args.parse(argc, argv)) return 0;
     log::set_level(log::Level::Warn);
