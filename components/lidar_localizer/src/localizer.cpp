@@ -4,7 +4,7 @@
 
 #include <Eigen/Geometry>
 
-#include <sys/resource.h>
+#include <sched.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -56,13 +56,13 @@ LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::Til
   prefetcher_ = std::make_unique<Prefetcher>(*this);
 }
 
-// The next window, built on a thread of its own at low priority (nice 10, about a tenth of a core
-// against a busy one): it runs mostly where the scan's threads leave a core free (preprocessing and
-// the LM are single-threaded, and scans are 100 ms apart). SCHED_IDLE would starve on a loaded
-// machine. A scan that needs the window before it is done waits for it at normal priority.
+// The next window, built on a thread of its own under SCHED_IDLE: it runs only on a core nothing
+// else wants, where the scan's threads leave one free (preprocessing and the LM are
+// single-threaded, and scans are 100 ms apart). At nice 10 it took a tenth of a core from the pose
+// sampling, which showed as the scan-time p99. On a machine too loaded to leave it a core, a scan
+// entering the tile builds the window itself, or finishes a build under way at normal priority.
 // It also frees the windows the scan's thread has finished with (tens of MB each).
 struct LidarLocalizer::Prefetcher {
-  static constexpr int kNice = 10;
   struct Built {
     std::shared_ptr<const LocalMap> map;  // null when the build threw: the scan's path builds and reports
     size_t tiles = 0;
@@ -100,7 +100,7 @@ struct LidarLocalizer::Prefetcher {
       return std::nullopt;
     }
     if (building_) {
-      setpriority(PRIO_PROCESS, static_cast<id_t>(tid_), 0);  // needs CAP_SYS_NICE or RLIMIT_NICE; else it stays low
+      set_policy(SCHED_OTHER);
       if (waited) *waited = true;
     }
     wake_.wait(lock, [&] { return !building_; });
@@ -118,6 +118,12 @@ struct LidarLocalizer::Prefetcher {
   }
 
  private:
+  void set_policy(int policy) {  // best effort: a thread that cannot change stays as it is
+    sched_param p{};
+    p.sched_priority = 0;
+    sched_setscheduler(tid_, policy, &p);
+  }
+
   void run() {
     tid_ = static_cast<pid_t>(syscall(SYS_gettid));
     std::unique_lock<std::mutex> lock(mutex_);
@@ -137,7 +143,7 @@ struct LidarLocalizer::Prefetcher {
       pending_ = false;
       building_ = true;
       lock.unlock();
-      setpriority(PRIO_PROCESS, static_cast<id_t>(tid_), kNice);  // best effort: normal priority otherwise
+      set_policy(SCHED_IDLE);
       Built built;
       try {
         const auto tiles = owner_.window_tiles(center);
