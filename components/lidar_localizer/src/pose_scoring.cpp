@@ -174,8 +174,15 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
   const int threads = std::max(1, std::min(config.threads, n_yaw));
 
   // Placement of every point for every yaw (double, as the reference), then the lattice nodes.
-  std::vector<float> bx(n_ndt * n_yaw), by(n_ndt * n_yaw), bz(n_ndt * n_yaw);
-  std::vector<int32_t> row(n_int * n_yaw), col(n_int * n_yaw);
+  // Members, so a scan reuses the last one's pages (6 MB at the paper configuration) instead of
+  // faulting in new ones; every element is written below.
+  std::vector<float>& bx = place_x_;
+  std::vector<float>& by = place_y_;
+  std::vector<float>& bz = place_z_;
+  std::vector<int32_t>& row = place_row_;
+  std::vector<int32_t>& col = place_col_;
+  for (auto* v : {&bx, &by, &bz}) v->resize(n_ndt * n_yaw);
+  for (auto* v : {&row, &col}) v->resize(n_int * n_yaw);
   auto place_yaws = [&](int first) {
     for (int k = first; k < n_yaw; k += threads) {
       const Eigen::Matrix3d R = hypothesis_rotation(grid, att, k);

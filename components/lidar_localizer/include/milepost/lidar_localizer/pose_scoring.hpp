@@ -120,6 +120,8 @@ class PoseScorer {
   PhaseTimes times_;
   // The intensity layer resampled at the lattice nodes the points can reach, row by row.
   std::vector<float> lattice_mean_, lattice_weight_;
+  std::vector<float> place_x_, place_y_, place_z_;   // NDT points placed, per yaw
+  std::vector<int32_t> place_row_, place_col_;       // intensity points' lattice nodes, per yaw
 };
 
 }  // namespace milepost::lidar_localizer
