@@ -70,6 +70,7 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   ceres::Problem::Options po;
   po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.disable_all_safety_checks = true;
   ceres::Problem problem(po);
   ceres::CauchyLoss loss(config.loss_scale);
   // An even stride over the sample: the samplers return points in spatial order, so the first n
@@ -85,7 +86,7 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   result.attitude = {prior.z, prior.roll, prior.pitch};
   if (n == 0) return result;
   ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
+  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = config.max_iterations;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
