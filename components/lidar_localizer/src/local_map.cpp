@@ -22,8 +22,18 @@ int whole_ratio(double tile_size, double resolution, const char* what) {
 }  // namespace
 
 LocalMap::LocalMap(const std::vector<std::shared_ptr<const mapping::Tile>>& tiles, const mapping::TileGrid& grid,
-                   const mapping::TileIndex& center, double vehicle_z, const LocalMapConfig& config)
+                   const mapping::TileIndex& center, double vehicle_z, const LocalMapConfig& config, LocalMap* recycle)
     : config_(config), center_(center) {
+  if (recycle) {
+    voxel_ids_.swap(recycle->voxel_ids_);
+    voxels_.swap(recycle->voxels_);
+    voxels_.clear();
+    cells_.swap(recycle->cells_);
+    // Left empty (its vectors are this one's empty ones): every lookup answers "outside".
+    recycle->nx_ = recycle->ny_ = recycle->nz_ = 0;
+    recycle->cells_x_ = recycle->cells_y_ = 0;
+    recycle->occupied_cells_ = 0;
+  }
   if (config.tile_radius < 0 || config.tile_radius > 8) throw std::invalid_argument("LocalMap: tile_radius outside 0..8");
   const int span = 2 * config.tile_radius + 1;
   const mapping::TileIndex first{center.x - config.tile_radius, center.y - config.tile_radius};

@@ -61,7 +61,8 @@ LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::Til
 // single-threaded, and scans are 100 ms apart). At nice 10 it took a tenth of a core from the pose
 // sampling, which showed as the scan-time p99. On a machine too loaded to leave it a core, a scan
 // entering the tile builds the window itself, or finishes a build under way at normal priority.
-// It also frees the windows the scan's thread has finished with (tens of MB each).
+// It also takes back the window the scan's thread has finished with (tens of MB): the next build
+// writes into its arrays, since faulting in fresh pages slowed the scans running beside it.
 struct LidarLocalizer::Prefetcher {
   struct Built {
     std::shared_ptr<const LocalMap> map;  // null when the build threw: the scan's path builds and reports
@@ -128,15 +129,20 @@ struct LidarLocalizer::Prefetcher {
     tid_ = static_cast<pid_t>(syscall(SYS_gettid));
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
-      wake_.wait(lock, [&] { return stop_ || pending_ || !retired_.empty(); });
+      wake_.wait(lock, [&] { return stop_ || pending_ || retired_.size() > 1; });
       if (stop_) return;
-      if (!retired_.empty()) {
-        std::vector<std::shared_ptr<const LocalMap>> drop;
-        drop.swap(retired_);
+      if (retired_.size() > 1) {  // one is kept for its storage
+        std::vector<std::shared_ptr<const LocalMap>> drop(retired_.begin(), retired_.end() - 1);
+        retired_.erase(retired_.begin(), retired_.end() - 1);
         lock.unlock();
         drop.clear();
         lock.lock();
         continue;
+      }
+      std::shared_ptr<const LocalMap> storage;
+      if (!retired_.empty() && retired_.back().use_count() == 1) {
+        storage = std::move(retired_.back());
+        retired_.clear();
       }
       const mapping::TileIndex center = *wanted_;
       const double z = z_;
@@ -148,7 +154,9 @@ struct LidarLocalizer::Prefetcher {
       try {
         const auto tiles = owner_.window_tiles(center);
         built.tiles = tiles.size();
-        built.map = std::make_shared<const LocalMap>(tiles, owner_.grid_, center, z, owner_.config_.local_map);
+        // Every window is made non-const (make_shared<LocalMap>), so taking one back is legal.
+        LocalMap* reuse = storage ? const_cast<LocalMap*>(storage.get()) : nullptr;
+        built.map = std::make_shared<LocalMap>(tiles, owner_.grid_, center, z, owner_.config_.local_map, reuse);
       } catch (const std::exception&) {
         built.map.reset();
       }
@@ -205,7 +213,7 @@ const LocalMap& LidarLocalizer::window_for(const Prior& prior, LocalizationResul
       next = std::move(pre->map);
       *how = waited ? LocalizationResult::Window::PrefetchWaited : LocalizationResult::Window::Prefetched;
     } else {
-      next = std::make_shared<const LocalMap>(tiles, grid_, center, position.z(), config_.local_map);
+      next = std::make_shared<LocalMap>(tiles, grid_, center, position.z(), config_.local_map);
       *how = LocalizationResult::Window::Built;
     }
     prefetcher_->retire(std::move(local_map_));

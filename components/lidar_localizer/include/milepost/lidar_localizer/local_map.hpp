@@ -57,8 +57,11 @@ class LocalMap {
   // The window of (2 r + 1)^2 tiles centred on `center`; `tiles` are those of the window that the
   // map has (any order; missing tiles are empty). All tiles must share the grid's resolutions.
   // Throws std::invalid_argument when a tile disagrees with the others or a size is not a multiple.
+  // `recycle`: a window no longer in use whose arrays this one takes over (tens of MB written in
+  // place instead of freshly faulted in); it is left empty.
   LocalMap(const std::vector<std::shared_ptr<const mapping::Tile>>& tiles, const mapping::TileGrid& grid,
-           const mapping::TileIndex& center, double vehicle_z, const LocalMapConfig& config = {});
+           const mapping::TileIndex& center, double vehicle_z, const LocalMapConfig& config = {},
+           LocalMap* recycle = nullptr);
 
   const Eigen::Vector3d& origin() const { return origin_; }  // world (UTM) of local (0, 0, 0)
   const mapping::TileIndex& center() const { return center_; }
