@@ -200,35 +200,6 @@ void on_output(Measurement& m, const msg::LocalizationOutput& o, const ReceiveIn
   m.awaiting_output.erase(m.awaiting_output.begin(), end);
 }
 
-// The launcher with an empty signal mask (this process blocks SIGINT/SIGTERM for its watcher
-// thread, and a mask survives exec), its output into `log_file`.
-pid_t spawn_launcher(const std::vector<std::string>& argv, const std::vector<std::string>& extra_env,
-                     const std::string& log_file) {
-  std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
-  env.insert(env.end(), extra_env.begin(), extra_env.end());
-  std::vector<char*> args, envp;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  for (const auto& e : env) envp.push_back(const_cast<char*>(e.c_str()));
-  envp.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, args[0], &actions, &attr, args.data(), envp.data()) != 0) pid = -1;
-  posix_spawnattr_destroy(&attr);
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
 // Stops the graph if the benchmark leaves early (an error, or SIGINT).
 struct ChildGuard {
   pid_t pid = -1;
@@ -377,7 +348,7 @@ int run(const cli::ArgParser& args) {
         launch_argv.push_back(s);
       }
     }
-    child.pid = spawn_launcher(launch_argv, env, log_file);
+    child.pid = testing::spawn(launch_argv, env, log_file);
     if (child.pid <= 0) {
       throw std::runtime_error("cannot start " + launch);
     }

@@ -40,37 +40,36 @@ struct Pose {
   int status = 0;
 };
 
-std::map<TimeNs, Pose> lidar_poses(const std::string& path) {
+// Every message of `topic` in a recording, by header stamp, as `to_pose` makes it.
+template <typename T, typename F>
+std::map<TimeNs, Pose> read_poses(const std::string& path, const std::string& topic, F to_pose) {
   std::map<TimeNs, Pose> out;
   mcap::IndexedReader reader(path);
   mcap::ReadMessagesOptions opt;
-  opt.topics = {topics::kLidarPose};
-  msg::LidarPose m;
+  opt.topics = {topic};
+  T m;
   reader.read_messages(opt, [&](const mcap::MessageView& v) {
-    msg::deserialize(v.message.data, m, "lidar pose");
-    const auto& q = m.pose().orientation();
-    const Eigen::Quaterniond qq(q.w(), q.x(), q.y(), q.z());
-    const Eigen::Matrix3d R = qq.toRotationMatrix();
-    out[from_msg_time(m.header().stamp())] = {{m.pose().position().x(), m.pose().position().y(), m.pose().position().z()},
-                                              std::atan2(R(1, 0), R(0, 0)), m.dropped_scans(), static_cast<int>(m.status())};
+    msg::deserialize(v.message.data, m, topic);
+    out[from_msg_time(m.header().stamp())] = to_pose(m);
     return true;
   });
   return out;
 }
 
-std::map<TimeNs, Pose> outputs(const std::string& path) {
-  std::map<TimeNs, Pose> out;
-  mcap::IndexedReader reader(path);
-  mcap::ReadMessagesOptions opt;
-  opt.topics = {topics::kOutput};
-  msg::LocalizationOutput m;
-  reader.read_messages(opt, [&](const mcap::MessageView& v) {
-    msg::deserialize(v.message.data, m, "output");
-    out[from_msg_time(m.header().stamp())] = {{m.pose().position().x(), m.pose().position().y(), m.pose().position().z()},
-                                              m.heading()};
-    return true;
+Eigen::Vector3d position(const msg::Pose& p) { return {p.position().x(), p.position().y(), p.position().z()}; }
+
+std::map<TimeNs, Pose> lidar_poses(const std::string& path) {
+  return read_poses<msg::LidarPose>(path, topics::kLidarPose, [](const msg::LidarPose& m) {
+    const auto& q = m.pose().orientation();
+    const Eigen::Matrix3d R = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).toRotationMatrix();
+    return Pose{position(m.pose()), std::atan2(R(1, 0), R(0, 0)), m.dropped_scans(), static_cast<int>(m.status())};
   });
-  return out;
+}
+
+std::map<TimeNs, Pose> outputs(const std::string& path) {
+  return read_poses<msg::LocalizationOutput>(path, topics::kOutput, [](const msg::LocalizationOutput& m) {
+    return Pose{position(m.pose()), m.heading()};
+  });
 }
 
 int run(const std::vector<std::string>& argv, const std::string& log, int timeout_s = 600,
