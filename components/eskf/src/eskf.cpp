@@ -353,13 +353,13 @@ bool Eskf::on_gnss(const msg::GnssFix& fix) {
     ++counters_.gnss_rejected_invalid;
     return false;
   }
+  if (started()) {  // GNSS only bootstraps: no projection for a fix that is not used
+    ++counters_.gnss_after_start;
+    return false;
+  }
   UtmPoint utm;
   if (!to_utm(fix.latitude(), fix.longitude(), utm_zone_, &utm)) {
     ++counters_.gnss_rejected_invalid;
-    return false;
-  }
-  if (started()) {
-    ++counters_.gnss_after_start;
     return false;
   }
   utm_zone_ = utm.zone;
