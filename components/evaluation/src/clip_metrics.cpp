@@ -86,6 +86,7 @@ void EvaluationConfig::describe(config::Schema<EvaluationConfig>& s) {
   s.field("nees_confidence", &EvaluationConfig::nees_confidence,
           "probability of the per-frame NEES chi-square bound")
       .range(0.5, 0.9999);
+  s.field("from_first_ok", &EvaluationConfig::from_first_ok, "score from the first estimate with status OK on");
 }
 
 double wrap_angle(double rad) {
@@ -128,6 +129,12 @@ ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateS
   }
   std::stable_sort(estimates.begin(), estimates.end(),
                    [](const EstimateSample& a, const EstimateSample& b) { return a.stamp < b.stamp; });
+  if (config.from_first_ok) {
+    const auto first_ok = std::find_if(estimates.begin(), estimates.end(),
+                                       [](const EstimateSample& e) { return e.status == Status::Ok; });
+    m.before_first_ok = static_cast<uint64_t>(first_ok - estimates.begin());
+    estimates.erase(estimates.begin(), first_ok);
+  }
   std::map<int, double> bounds;  // dof -> chi-square quantile
   uint64_t within = 0;
   double normalized = 0.0, dof_sum = 0.0;
@@ -186,7 +193,7 @@ ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateS
     throw InputError("no estimate lies within the truth's time span (" + std::to_string(m.estimates) +
                      " estimates: " + std::to_string(m.outside_truth) + " outside the truth, " +
                      std::to_string(m.in_truth_gap) + " in truth gaps, " + std::to_string(m.rejected) +
-                     " rejected)");
+                     " rejected, " + std::to_string(m.before_first_ok) + " before the first OK)");
   }
   m.frames = out.frames.size();
   finish(m.lateral, m.frames);

@@ -146,7 +146,8 @@ std::string clip_table(const ClipReport& clip, const EvaluationConfig& config) {
   o << "clip " << clip.name << ": " << clip.estimate_topic << " (" << type_name(clip.estimate_type) << ") in "
     << clip.estimate_file << " against " << clip.truth_topic << " in " << clip.truth_file << "\n";
   o << "frames: " << m.frames << " evaluated of " << m.estimates << " estimates (" << m.outside_truth
-    << " outside the truth, " << m.in_truth_gap << " in truth gaps, " << m.rejected << " rejected); "
+    << " outside the truth, " << m.in_truth_gap << " in truth gaps, " << m.rejected << " rejected"
+    << (config.from_first_ok ? ", " + std::to_string(m.before_first_ok) + " before the first OK" : std::string()) << "); "
     << fixed(m.distance_m, 1) << " m, " << fixed(m.duration_s, 1) << " s\n\n";
   o << row("metric", "value", "threshold", "result");
   o << row("lateral RMSE (m)", fixed(m.lateral.rmse, 4), "", "");
@@ -236,6 +237,7 @@ std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig
     j.key("outside_truth").value(m.outside_truth);
     j.key("in_truth_gap").value(m.in_truth_gap);
     j.key("rejected").value(m.rejected);
+    j.key("before_first_ok").value(m.before_first_ok);
     j.key("failed_frames").value(m.failed_frames);
     j.key("fail_percent").value(m.fail_percent);
     axis_json(j, "lateral", m.lateral, "m");

@@ -99,8 +99,8 @@ int run(int argc, char** argv) {
           "  milepost-eval --summary runs/   # runs/<clip>/run.mcap (+ runs/<clip>/test.mcap)\n");
   if (!args.parse(argc, argv)) return 0;
 
-  const EvaluationConfig config = config::load<EvaluationConfig>(args.get_optional("config").value_or(""),
-                                                                 args.get_all("set"));
+  EvaluationConfig config = config::load<EvaluationConfig>(args.get_optional("config").value_or(""), args.get_all("set"));
+  if (args.has("from-first-ok")) config.from_first_ok = true;  // the same as --set from_first_ok=true
   if (args.has("print-config")) {
     for (const std::string& line : config::describe(config)) std::cout << line << "\n";
     return 0;
@@ -145,18 +145,6 @@ int run(int argc, char** argv) {
       const TruthTrajectory truth(read_truth(in.truth, r.truth_topic), from_seconds(config.max_truth_gap_s));
       EstimateStream stream = read_estimates(in.estimate, r.estimate_topic);
       r.estimate_type = stream.type;
-      if (args.has("from-first-ok")) {
-        TimeNs first_ok = std::numeric_limits<TimeNs>::max();
-        for (const auto& e : stream.samples) {
-          if (e.status == Status::Ok) first_ok = std::min(first_ok, e.stamp);
-        }
-        const size_t before = stream.samples.size();
-        stream.samples.erase(std::remove_if(stream.samples.begin(), stream.samples.end(),
-                                            [first_ok](const EstimateSample& e) { return e.stamp < first_ok; }),
-                             stream.samples.end());
-        std::cerr << in.estimate << ": " << (before - stream.samples.size())
-                  << " estimates before the first OK one are not scored\n";
-      }
       try {
         r.evaluation = evaluate_clip(truth, std::move(stream.samples), config);
       } catch (const InputError& e) {

@@ -186,6 +186,28 @@ TEST(ClipMetrics, EstimatesOutsideTheTruthAreExcludedAndCounted) {
   EXPECT_EQ(m.rejected, 2u);
 }
 
+TEST(ClipMetrics, FromFirstOkSkipsTheStartUpAndCountsIt) {
+  Road road;
+  const TruthTrajectory truth(road.samples(3.0));
+  std::vector<EstimateSample> est;
+  for (int i = 0; i <= 30; ++i) {
+    // A start-up 5 m off and LOST for 1 s, then a good estimate; one DEGRADED later stays in.
+    est.push_back(offset_estimate(road.sample(i * 0.1), i < 10 ? 5.0 : 0.0, 0.0));
+    est.back().status = i < 10 ? Status::Lost : i == 20 ? Status::Degraded : Status::Ok;
+  }
+  EvaluationConfig c;
+  c.from_first_ok = true;
+  const ClipMetrics m = evaluate_clip(truth, est, c).metrics;
+  EXPECT_EQ(m.before_first_ok, 10u);
+  EXPECT_EQ(m.frames, 21u);
+  EXPECT_NEAR(m.longitudinal.max_abs, 0.0, 1e-6);
+  EXPECT_EQ(m.status.degraded, 1u);
+  const ClipMetrics all = evaluate_clip(truth, est, {}).metrics;
+  EXPECT_EQ(all.before_first_ok, 0u);
+  EXPECT_EQ(all.frames, 31u);
+  EXPECT_NEAR(all.longitudinal.max_abs, 5.0, 1e-6);
+}
+
 TEST(ClipMetrics, NoOverlapWithTheTruthIsAnInputError) {
   Road road;
   const TruthTrajectory truth(road.samples(2.0));

@@ -36,6 +36,9 @@ struct EvaluationConfig {
   double max_truth_gap_s = 0.5;
   // Probability of the per-frame NEES bound (the chi-square quantile over the frame's dof).
   double nees_confidence = 0.95;
+  // Score from the first estimate with status OK on: a pipeline's start-up (the ESKF before its
+  // first LiDAR pose) is not its localization. The skipped estimates are counted.
+  bool from_first_ok = false;
 
   static void describe(config::Schema<EvaluationConfig>& s);
 };
@@ -96,6 +99,7 @@ struct ClipMetrics {
   uint64_t outside_truth = 0;   // stamps before or after the truth
   uint64_t in_truth_gap = 0;    // stamps inside a truth gap
   uint64_t rejected = 0;        // duplicate stamps, non-finite values
+  uint64_t before_first_ok = 0; // with from_first_ok: estimates before the first OK one
   uint64_t failed_frames = 0;
   double fail_percent = 0.0;
   AxisMetrics lateral, longitudinal, vertical;  // m
