@@ -8,7 +8,7 @@
 #include <milepost/msg/types.hpp>
 
 #include "milepost/mcap/indexed_reader.hpp"
-#include "milepost/record/recording.hpp"
+#include "milepost/record/replay.hpp"
 
 namespace milepost::control_ekf {
 namespace {
@@ -17,13 +17,6 @@ namespace {
 double seconds(const msg::Header& h, int64_t* base_sec) {
   if (*base_sec < 0) *base_sec = h.stamp().sec();
   return static_cast<double>(h.stamp().sec() - *base_sec) + 1e-9 * static_cast<double>(h.stamp().nanosec());
-}
-
-std::string channel_type(const mcap::MessageView& view) {
-  std::string type;
-  QosSpec qos;
-  if (record::parse_channel_metadata(view.channel.metadata, type, qos)) return type;
-  return view.schema ? view.schema->name : std::string();
 }
 
 struct Command {
@@ -43,7 +36,7 @@ std::vector<DriveSample> read_drive(const std::string& path, const DriveReadOpti
     ro.topics = {options.state_topic, options.command_topic};
     reader.read_messages(ro, [&](const mcap::MessageView& view) {
       const std::string& topic = view.channel.topic;
-      const std::string type = channel_type(view);
+      const std::string type = record::dds_type_of(view.channel, view.schema);
       const std::string what = path + ": a message on " + topic;
       if (topic == options.command_topic) {
         if (type != "milepost::msg::VehicleCommand") {
