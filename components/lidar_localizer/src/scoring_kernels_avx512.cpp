@@ -72,29 +72,39 @@ void ndt_yaw_avx512(const NdtYawInput& in) {
   }
 }
 
+// The rows of a hypothesis block are n_lat wide (20 at the paper's grid). They are scored in 8-
+// and 4-wide pieces: a 16-wide register with a masked tail spent 32 lanes on a 20-wide row, and
+// on CPUs that split 512-bit work in two 256-bit halves (AMD Zen 4) that is what it costs.
 void intensity_yaw_avx512(const IntensityYawInput& in) {
   const size_t hyp = static_cast<size_t>(in.n_lon) * in.n_lat;
   std::vector<float> acc(hyp + 16, 0.0f);
-  const __m512 bound = _mm512_set1_ps(in.bound);
-  const int full = in.n_lat / 16;
-  const __mmask16 tail = static_cast<__mmask16>((1u << (in.n_lat % 16)) - 1u);
+  const __m256 bound8 = _mm256_set1_ps(in.bound);
+  const __m128 bound4 = _mm_set1_ps(in.bound);
+  const int n8 = in.n_lat / 8 * 8, n4 = in.n_lat / 4 * 4;
   for (size_t i = 0; i < in.points; ++i) {
-    const __m512 intensity = _mm512_set1_ps(in.intensity[i]);
+    const float value = in.intensity[i];
+    const __m256 intensity8 = _mm256_set1_ps(value);
+    const __m128 intensity4 = _mm_set1_ps(value);
     for (int a = 0; a < in.n_lon; ++a) {
       const size_t base = static_cast<size_t>(in.row[i] + a) * in.cols + static_cast<size_t>(in.col[i]);
       const float* mean = in.lattice_mean + base;
       const float* weight = in.lattice_weight + base;
       float* row_acc = acc.data() + static_cast<size_t>(a) * in.n_lat;
       int c = 0;
-      for (; c < full; ++c) {
-        const __m512 d = _mm512_sub_ps(intensity, _mm512_loadu_ps(mean + 16 * c));
-        const __m512 cost = _mm512_min_ps(_mm512_mul_ps(_mm512_mul_ps(d, d), _mm512_loadu_ps(weight + 16 * c)), bound);
-        _mm512_storeu_ps(row_acc + 16 * c, _mm512_add_ps(_mm512_loadu_ps(row_acc + 16 * c), cost));
+      for (; c < n8; c += 8) {
+        const __m256 d = _mm256_sub_ps(intensity8, _mm256_loadu_ps(mean + c));
+        const __m256 cost = _mm256_min_ps(_mm256_mul_ps(_mm256_mul_ps(d, d), _mm256_loadu_ps(weight + c)), bound8);
+        _mm256_storeu_ps(row_acc + c, _mm256_add_ps(_mm256_loadu_ps(row_acc + c), cost));
       }
-      if (tail) {
-        const __m512 d = _mm512_sub_ps(intensity, _mm512_maskz_loadu_ps(tail, mean + 16 * c));
-        const __m512 cost = _mm512_min_ps(_mm512_mul_ps(_mm512_mul_ps(d, d), _mm512_maskz_loadu_ps(tail, weight + 16 * c)), bound);
-        _mm512_mask_storeu_ps(row_acc + 16 * c, tail, _mm512_add_ps(_mm512_maskz_loadu_ps(tail, row_acc + 16 * c), cost));
+      for (; c < n4; c += 4) {
+        const __m128 d = _mm_sub_ps(intensity4, _mm_loadu_ps(mean + c));
+        const __m128 cost = _mm_min_ps(_mm_mul_ps(_mm_mul_ps(d, d), _mm_loadu_ps(weight + c)), bound4);
+        _mm_storeu_ps(row_acc + c, _mm_add_ps(_mm_loadu_ps(row_acc + c), cost));
+      }
+      for (; c < in.n_lat; ++c) {
+        const float d = value - mean[c];
+        const float cost = (d * d) * weight[c];
+        row_acc[c] += cost < in.bound ? cost : in.bound;
       }
     }
     if ((i + 1) % kFoldEvery == 0 || i + 1 == in.points) fold(acc.data(), in.out, hyp);
