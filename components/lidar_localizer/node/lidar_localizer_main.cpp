@@ -81,10 +81,9 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
         pending.reset();
       }
       const TimeNs stamp = from_msg_time(cloud.header().stamp());
-      // Nothing from the prior source yet (the ESKF has not started): a short wait covers its first
-      // sample being on the way, rather than holding every scan before the start.
-      const double wait_s = history.newest() == 0 ? std::min(cfg.prior_wait_s, 0.02) : cfg.prior_wait_s;
-      const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+      // Also while the ESKF has published nothing: its first sample may be on the way, and a paced
+      // replay must see the prior an offline run sees.
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.prior_wait_s);
       while (history.newest() < stamp && std::chrono::steady_clock::now() < give_up) {
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
