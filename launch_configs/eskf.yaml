@@ -30,6 +30,8 @@ lidar:
   accept_degraded: true
   max_future_s: 0.5
   apply_delay_s: 0.0             # 0: a pose is applied on arrival; replay.yaml sets 0.05 (reproducible)
+  recover_after_rejections: 5    # agreeing gate rejections in a row that widen the covariance (0: never)
+  recover_spread_m: 0.3
 
 bootstrap:
   utm_zone: 0                   # 0: the standard zone of the first fix

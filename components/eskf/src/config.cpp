@@ -33,6 +33,10 @@ void LidarUpdateConfig::describe(config::Schema<LidarUpdateConfig>& s) {
   s.field("ungated_updates_after_start", &C::ungated_updates_after_start, "LiDAR poses accepted without the gate after a start").range(0, 1000);
   s.field("accept_degraded", &C::accept_degraded, "use poses the localizer marks DEGRADED");
   s.field("max_future_s", &C::max_future_s, "how far a pose may lead the newest IMU sample, s").range(0.0, 10.0);
+  s.field("recover_after_rejections", &C::recover_after_rejections,
+          "gate rejections in a row (agreeing) after which the filter widens its covariance and stops gating (0: never)")
+      .range(0, 1000);
+  s.field("recover_spread_m", &C::recover_spread_m, "how closely those rejected innovations must agree, m").range(0.01, 100.0);
   s.field("apply_delay_s", &C::apply_delay_s,
           "apply a pose with the IMU sample at its stamp plus this, s (0: on arrival; for reproducible replays)")
       .range(0.0, 1.0);

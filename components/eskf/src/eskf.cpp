@@ -63,6 +63,7 @@ std::vector<std::pair<std::string, uint64_t>> EskfCounters::named() const {
           {"lidar rejected duplicate", lidar_rejected_duplicate},
           {"lidar before start", lidar_before_start},
           {"lidar after apply time", lidar_after_apply_time},
+          {"lidar recoveries", lidar_recoveries},
           {"delayed updates", delayed_updates},
           {"replayed imu steps", replayed_imu_steps},
           {"gnss received", gnss_received},
@@ -91,6 +92,8 @@ void Eskf::reset() {
   fixes_.clear();
   start_poses_.clear();
   held_.clear();
+  rejected_innovations_.clear();
+  ungated_left_ = 0;
   accepted_before_history_.reset();
   bootstrap_source_ = BootstrapSource::None;
   start_t_ = 0;
@@ -211,9 +214,48 @@ void Eskf::set_outcome(PoseMeasurement& m, Outcome o) {
 }
 
 void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
-  if (!m.gated) m.gated = counters_.lidar_accepted >= static_cast<uint64_t>(std::max(0, config_.lidar.ungated_updates_after_start));
+  const bool first = !m.gated.has_value();  // later calls replay the history: same decisions
+  if (first) {
+    m.gated = counters_.lidar_accepted >= static_cast<uint64_t>(std::max(0, config_.lidar.ungated_updates_after_start));
+    const int k = config_.lidar.recover_after_rejections;
+    if (*m.gated && k > 0 && static_cast<int>(rejected_innovations_.size()) >= k) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& d : rejected_innovations_) mean += d / static_cast<double>(rejected_innovations_.size());
+      double spread = 0.0;
+      for (const auto& d : rejected_innovations_) spread = std::max(spread, (d - mean).norm());
+      if (spread <= config_.lidar.recover_spread_m) {
+        m.recovery = true;
+        ungated_left_ = std::max(1, config_.lidar.ungated_updates_after_start);
+        ++counters_.lidar_recoveries;
+      }
+    }
+    if (ungated_left_ > 0) {
+      m.gated = false;
+      --ungated_left_;
+    }
+  }
+  if (m.recovery) {
+    // Widen position, velocity and attitude by the innovation (a diagonal: P stays positive).
+    const Vector3d d = m.p - x.p;
+    const Vector3d theta = so3::log(m.R.transpose() * x.R);
+    for (int i = 0; i < 3; ++i) {
+      P(kP + i, kP + i) += d(i) * d(i);
+      P(kV + i, kV + i) += d(i) * d(i);  // as if the velocity were off by the drift over 1 s
+      P(kTheta + i, kTheta + i) += theta(i) * theta(i);
+    }
+  }
   const PoseUpdateResult r = update_pose(x, P, m.p, m.R, m.cov, *m.gated ? gate_nis_ : 0.0);
   set_outcome(m, r.accepted ? Outcome::Accepted : Outcome::Rejected);
+  if (first) {
+    if (r.accepted) {
+      rejected_innovations_.clear();
+    } else {
+      rejected_innovations_.push_back(r.innovation.head<3>());
+      while (static_cast<int>(rejected_innovations_.size()) > std::max(1, config_.lidar.recover_after_rejections)) {
+        rejected_innovations_.pop_front();
+      }
+    }
+  }
 }
 
 void Eskf::trim() {

@@ -162,6 +162,36 @@ TEST(Eskf, ApplyDelayMakesEveryOutputIndependentOfThePoseArrivalTime) {
   EXPECT_GT(largest, 1e-4);
 }
 
+// A filter started overconfident and 1 m off rejects every correct pose at the gate; after five
+// agreeing rejections it widens its covariance and takes them (the recovery), and without the
+// recovery it never does.
+TEST(Eskf, AgreeingRejectionsInARowRecoverAnOverconfidentFilter) {
+  const sim::DriveLog log = drive(8.0);
+  const sim::ImuSpec imu;
+  const Stream s = make_stream(log, imu, 9, 0.02, 0.04);
+  auto run_with = [&](int recover_after) {
+    EskfConfig c = config_for(imu);
+    c.lidar.ungated_updates_after_start = 0;
+    c.lidar.recover_after_rejections = recover_after;
+    Eskf f(c);
+    ErrorCovariance P = ErrorCovariance::Identity() * 1e-6;
+    NominalState x = truth_state(sim::interpolate(log.truth, s.imu.front().t));
+    x.p.x() += 1.0;
+    f.start(s.imu.front().t, x, P, s.imu.front().angular_velocity, s.imu.front().specific_force);
+    for (const Event& e : s.events) feed(f, e);
+    const NominalState truth = truth_state(sim::interpolate(log.truth, f.time()));
+    return std::make_pair((f.state().p - truth.p).norm(), f.counters());
+  };
+  const auto [error_on, on] = run_with(5);
+  EXPECT_EQ(on.lidar_recoveries, 1u);
+  EXPECT_EQ(on.lidar_rejected_gate, 5u);
+  EXPECT_LT(error_on, 0.1);
+  const auto [error_off, off] = run_with(0);
+  EXPECT_EQ(off.lidar_recoveries, 0u);
+  EXPECT_EQ(off.lidar_accepted, 0u) << "every pose refused by the gate";
+  EXPECT_GT(error_off, 0.5);
+}
+
 TEST(Eskf, PoseOlderThanTheHistoryIsRejectedAndCounted) {
   const sim::DriveLog log = drive(4.0);
   const sim::ImuSpec imu;

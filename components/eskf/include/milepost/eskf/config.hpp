@@ -50,6 +50,12 @@ struct LidarUpdateConfig {
   // that reaches t + apply_delay_s (or on arrival, if later), so which outputs carry it does not
   // depend on how long the localizer took: a replay paced to this delay reproduces an offline run.
   double apply_delay_s = 0.0;
+  // Recovery: after this many gate rejections in a row whose innovations agree (within
+  // recover_spread_m of their mean), the filter, not the localizer, is taken to be wrong (an
+  // overconfident covariance after a start from a poor GNSS course): the covariance is widened by
+  // the innovation and the next poses are applied without the gate, as after a start. 0: never.
+  int recover_after_rejections = 5;
+  double recover_spread_m = 0.3;
 
   static void describe(config::Schema<LidarUpdateConfig>& s);
 };

@@ -47,6 +47,7 @@ struct EskfCounters {
   uint64_t lidar_rejected_duplicate = 0;   // a second pose with the same stamp
   uint64_t lidar_before_start = 0;         // before the start (kept for it if use_lidar_pose)
   uint64_t lidar_after_apply_time = 0;     // arrived after its stamp + lidar.apply_delay_s (applied at once)
+  uint64_t lidar_recoveries = 0;           // covariance widened after agreeing gate rejections in a row
   uint64_t delayed_updates = 0;            // updates that rewound the history
   uint64_t replayed_imu_steps = 0;
   uint64_t gnss_received = 0;
@@ -123,6 +124,7 @@ class Eskf {
     Matrix6d cov;
     Outcome outcome = Outcome::Pending;
     std::optional<bool> gated;  // decided when first applied, kept when the history replays it
+    bool recovery = false;      // the first pose after agreeing rejections: widens the covariance
   };
   struct Fix {
     TimeNs t = 0;
@@ -156,6 +158,8 @@ class Eskf {
   std::deque<Fix> fixes_;
   std::deque<PoseMeasurement> start_poses_;
   std::deque<PoseMeasurement> held_;  // waiting for their apply time, by stamp
+  std::deque<Eigen::Vector3d> rejected_innovations_;  // position innovations of the rejections in a row
+  int ungated_left_ = 0;                              // poses still applied without the gate after a recovery
 };
 
 }  // namespace milepost::eskf
