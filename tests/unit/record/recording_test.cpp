@@ -136,7 +136,8 @@ TEST(RecordingWriter, FullQueueDropsAndCounts) {
 class ReplaySelectionTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    file_ = temp("replay_sel.mcap");
+    // One file per test: ctest runs the cases of this fixture as parallel processes.
+    file_ = temp(std::string("replay_sel_") + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".mcap");
     RecordingOptions o;
     o.output = file_;
     RecordingWriter w(o);
