@@ -9,6 +9,7 @@ function(milepost_gtest name)
   target_compile_definitions(${name} PRIVATE
     MILEPOST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     MILEPOST_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
   milepost_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES ${ARG_PROPERTIES})
 endfunction()

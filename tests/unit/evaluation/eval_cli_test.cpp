@@ -1,14 +1,11 @@
 // The milepost-eval executable on small recordings written here: table, JSON, plot, exit codes.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <milepost/msg/serialization.hpp>
 
-#include <array>
 #include <cmath>
 #include <cstdlib>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -20,6 +17,7 @@
 #include "milepost/mcap/writer.hpp"
 #include "milepost/record/recording.hpp"
 #include "synthetic_truth.hpp"
+#include "tool_run.hpp"
 
 namespace milepost::evaluation {
 namespace {
@@ -28,11 +26,7 @@ namespace fs = std::filesystem;
 using test::offset_estimate;
 using test::Road;
 
-struct ToolRun {
-  int code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using test_tools::ToolRun;
 
 // The number after `key` in a JSON text; NaN when the key is missing.
 double json_number(const std::string& json, const std::string& key) {
@@ -167,20 +161,7 @@ class EvalCliTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  ToolRun run(const std::string& args) const {
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(MILEPOST_BIN_DIR) + "/milepost-eval " + args + " 2>'" + err.string() + "'";
-    ToolRun r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (p == nullptr) return r;
-    std::array<char, 4096> buf{};
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(err);
-    return r;
-  }
+  ToolRun run(const std::string& args) const { return test_tools::run_tool("milepost-eval", args, dir_ / "stderr.txt"); }
   std::string q(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
   fs::path dir_;
 };

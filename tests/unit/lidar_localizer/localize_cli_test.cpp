@@ -1,9 +1,9 @@
 // `milepost-localize --scan` through the executable: a map imported with `milepost-map import` from
 // a synthetic road written as a PCD, one scan file localized in it, the JSON and the plot checked.
 #include "synthetic_scene.hpp"
+#include "tool_run.hpp"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/Geometry>
@@ -23,28 +23,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ToolRun {
-  int code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-ToolRun run_tool(const std::string& tool, const std::string& args, const fs::path& err_file) {
-  const std::string cmd = std::string(MILEPOST_BIN_DIR) + "/" + tool + " " + args + " 2>'" + err_file.string() + "'";
-  ToolRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
-  return r;
-}
-
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+using test_tools::run_tool;
+using test_tools::ToolRun;
+const auto q = test_tools::quoted;
 
 // PCD v0.7, DATA binary, fields x y z intensity as float.
 void write_pcd(const fs::path& path, const std::vector<std::array<float, 4>>& points) {

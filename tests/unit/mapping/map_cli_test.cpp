@@ -1,41 +1,24 @@
 // The milepost-map executable: build and info --verify on a synthetic drive, exit codes.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "milepost/mapping/manifest.hpp"
 #include "synthetic_drive.hpp"
+#include "tool_run.hpp"
 
 namespace milepost::mapping {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct ToolRun {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
+using test_tools::ToolRun;
+ToolRun run_tool(const std::string& args) { return test_tools::run_tool("milepost-map", args); }
 
-ToolRun run_tool(const std::string& args) {
-  const std::string cmd = std::string(MILEPOST_BIN_DIR) + "/milepost-map " + args + " 2>&1";
-  ToolRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+const auto q = test_tools::quoted;
 
 class MapCliTest : public ::testing::Test {
  protected:

@@ -1,17 +1,15 @@
 // `milepost-map import` and `milepost-map diff` through the executable.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "milepost/mapping/manifest.hpp"
 #include "point_cloud_test_files.hpp"
+#include "tool_run.hpp"
 
 namespace milepost::mapping {
 namespace {
@@ -20,25 +18,10 @@ namespace fs = std::filesystem;
 using test::CloudPoint;
 using test::FieldSpec;
 
-struct ToolRun {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
+using test_tools::ToolRun;
+ToolRun run_tool(const std::string& args) { return test_tools::run_tool("milepost-map", args); }
 
-ToolRun run_tool(const std::string& args) {
-  const std::string cmd = std::string(MILEPOST_BIN_DIR) + "/milepost-map " + args + " 2>&1";
-  ToolRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+const auto q = test_tools::quoted;
 
 // A 190 m x 10 m road with a wall along its north side, in a local frame: three 64 m tiles once
 // shifted to an origin that is a whole number of tiles. Coordinates are multiples of 2^-12 m, so

@@ -13,12 +13,10 @@
 #include <pcl/filters/voxel_grid_covariance.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <array>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -28,6 +26,7 @@
 #include "milepost/mapping/manifest.hpp"
 #include "milepost/mapping/map_builder.hpp"
 #include "milepost/mapping/point_cloud_file.hpp"
+#include "tool_run.hpp"
 
 namespace milepost::mapping {
 namespace {
@@ -132,19 +131,6 @@ Agreement compare(const std::map<std::array<int, 3>, OurVoxel>& ours,
   return a;
 }
 
-std::string run_tool(const std::string& args, int* code) {
-  const std::string cmd = std::string(MILEPOST_BIN_DIR) + "/milepost-map " + args + " 2>&1";
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int status = pclose(p);
-  *code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
-
 class NdtPclAgreementTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -165,10 +151,10 @@ class NdtPclAgreementTest : public ::testing::Test {
 
 TEST_F(NdtPclAgreementTest, ImportedScanVoxelsMatchPclWithTheAbsoluteFloorApplied) {
   ASSERT_GT(scan_.size(), 60000u);
-  int code = -1;
-  const std::string out = run_tool("import '" + scan_path() + "' --out '" + (dir_ / "map").string() + "'", &code);
-  ASSERT_EQ(code, 0) << out;
-  std::cout << out;
+  const test_tools::ToolRun run =
+      test_tools::run_tool("milepost-map", "import " + test_tools::quoted(scan_path()) + " --out " + test_tools::quoted(dir_ / "map"));
+  ASSERT_EQ(run.code, 0) << run.out;
+  std::cout << run.out;
   const MapManifest m = read_manifest((dir_ / "map").string());
   ASSERT_DOUBLE_EQ(m.tile_size, 64.0);
   std::vector<Tile> tiles;

@@ -1,36 +1,18 @@
 // The milepost-mcap executable: what it prints and its exit codes.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 
 #include "milepost/mcap/indexed_reader.hpp"
 #include "milepost/mcap/writer.hpp"
 #include "test_support.hpp"
+#include "tool_run.hpp"
 
 namespace milepost::mcap {
 namespace {
 
-struct ToolRun {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
+using test_tools::ToolRun;
+ToolRun run_tool(const std::string& args) { return test_tools::run_tool("milepost-mcap", args); }
 
-ToolRun run_tool(const std::string& args) {
-  const std::string cmd = std::string(MILEPOST_BIN_DIR) + "/milepost-mcap " + args + " 2>&1";
-  ToolRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+const auto q = test_tools::quoted;
 
 TEST(McapCli, InfoPrintsChannelsAndMessageCount) {
   const auto file = test::data_dir() / "conformance" / "TenMessages" / "TenMessages-ch-chx-mx-rch-rsh-st-sum.mcap";
