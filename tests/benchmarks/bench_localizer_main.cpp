@@ -67,45 +67,12 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 constexpr double kDeg = M_PI / 180.0;
 
-// One scan of the test drive with its ground truth and the noisy prior evaluate_drive gives it.
-struct DriveScan {
-  TimeNs stamp = 0;
-  RawScan scan;
-  TruthSample truth;
-  Prior prior;
-};
-
-// The scans evaluate_drive localizes (the first `max_scans` inside the ground truth), with the same
-// prior noise drawn in the same order, so the matchers below see the same inputs and priors.
-std::vector<DriveScan> read_drive_scans(const std::string& drive, size_t max_scans, const PriorNoise& pn) {
-  const TruthTrack truth(drive);
-  std::mt19937_64 rng(pn.seed);
-  std::normal_distribution<double> n01(0.0, 1.0);
+// The scans evaluate_drive localizes, with the same priors, so the matchers below see the same inputs.
+std::vector<DriveScan> read_drive_scans(const std::string& drive, size_t max_scans) {
+  DriveEvaluationOptions opt;
+  opt.max_scans = max_scans;
   std::vector<DriveScan> out;
-  mcap::IndexedReader reader(drive);
-  mcap::ReadMessagesOptions opt;
-  opt.topics = {topics::kLidarPoints};
-  msg::PointCloud cloud;
-  reader.read_messages(opt, [&](const mcap::MessageView& v) {
-    if (out.size() >= max_scans) return false;
-    msg::deserialize(v.message.data, cloud, "a " + topics::kLidarPoints + " message in " + drive);
-    DriveScan d;
-    d.stamp = from_msg_time(cloud.header().stamp());
-    if (!truth.at(d.stamp, &d.truth)) return true;
-    const Eigen::Vector3d rpy = roll_pitch_yaw(d.truth.orientation);
-    const double e_lon = pn.longitudinal_m * n01(rng), e_lat = pn.lateral_m * n01(rng), e_z = pn.vertical_m * n01(rng);
-    const double e_yaw = pn.yaw_deg * kDeg * n01(rng);
-    const double e_roll = pn.roll_pitch_deg * kDeg * n01(rng), e_pitch = pn.roll_pitch_deg * kDeg * n01(rng);
-    const Eigen::Vector2d fwd(std::cos(rpy.z()), std::sin(rpy.z())), left(-fwd.y(), fwd.x());
-    d.prior.position = d.truth.position;
-    d.prior.position.head<2>() += e_lon * fwd + e_lat * left;
-    d.prior.position.z() += e_z;
-    d.prior.roll = rpy.x() + e_roll;
-    d.prior.pitch = rpy.y() + e_pitch;
-    d.prior.yaw = wrap(rpy.z() + e_yaw);
-    d.prior.velocity_body = d.truth.velocity_body;
-    d.prior.angular_velocity_body = d.truth.angular_velocity_body;
-    d.scan = scan_from_msg(cloud);
+  for_each_drive_scan(drive, opt, [&](DriveScan& d) {
     out.push_back(std::move(d));
     return true;
   });
@@ -365,7 +332,7 @@ int run(int argc, char** argv) {
 
   const bool reference = !args.has("skip-reference"), pcl = !args.has("skip-pcl");
   if (reference || pcl) {
-    const std::vector<DriveScan> drive_scans = read_drive_scans(drive, scans, DriveEvaluationOptions{}.noise);
+    const std::vector<DriveScan> drive_scans = read_drive_scans(drive, scans);
     if (drive_scans.empty()) throw std::runtime_error(drive + ": no scan within the ground truth's time span");
     if (reference) bench_reference(map, drive_scans.front());
 #if MILEPOST_BENCH_WITH_PCL

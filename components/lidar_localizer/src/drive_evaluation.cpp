@@ -61,60 +61,71 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
   return s;
 }
 
-std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std::string& map_dir,
-                                       const LocalizerConfig& config, const DriveEvaluationOptions& options,
-                                       const std::function<void(const FrameError&, const LocalizationResult&)>& on_frame) {
+void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOptions& options,
+                         const std::function<bool(DriveScan&)>& on_scan) {
   const TruthTrack truth(drive_mcap);
-  DirectoryTileSource tiles(map_dir);
-  LidarLocalizer localizer(config, tiles.grid(), tiles);
   std::mt19937_64 rng(options.noise.seed);
   std::normal_distribution<double> n01(0.0, 1.0);
-
-  std::vector<FrameError> frames;
   mcap::IndexedReader reader(drive_mcap);
   mcap::ReadMessagesOptions opt;
   opt.topics = {topics::kLidarPoints};
   msg::PointCloud cloud;
-  size_t index = 0;
+  size_t index = 0, delivered = 0;
   TimeNs first = 0;
+  DriveScan d;
   reader.read_messages(opt, [&](const mcap::MessageView& v) {
-    if (options.max_scans > 0 && frames.size() >= options.max_scans) return false;
+    if (options.max_scans > 0 && delivered >= options.max_scans) return false;
     if (index++ % std::max<size_t>(options.stride, 1) != 0) return true;
     msg::deserialize(v.message.data, cloud, "a " + topics::kLidarPoints + " message in " + drive_mcap);
-    const TimeNs stamp = from_msg_time(cloud.header().stamp());
-    if (first == 0) first = stamp;
-    if (to_seconds(stamp - first) < options.skip_first_s) return true;
-    TruthSample gt;
-    if (!truth.at(stamp, &gt)) return true;
-    const Eigen::Vector3d rpy = roll_pitch_yaw(gt.orientation);
-    const Eigen::Matrix3d R = gt.orientation.toRotationMatrix();
+    d.stamp = from_msg_time(cloud.header().stamp());
+    if (first == 0) first = d.stamp;
+    if (to_seconds(d.stamp - first) < options.skip_first_s) return true;
+    if (!truth.at(d.stamp, &d.truth)) return true;
+    const Eigen::Vector3d rpy = roll_pitch_yaw(d.truth.orientation);
     const PriorNoise& pn = options.noise;
     // Noise drawn for every scan in the same order, so a run repeats.
-    const double e_lon = pn.longitudinal_m * n01(rng), e_lat = pn.lateral_m * n01(rng), e_z = pn.vertical_m * n01(rng);
-    const double e_yaw = pn.yaw_deg * M_PI / 180.0 * n01(rng);
+    d.prior_longitudinal = pn.longitudinal_m * n01(rng);
+    d.prior_lateral = pn.lateral_m * n01(rng);
+    const double e_z = pn.vertical_m * n01(rng);
+    d.prior_yaw = pn.yaw_deg * M_PI / 180.0 * n01(rng);
     const double e_roll = pn.roll_pitch_deg * M_PI / 180.0 * n01(rng), e_pitch = pn.roll_pitch_deg * M_PI / 180.0 * n01(rng);
-    Prior prior;
     const Eigen::Vector2d fwd(std::cos(rpy.z()), std::sin(rpy.z())), left(-fwd.y(), fwd.x());
-    prior.position = gt.position;
-    prior.position.head<2>() += e_lon * fwd + e_lat * left;
-    prior.position.z() += e_z;
-    prior.roll = rpy.x() + e_roll;
-    prior.pitch = rpy.y() + e_pitch;
-    prior.yaw = wrap(rpy.z() + e_yaw);
-    prior.velocity_body = gt.velocity_body;
-    prior.angular_velocity_body = gt.angular_velocity_body;
+    d.prior = Prior{};
+    d.prior.position = d.truth.position;
+    d.prior.position.head<2>() += d.prior_longitudinal * fwd + d.prior_lateral * left;
+    d.prior.position.z() += e_z;
+    d.prior.roll = rpy.x() + e_roll;
+    d.prior.pitch = rpy.y() + e_pitch;
+    d.prior.yaw = wrap(rpy.z() + d.prior_yaw);
+    d.prior.velocity_body = d.truth.velocity_body;
+    d.prior.angular_velocity_body = d.truth.angular_velocity_body;
+    d.scan = scan_from_msg(cloud);
+    ++delivered;
+    return on_scan(d);
+  });
+}
 
-    const LocalizationResult r = localizer.localize(scan_from_msg(cloud), prior, static_cast<uint64_t>(stamp));
+std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std::string& map_dir,
+                                       const LocalizerConfig& config, const DriveEvaluationOptions& options,
+                                       const std::function<void(const FrameError&, const LocalizationResult&)>& on_frame) {
+  DirectoryTileSource tiles(map_dir);
+  LidarLocalizer localizer(config, tiles.grid(), tiles);
+  std::vector<FrameError> frames;
+  for_each_drive_scan(drive_mcap, options, [&](DriveScan& d) {
+    const TruthSample& gt = d.truth;
+    const double truth_yaw = roll_pitch_yaw(gt.orientation).z();
+    const Eigen::Matrix3d R = gt.orientation.toRotationMatrix();
+    const LocalizationResult r = localizer.localize(std::move(d.scan), d.prior, static_cast<uint64_t>(d.stamp));
     FrameError f;
-    f.stamp_ns = stamp;
+    f.stamp_ns = d.stamp;
     const Eigen::Vector3d e = R.transpose() * (r.position - gt.position);
     f.longitudinal = e.x();
     f.lateral = e.y();
     f.vertical = e.z();
-    f.yaw = wrap(r.yaw - rpy.z());
-    f.prior_longitudinal = e_lon;
-    f.prior_lateral = e_lat;
-    f.prior_yaw = e_yaw;
+    f.yaw = wrap(r.yaw - truth_yaw);
+    f.prior_longitudinal = d.prior_longitudinal;
+    f.prior_lateral = d.prior_lateral;
+    f.prior_yaw = d.prior_yaw;
     // NEES over (x, y, yaw) in the reported pose's body frame.
     const Eigen::Vector2d dp = (r.position - gt.position).head<2>();
     const double c = std::cos(r.yaw), sn = std::sin(r.yaw);

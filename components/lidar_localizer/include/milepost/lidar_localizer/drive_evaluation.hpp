@@ -3,6 +3,7 @@
 // seeded noise (the stand-in for the ESKF in tests and calibration), and measures its error with
 // the conventions of DESIGN.md section 3.
 #include "milepost/lidar_localizer/localizer.hpp"
+#include "milepost/lidar_localizer/messages.hpp"
 
 #include <functional>
 #include <string>
@@ -25,6 +26,22 @@ struct DriveEvaluationOptions {
   size_t stride = 1;     // every n-th scan
   double skip_first_s = 0.0;
 };
+
+// One scan of a recorded drive with its ground truth and the noisy prior it is localized from.
+struct DriveScan {
+  TimeNs stamp = 0;
+  RawScan scan;
+  TruthSample truth;
+  Prior prior;
+  double prior_longitudinal = 0.0, prior_lateral = 0.0, prior_yaw = 0.0;  // the noise drawn, m, m, rad
+};
+
+// The scans evaluate_drive localizes (by `stride`, after `skip_first_s`, inside the ground truth,
+// at most `max_scans`), each with the prior noise drawn in the same order, so every caller sees
+// the same inputs and priors. `on_scan` returns false to stop. Throws std::runtime_error naming the
+// file on an unreadable drive.
+void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOptions& options,
+                         const std::function<bool(DriveScan&)>& on_scan);
 
 struct FrameError {
   int64_t stamp_ns = 0;
