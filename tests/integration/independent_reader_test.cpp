@@ -22,6 +22,7 @@
 
 #include <milepost/msg/serialization.hpp>
 
+#include "milepost/common/text.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/record/recording.hpp"
 #include "process_util.hpp"
@@ -40,28 +41,14 @@ const fs::path kJsDir = fs::path(MILEPOST_SOURCE_DIR) / "tests" / "js";
 // widens to, which is what the decoder returns), 64-bit integers as decimal strings (JSON
 // numbers stop being exact at 2^53), enums as their numeric value (the decoder reads uint32).
 
+// Shortest exact text (text::json_number keeps 9 digits, enough for a table but not exact).
 std::string json_number(double d) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, d);  // shortest text that reads back exactly
   return std::string(buf, r.ptr);
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
+using text::json_string;
 
 template <typename T>
 struct IsList : std::false_type {};
