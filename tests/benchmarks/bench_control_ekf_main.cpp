@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "milepost/common/time.hpp"
 #include "milepost/common/cli.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
 
@@ -16,8 +17,7 @@ using namespace milepost::control_ekf;
 
 msg::Header header(int64_t t) {
   msg::Header h;
-  h.stamp().sec(static_cast<int32_t>(t / 1000000000LL));
-  h.stamp().nanosec(static_cast<uint32_t>(t % 1000000000LL));
+  h.stamp(to_msg_time(t));
   h.frame_id("utm");
   return h;
 }

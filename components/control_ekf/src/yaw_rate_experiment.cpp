@@ -1,3 +1,4 @@
+#include "milepost/common/time.hpp"
 #include "milepost/control_ekf/yaw_rate_experiment.hpp"
 
 #include <algorithm>
@@ -50,8 +51,7 @@ class GaussMarkov {
 
 msg::Header header(sim::TimeNs t, uint64_t seq) {
   msg::Header h;
-  h.stamp().sec(static_cast<int32_t>(t / 1000000000LL));
-  h.stamp().nanosec(static_cast<uint32_t>(t % 1000000000LL));
+  h.stamp(to_msg_time(t));
   h.frame_id("utm");
   h.seq(seq);
   return h;

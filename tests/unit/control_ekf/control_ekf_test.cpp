@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "milepost/common/time.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
 
 namespace milepost::control_ekf {
@@ -16,8 +17,7 @@ constexpr TimeNs kT0 = 1700000000LL * 1000000000LL;
 
 msg::Header header(TimeNs t) {
   msg::Header h;
-  h.stamp().sec(static_cast<int32_t>(t / 1000000000LL));
-  h.stamp().nanosec(static_cast<uint32_t>(t % 1000000000LL));
+  h.stamp(to_msg_time(t));
   h.frame_id("utm");
   return h;
 }
