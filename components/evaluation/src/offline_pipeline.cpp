@@ -40,6 +40,16 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
   msg::LidarPose lidar_pose;
   TimeNs first = -1;
 
+  // A scan without a prior is answered LOST / NO_PRIOR, as the node answers it.
+  auto answer_without_prior = [&](const msg::Header& scan_header, TimeNs log_time) {
+    ++st.scans_without_prior;
+    fill_unlocalized_lidar_pose(scan_header, msg::REASON_NO_PRIOR, localizer.mode(), 0, &lidar_pose);
+    out.write(topics::kLidarPose, log_time, lidar_pose);
+    ++st.lidar_poses;
+    ++st.lidar_lost;
+    filter.on_lidar_pose(lidar_pose);
+  };
+
   // A scan is localized once the ESKF has passed its stamp, with the prior the node would get.
   auto localize_ready = [&](bool flush) {
     while (!pending.empty()) {
@@ -48,12 +58,7 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       if (!flush && history.newest() < stamp) return;
       Prior prior;
       if (!history.at(stamp, in.localizer.max_prior_extrapolation_s, &prior)) {
-        ++st.scans_without_prior;
-        fill_unlocalized_lidar_pose(cloud.header(), msg::REASON_NO_PRIOR, localizer.mode(), 0, &lidar_pose);
-        out.write(topics::kLidarPose, std::max(stamp, history.newest()), lidar_pose);
-        ++st.lidar_poses;
-        ++st.lidar_lost;
-        filter.on_lidar_pose(lidar_pose);
+        answer_without_prior(cloud.header(), std::max(stamp, history.newest()));
         pending.pop_front();
         continue;
       }
@@ -104,12 +109,7 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       msg::deserialize(v.message.data, pending.back(), context(topic));
       ++st.scans;
       if (!filter.started()) {  // no prior yet, as for the node
-        ++st.scans_without_prior;
-        fill_unlocalized_lidar_pose(pending.back().header(), msg::REASON_NO_PRIOR, localizer.mode(), 0, &lidar_pose);
-        out.write(topics::kLidarPose, t, lidar_pose);
-        ++st.lidar_poses;
-        ++st.lidar_lost;
-        filter.on_lidar_pose(lidar_pose);
+        answer_without_prior(pending.back().header(), t);
         pending.pop_back();
       }
     } else if (topic == topics::kGnss) {
