@@ -2,6 +2,7 @@
 // highway clip, for the paper's configuration and a lighter one; one scan through the brute-force
 // reference for comparison; and the same scans through PCL's NDT at Autoware's defaults, the
 // matcher the paper compares against.
+#include "milepost/common/angles.hpp"
 #include "milepost/common/cli.hpp"
 #include "milepost/common/time.hpp"
 #include "milepost/common/topics.hpp"
@@ -64,7 +65,6 @@ void print_rows(const std::vector<Row>& rows) {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 constexpr double kDeg = M_PI / 180.0;
 
 // The scans evaluate_drive localizes, with the same priors, so the matchers below see the same inputs.
@@ -229,7 +229,7 @@ void bench_pcl_ndt(const std::string& clip, const std::vector<DriveScan>& scans)
     const Eigen::Vector3d e = R_gt.transpose() * (T.block<3, 1>(0, 3) + origin - d.truth.position);
     lon.push_back(e.x());
     lat.push_back(e.y());
-    yaw.push_back(wrap(roll_pitch_yaw(Eigen::Quaterniond(T.block<3, 3>(0, 0))).z() -
+    yaw.push_back(wrap_angle(roll_pitch_yaw(Eigen::Quaterniond(T.block<3, 3>(0, 0))).z() -
                        roll_pitch_yaw(d.truth.orientation).z()) / kDeg);
   }
   auto rmse = [](const std::vector<double>& v) {

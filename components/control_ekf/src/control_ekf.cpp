@@ -55,7 +55,6 @@ void ControlEkfConfig::describe(config::Schema<ControlEkfConfig>& s) {
       .range(0.1, 1000.0);
 }
 
-double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
 void quaternion_to_rpy(const msg::Quaternion& q, double* roll, double* pitch, double* yaw) {
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();

@@ -1,5 +1,6 @@
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
 
+#include "milepost/common/angles.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
@@ -15,7 +16,6 @@
 namespace milepost::lidar_localizer {
 namespace {
 
-double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -96,7 +96,7 @@ void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOpt
     d.prior.position.z() += e_z;
     d.prior.roll = rpy.x() + e_roll;
     d.prior.pitch = rpy.y() + e_pitch;
-    d.prior.yaw = wrap(rpy.z() + d.prior_yaw);
+    d.prior.yaw = wrap_angle(rpy.z() + d.prior_yaw);
     d.prior.velocity_body = d.truth.velocity_body;
     d.prior.angular_velocity_body = d.truth.angular_velocity_body;
     d.scan = scan_from_msg(cloud);
@@ -122,7 +122,7 @@ std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std:
     f.longitudinal = e.x();
     f.lateral = e.y();
     f.vertical = e.z();
-    f.yaw = wrap(r.yaw - truth_yaw);
+    f.yaw = wrap_angle(r.yaw - truth_yaw);
     f.prior_longitudinal = d.prior_longitudinal;
     f.prior_lateral = d.prior_lateral;
     f.prior_yaw = d.prior_yaw;

@@ -1,5 +1,6 @@
 #include "milepost/lidar_localizer/localizer.hpp"
 
+#include "milepost/common/angles.hpp"
 #include "milepost/mapping/manifest.hpp"
 
 #include <Eigen/Geometry>
@@ -32,7 +33,6 @@ uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of the pair: per-scan seed
   return z ^ (z >> 31);
 }
 
-double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 // At most n of the points, an even stride through them (the samples are in spatial order: a
 // prefix would be one side of the vehicle).
@@ -354,7 +354,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   const Distribution& d = out.posterior.chosen();
   const Eigen::Vector2d xy = grid.center() + d.mean.x() * grid.forward() + d.mean.y() * grid.left();
   out.position = map.origin() + Eigen::Vector3d(xy.x(), xy.y(), out.optimization.attitude.z);
-  out.yaw = wrap(heading + d.mean.z());
+  out.yaw = wrap_angle(heading + d.mean.z());
   out.roll = out.optimization.attitude.roll;
   out.pitch = out.optimization.attitude.pitch;
   // Translation offsets were along the centre's axes; the right perturbation is along the reported

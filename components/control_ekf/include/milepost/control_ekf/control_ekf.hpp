@@ -15,6 +15,7 @@
 // Pure: no DDS, no threads, no wall clock. The node and the offline runner feed it messages in
 // stamp order: on_command() for /vehicle/command, on_eskf() for /localization/eskf (predict to
 // its stamp, then update), output() for /localization/output.
+#include "milepost/common/angles.hpp"
 #include <Eigen/Core>
 #include <cstdint>
 #include <deque>
@@ -143,6 +144,6 @@ msg::Quaternion rpy_to_quaternion(double roll, double pitch, double yaw);
 // With use_course, the heading is the direction of the horizontal velocity when the speed is at
 // least course_min_speed.
 Measurement measurement_from(const msg::Pva& pva, bool use_course = false, double course_min_speed = 3.0);
-double wrap_angle(double a);
+using milepost::wrap_angle;
 
 }  // namespace milepost::control_ekf

@@ -2,6 +2,8 @@
 // SO(3) exponential and logarithm maps and their right Jacobians (Sola, "A micro Lie theory for
 // state estimation in robotics", 2018, eqs. 143-146). Small angles use the Taylor series, so
 // every function is exact to double precision near zero.
+#include "milepost/common/angles.hpp"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
@@ -54,6 +56,6 @@ inline Eigen::Matrix3d right_jacobian_inverse(const Eigen::Vector3d& theta) {
 // Yaw of a body-to-world rotation (heading counter-clockwise from east, the body x axis).
 inline double yaw_of(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
 
-inline double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
+using milepost::wrap_angle;
 
 }  // namespace milepost::eskf::so3
