@@ -26,6 +26,31 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+// Per axis (longitudinal, lateral, yaw): the index of the outermost hypothesis where the marginal
+// peaks, when it is not flat on that axis (its spread at most `flat_fraction` of the half range, as
+// Distribution::flat judges the whole); otherwise -1. Such a mode may lie beyond the grid.
+std::array<int, 3> edge_peaks(const Distribution& d, double flat_fraction) {
+  std::array<int, 3> edge{-1, -1, -1};
+  const std::vector<float>* pdfs[3] = {&d.lon_pdf, &d.lat_pdf, &d.yaw_pdf};
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::vector<float>& pdf = *pdfs[axis];
+    const size_t n = pdf.size();
+    if (n < 2) continue;
+    const size_t peak = static_cast<size_t>(std::max_element(pdf.begin(), pdf.end()) - pdf.begin());
+    if (peak != 0 && peak + 1 != n) continue;
+    double sum = 0.0, mean = 0.0, sq = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      sum += pdf[i];
+      mean += pdf[i] * static_cast<double>(i);
+    }
+    if (!(sum > 0.0)) continue;
+    mean /= sum;
+    for (size_t i = 0; i < n; ++i) sq += pdf[i] * (static_cast<double>(i) - mean) * (static_cast<double>(i) - mean);
+    if (std::sqrt(sq / sum) <= flat_fraction * 0.5 * static_cast<double>(n - 1)) edge[axis] = static_cast<int>(peak);
+  }
+  return edge;
+}
+
 uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of the pair: per-scan seeds that differ in every bit
   uint64_t z = a + 0x9E3779B97F4A7C15ull * (b + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -338,22 +363,47 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   out.counts.ndt = static_cast<uint32_t>(use_ndt.size());
   out.counts.intensity = static_cast<uint32_t>(use_int.size());
   // Unmatched points at the best hypothesis of the summed costs (each likelihood's own best is in
-  // its diagnostics).
-  {
+  // its diagnostics), then the decision.
+  auto assess = [&] {
     std::vector<double> sum(costs.ndt.size());
     for (size_t h = 0; h < sum.size(); ++h) sum[h] = costs.ndt[h] + costs.intensity[h];
     const size_t best = static_cast<size_t>(std::min_element(sum.begin(), sum.end()) - sum.begin());
     const size_t per_yaw = static_cast<size_t>(grid.n_lon()) * grid.n_lat();
     const int k = static_cast<int>(best / per_yaw), a = static_cast<int>(best % per_yaw) / grid.n_lat(),
               b = static_cast<int>(best % grid.n_lat());
-    const UnmatchedCounts u = count_unmatched(map, grid, out.optimization.attitude, k, a, b, use_ndt, use_int);
+    const UnmatchedCounts u = count_unmatched(map, grid, out.optimization.attitude, config_.scoring, k, a, b, use_ndt, use_int);
     out.counts.ndt_unmatched = u.ndt;
     out.counts.intensity_unmatched = u.intensity;
+    out.posterior = decide(grid, costs, out.counts, mode_, config_.posterior);
+  };
+  assess();
+  double recentre_ms = 0.0;
+  while (out.recentres < config_.edge_recentres) {
+    // Along the axes whose peak is at the edge only: on the others the centre stays, so a flat
+    // axis does not wander with the recentring.
+    const std::array<int, 3> edge = edge_peaks(out.posterior.chosen(), config_.posterior.flat_fraction);
+    if (edge[0] < 0 && edge[1] < 0 && edge[2] < 0) break;
+    const auto re = Clock::now();
+    if (edge[0] >= 0) center += grid.lon_offset(edge[0]) * grid.forward();
+    if (edge[1] >= 0) center += grid.lat_offset(edge[1]) * grid.left();
+    if (edge[2] >= 0) heading += grid.yaw_offset(edge[2]);
+    // The attitude was optimized with x, y and yaw where the vehicle is not.
+    const LocalPose recentred{center.x(), center.y(), out.optimization.attitude.z, out.optimization.attitude.roll,
+                              out.optimization.attitude.pitch, heading};
+    out.optimization = optimize_height_attitude(map, recentred, ndt_points, config_.optimization);
+    grid = PoseGrid(config_.grid, center, heading);
+    scorer_.score(map, grid, out.optimization.attitude, use_ndt, use_int, config_.scoring, &costs);
+    assess();
+    ++out.recentres;
+    recentre_ms += ms_since(re);
   }
-  out.posterior = decide(grid, costs, out.counts, mode_, config_.posterior);
+  out.times.sampling_ms += recentre_ms;
   const Distribution& d = out.posterior.chosen();
   const Eigen::Vector2d xy = grid.center() + d.mean.x() * grid.forward() + d.mean.y() * grid.left();
-  out.position = map.origin() + Eigen::Vector3d(xy.x(), xy.y(), out.optimization.attitude.z);
+  // Along the attitude's plane, where the hypotheses moved on it.
+  const double z = out.optimization.attitude.z +
+                   hypothesis_slopes(grid, out.optimization.attitude, config_.scoring).dot(xy - grid.center());
+  out.position = map.origin() + Eigen::Vector3d(xy.x(), xy.y(), z);
   out.yaw = wrap_angle(heading + d.mean.z());
   out.roll = out.optimization.attitude.roll;
   out.pitch = out.optimization.attitude.pitch;
@@ -372,7 +422,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   out.status = out.posterior.status;
   out.reason = out.posterior.reason;
   out.grid.emplace(grid);
-  out.times.posterior_ms = ms_since(t);
+  out.times.posterior_ms = ms_since(t) - recentre_ms;
   out.times.total_ms = ms_since(t0);
   return out;
 }

@@ -31,20 +31,37 @@ void check_inputs(const BodyPoints& ndt_points, const BodyPoints& intensity_poin
 }
 
 // Per-hypothesis translation offsets as the NDT likelihood adds them: float, relative to the centre.
-void translation_offsets(const PoseGrid& grid, std::vector<float>* off_x, std::vector<float>* off_y) {
+// The height changes with the horizontal offset by hypothesis_slopes.
+void translation_offsets(const PoseGrid& grid, const Attitude& att, const ScoringConfig& config, std::vector<float>* off_x,
+                         std::vector<float>* off_y, std::vector<float>* off_z) {
+  const Eigen::Vector2d slope = hypothesis_slopes(grid, att, config);
+  const float sx = static_cast<float>(slope.x()), sy = static_cast<float>(slope.y());
   const size_t h = static_cast<size_t>(grid.n_lon()) * grid.n_lat();
   off_x->resize(h);
   off_y->resize(h);
+  off_z->resize(h);
   for (int a = 0; a < grid.n_lon(); ++a) {
     for (int b = 0; b < grid.n_lat(); ++b) {
       const Eigen::Vector2d o = grid.offset(a, b);
-      (*off_x)[static_cast<size_t>(a) * grid.n_lat() + b] = static_cast<float>(o.x());
-      (*off_y)[static_cast<size_t>(a) * grid.n_lat() + b] = static_cast<float>(o.y());
+      const size_t j = static_cast<size_t>(a) * grid.n_lat() + b;
+      (*off_x)[j] = static_cast<float>(o.x());
+      (*off_y)[j] = static_cast<float>(o.y());
+      (*off_z)[j] = sx * (*off_x)[j] + sy * (*off_y)[j];
     }
   }
 }
 
 }  // namespace
+
+Eigen::Vector2d hypothesis_slopes(const PoseGrid& grid, const Attitude& att, const ScoringConfig& config) {
+  if (!config.follow_attitude_plane) return Eigen::Vector2d::Zero();
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(grid.heading(), Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(att.pitch, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(att.roll, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  const Eigen::Vector3d n = R.col(2);  // the body's up axis: the plane's normal
+  return {-n.x() / n.z(), -n.y() / n.z()};
+}
 
 Eigen::Matrix3d hypothesis_rotation(const PoseGrid& grid, const Attitude& att, int k) {
   return (Eigen::AngleAxisd(grid.heading() + grid.yaw_offset(k), Eigen::Vector3d::UnitZ()) *
@@ -85,8 +102,8 @@ void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& 
   check_inputs(ndt_points, intensity_points);
   out->ndt.assign(grid.size(), 0.0);
   out->intensity.assign(grid.size(), 0.0);
-  std::vector<float> off_x, off_y;
-  translation_offsets(grid, &off_x, &off_y);
+  std::vector<float> off_x, off_y, off_z;
+  translation_offsets(grid, att, config, &off_x, &off_y, &off_z);
   const IntensityLattice lattice(grid, map.cell_size());
   const Eigen::Vector3d t = centre_translation(grid, att);
   const float ndt_bound = static_cast<float>(config.ndt_bound);
@@ -100,7 +117,7 @@ void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& 
         for (size_t i = 0; i < ndt_points.size(); ++i) {
           const Eigen::Vector3d q = place(R, t, ndt_points, i);
           ndt += ndt_point_cost(map, static_cast<float>(q.x()) + off_x[h], static_cast<float>(q.y()) + off_y[h],
-                                static_cast<float>(q.z()), ndt_bound);
+                                static_cast<float>(q.z()) + off_z[h], ndt_bound);
         }
         for (size_t i = 0; i < intensity_points.size(); ++i) {
           const Eigen::Vector3d q = place(R, t, intensity_points, i);
@@ -116,16 +133,19 @@ void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& 
   }
 }
 
-UnmatchedCounts count_unmatched(const LocalMap& map, const PoseGrid& grid, const Attitude& att, int k, int a, int b,
+UnmatchedCounts count_unmatched(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const ScoringConfig& config,
+                                int k, int a, int b,
                                 const BodyPoints& ndt_points, const BodyPoints& intensity_points) {
   UnmatchedCounts c;
   const Eigen::Matrix3d R = hypothesis_rotation(grid, att, k);
   const Eigen::Vector3d t = centre_translation(grid, att);
-  const Eigen::Vector2d o = grid.offset(a, b);
-  const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y());
+  std::vector<float> off_x, off_y, off_z;
+  translation_offsets(grid, att, config, &off_x, &off_y, &off_z);
+  const size_t j = static_cast<size_t>(a) * grid.n_lat() + b;
+  const float ox = off_x[j], oy = off_y[j], oz = off_z[j];
   for (size_t i = 0; i < ndt_points.size(); ++i) {
     const Eigen::Vector3d q = place(R, t, ndt_points, i);
-    if (map.voxel_at(static_cast<float>(q.x()) + ox, static_cast<float>(q.y()) + oy, static_cast<float>(q.z())) < 0) ++c.ndt;
+    if (map.voxel_at(static_cast<float>(q.x()) + ox, static_cast<float>(q.y()) + oy, static_cast<float>(q.z()) + oz) < 0) ++c.ndt;
   }
   const IntensityLattice lattice(grid, map.cell_size());
   for (size_t i = 0; i < intensity_points.size(); ++i) {
@@ -160,13 +180,15 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
   out->intensity.assign(grid.size(), 0.0);
   const size_t hyp = static_cast<size_t>(grid.n_lon()) * grid.n_lat();
   const size_t padded = (hyp + 15) / 16 * 16;
-  std::vector<float> off_x, off_y;
-  translation_offsets(grid, &off_x, &off_y);
+  std::vector<float> off_x, off_y, off_z;
+  translation_offsets(grid, att, config, &off_x, &off_y, &off_z);
   const auto [x_min, x_max] = std::minmax_element(off_x.begin(), off_x.end());
   const auto [y_min, y_max] = std::minmax_element(off_y.begin(), off_y.end());
-  const float ox_min = *x_min, ox_max = *x_max, oy_min = *y_min, oy_max = *y_max;
+  const auto [z_min, z_max] = std::minmax_element(off_z.begin(), off_z.end());
+  const float ox_min = *x_min, ox_max = *x_max, oy_min = *y_min, oy_max = *y_max, oz_min = *z_min, oz_max = *z_max;
   off_x.resize(padded, off_x.back());
   off_y.resize(padded, off_y.back());
+  off_z.resize(padded, off_z.back());
   const Eigen::Vector3d t = centre_translation(grid, att);
   const IntensityLattice lattice(grid, map.cell_size());
   const int n_yaw = grid.n_yaw();
@@ -273,12 +295,15 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
                               n_ndt,
                               off_x.data(),
                               off_y.data(),
+                              off_z.data(),
                               hyp,
                               padded,
                               ox_min,
                               ox_max,
                               oy_min,
                               oy_max,
+                              oz_min,
+                              oz_max,
                               static_cast<float>(config.ndt_bound),
                               out->ndt.data() + grid.index(k, 0, 0)};
       kernels::IntensityYawInput ii{lattice_mean_.data(),

@@ -17,9 +17,10 @@ struct NdtYawInput {
   size_t points;
   const float* off_x;  // per hypothesis (a, b), padded to a multiple of 16 with copies of the last
   const float* off_y;
+  const float* off_z;        // slope_x * off_x + slope_y * off_y (the attitude's plane)
   size_t hypotheses;         // n_lon * n_lat
   size_t padded;             // multiple of 16
-  float off_x_min, off_x_max, off_y_min, off_y_max;
+  float off_x_min, off_x_max, off_y_min, off_y_max, off_z_min, off_z_max;
   float bound;
   double* out;  // hypotheses costs of this yaw, accumulated into
 };
@@ -38,16 +39,21 @@ struct IntensityYawInput {
 };
 
 // The voxels a point can reach over all translations of one yaw, when they fit a 4 x 4 block of
-// columns: each hypothesis then picks its voxel's coefficients by a 4-bit index.
+// columns in one or two neighbouring layers (the point's height follows the hypothesis along the
+// attitude's plane): each hypothesis then picks its voxel's coefficients by a 4- or 5-bit index,
+// column + 4 row + 16 (layer - first layer).
 struct VoxelBlock {
   int ix0, iy0;
-  // per block slot: the cost as a quadratic in (dx, dy) = (x - mx, y - my), the point's z fixed:
-  // q = pxx dx^2 + pxy2 dx dy + pyy dy^2 + e dx + f dy + g
-  float mx[16], my[16], pxx[16], pxy2[16], pyy[16], e[16], f[16], g[16];
+  int layers;  // 1 or 2
+  // per block slot: mean and inverse covariance (off-diagonals doubled); an empty voxel has zero
+  // coefficients and g = bound. q = (pxx dx + pxy2 dy + pxz2 dz) dx + (pyy dy + pyz2 dz) dy +
+  // pzz dz^2 + g, with d = (x, y, z) - mean and z = bz + off_z, rounded as the reference rounds it.
+  float mx[32], my[32], mz[32], pxx[32], pxy2[32], pyy[32], pxz2[32], pyz2[32], pzz[32], g[32];
 };
 
-// Fills `block` for one point; false when the reachable columns do not fit 4 x 4 (the caller then
-// looks every hypothesis up on its own).
+// Fills `block` for one point (its first layer in *layer); false when the reachable columns do
+// not fit 4 x 4 or the heights span more than two layers (the caller then looks every hypothesis
+// up on its own).
 bool fill_voxel_block(const NdtYawInput& in, float bx, float by, float bz, int* layer, VoxelBlock* block);
 
 void ndt_yaw_portable(const NdtYawInput& in);

@@ -10,6 +10,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace milepost::lidar_localizer::kernels {
@@ -32,40 +33,76 @@ void fold(float* acc, double* out, size_t n) {
 
 }  // namespace
 
+namespace {
+
+// One block's slot tables in registers: 16 slots (one layer), or 32 (two) picked with a two-table
+// permute by the 5-bit slot index.
+template <int Layers>
+struct Table {
+  __m512 lo, hi;
+  explicit Table(const float* t) : lo(_mm512_loadu_ps(t)), hi(Layers == 2 ? _mm512_loadu_ps(t + 16) : lo) {}
+  __m512 pick(__m512i s) const {
+    if constexpr (Layers == 2) return _mm512_permutex2var_ps(lo, s, hi);
+    return _mm512_permutexvar_ps(s, lo);
+  }
+};
+
+template <int Layers>
+void ndt_block_avx512(const NdtYawInput& in, const VoxelBlock& block, float bx, float by, float bz, int first_floor,
+                      float* acc) {
+  const __m512 inv = _mm512_set1_ps(in.map->inv_voxel_size());
+  const __m512 bound = _mm512_set1_ps(in.bound);
+  const __m512i four = _mm512_set1_epi32(4);
+  const __m512 vbx = _mm512_set1_ps(bx), vby = _mm512_set1_ps(by), vbz = _mm512_set1_ps(bz);
+  const __m512i ix0 = _mm512_set1_epi32(block.ix0), iy0 = _mm512_set1_epi32(block.iy0);
+  const __m512i iz0 = _mm512_set1_epi32(first_floor), sixteen = _mm512_set1_epi32(16);
+  const Table<Layers> tmx(block.mx), tmy(block.my), tmz(block.mz), txx(block.pxx), txy(block.pxy2), tyy(block.pyy),
+      txz(block.pxz2), tyz(block.pyz2), tzz(block.pzz), tg(block.g);
+  constexpr int kFloor = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+  for (size_t h = 0; h < in.padded; h += 16) {
+    const __m512 x = _mm512_add_ps(vbx, _mm512_loadu_ps(in.off_x + h));
+    const __m512 y = _mm512_add_ps(vby, _mm512_loadu_ps(in.off_y + h));
+    const __m512 z = _mm512_add_ps(vbz, _mm512_loadu_ps(in.off_z + h));
+    const __m512i cx = _mm512_cvttps_epi32(_mm512_roundscale_ps(_mm512_mul_ps(x, inv), kFloor));
+    const __m512i cy = _mm512_cvttps_epi32(_mm512_roundscale_ps(_mm512_mul_ps(y, inv), kFloor));
+    __m512i s = _mm512_add_epi32(_mm512_sub_epi32(cx, ix0), _mm512_mullo_epi32(_mm512_sub_epi32(cy, iy0), four));
+    if constexpr (Layers == 2) {
+      const __m512i cz = _mm512_cvttps_epi32(_mm512_roundscale_ps(_mm512_mul_ps(z, inv), kFloor));
+      s = _mm512_add_epi32(s, _mm512_mullo_epi32(_mm512_sub_epi32(cz, iz0), sixteen));
+    }
+    const __m512 dx = _mm512_sub_ps(x, tmx.pick(s));
+    const __m512 dy = _mm512_sub_ps(y, tmy.pick(s));
+    const __m512 dz = _mm512_sub_ps(z, tmz.pick(s));
+    __m512 u = _mm512_mul_ps(txz.pick(s), dz);
+    u = _mm512_fmadd_ps(txy.pick(s), dy, u);
+    u = _mm512_fmadd_ps(txx.pick(s), dx, u);
+    const __m512 w = _mm512_fmadd_ps(tyy.pick(s), dy, _mm512_mul_ps(tyz.pick(s), dz));
+    const __m512 zz = _mm512_fmadd_ps(_mm512_mul_ps(tzz.pick(s), dz), dz, tg.pick(s));
+    const __m512 q = _mm512_fmadd_ps(u, dx, _mm512_fmadd_ps(w, dy, zz));
+    _mm512_storeu_ps(acc + h, _mm512_add_ps(_mm512_loadu_ps(acc + h), _mm512_min_ps(q, bound)));
+  }
+}
+
+}  // namespace
+
 void ndt_yaw_avx512(const NdtYawInput& in) {
   const LocalMap& map = *in.map;
   std::vector<float> acc(in.padded, 0.0f);
   VoxelBlock block;
-  const __m512 inv = _mm512_set1_ps(map.inv_voxel_size());
-  const __m512 bound = _mm512_set1_ps(in.bound);
-  const __m512i four = _mm512_set1_epi32(4);
   for (size_t i = 0; i < in.points; ++i) {
     const float bx = in.bx[i], by = in.by[i], bz = in.bz[i];
     int layer = 0;
     if (fill_voxel_block(in, bx, by, bz, &layer, &block)) {
-      const __m512 vbx = _mm512_set1_ps(bx), vby = _mm512_set1_ps(by);
-      const __m512i ix0 = _mm512_set1_epi32(block.ix0), iy0 = _mm512_set1_epi32(block.iy0);
-      const __m512 tmx = _mm512_loadu_ps(block.mx), tmy = _mm512_loadu_ps(block.my);
-      const __m512 txx = _mm512_loadu_ps(block.pxx), txy = _mm512_loadu_ps(block.pxy2);
-      const __m512 tyy = _mm512_loadu_ps(block.pyy), te = _mm512_loadu_ps(block.e);
-      const __m512 tf = _mm512_loadu_ps(block.f), tg = _mm512_loadu_ps(block.g);
-      for (size_t h = 0; h < in.padded; h += 16) {
-        const __m512 x = _mm512_add_ps(vbx, _mm512_loadu_ps(in.off_x + h));
-        const __m512 y = _mm512_add_ps(vby, _mm512_loadu_ps(in.off_y + h));
-        const __m512i cx = _mm512_cvttps_epi32(_mm512_roundscale_ps(_mm512_mul_ps(x, inv), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
-        const __m512i cy = _mm512_cvttps_epi32(_mm512_roundscale_ps(_mm512_mul_ps(y, inv), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
-        const __m512i s = _mm512_add_epi32(_mm512_sub_epi32(cx, ix0), _mm512_mullo_epi32(_mm512_sub_epi32(cy, iy0), four));
-        const __m512 dx = _mm512_sub_ps(x, _mm512_permutexvar_ps(s, tmx));
-        const __m512 dy = _mm512_sub_ps(y, _mm512_permutexvar_ps(s, tmy));
-        __m512 u = _mm512_fmadd_ps(_mm512_permutexvar_ps(s, txx), dx, _mm512_permutexvar_ps(s, te));
-        u = _mm512_fmadd_ps(_mm512_permutexvar_ps(s, txy), dy, u);
-        __m512 w = _mm512_fmadd_ps(_mm512_permutexvar_ps(s, tyy), dy, _mm512_permutexvar_ps(s, tf));
-        const __m512 q = _mm512_fmadd_ps(u, dx, _mm512_fmadd_ps(w, dy, _mm512_permutexvar_ps(s, tg)));
-        _mm512_storeu_ps(acc.data() + h, _mm512_add_ps(_mm512_loadu_ps(acc.data() + h), _mm512_min_ps(q, bound)));
+      // floor(z / voxel) of the first layer, computed as LocalMap::layer_of computes it.
+      const int first_floor = static_cast<int>(std::floor((bz + in.off_z_min) * map.inv_voxel_size()));
+      if (block.layers == 2) {
+        ndt_block_avx512<2>(in, block, bx, by, bz, first_floor, acc.data());
+      } else {
+        ndt_block_avx512<1>(in, block, bx, by, bz, first_floor, acc.data());
       }
     } else {
       for (size_t h = 0; h < in.hypotheses; ++h) {
-        acc[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz, in.bound);
+        acc[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz + in.off_z[h], in.bound);
       }
     }
     if ((i + 1) % kFoldEvery == 0 || i + 1 == in.points) fold(acc.data(), in.out, in.hypotheses);

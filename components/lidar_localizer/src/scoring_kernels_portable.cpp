@@ -9,30 +9,33 @@
 namespace milepost::lidar_localizer::kernels {
 bool fill_voxel_block(const NdtYawInput& in, float bx, float by, float bz, int* layer, VoxelBlock* block) {
   const LocalMap& map = *in.map;
-  *layer = map.layer_of(bz);
+  *layer = map.layer_of(bz + in.off_z_min);
+  block->layers = map.layer_of(bz + in.off_z_max) - *layer + 1;
+  if (block->layers > 2) return false;
   const int ix0 = map.column_of(bx + in.off_x_min), ix1 = map.column_of(bx + in.off_x_max);
   const int iy0 = map.column_of(by + in.off_y_min), iy1 = map.column_of(by + in.off_y_max);
   if (ix1 - ix0 > 3 || iy1 - iy0 > 3) return false;
   block->ix0 = ix0;
   block->iy0 = iy0;
-  for (int s = 0; s < 16; ++s) {
-    const int32_t id = map.voxel_id(ix0 + (s & 3), iy0 + (s >> 2), *layer);
+  for (int s = 0; s < 16 * block->layers; ++s) {
+    const int32_t id = map.voxel_id(ix0 + (s & 3), iy0 + ((s >> 2) & 3), *layer + (s >> 4));
     if (id < 0) {
-      block->mx[s] = block->my[s] = 0.0f;
-      block->pxx[s] = block->pxy2[s] = block->pyy[s] = block->e[s] = block->f[s] = 0.0f;
+      block->mx[s] = block->my[s] = block->mz[s] = 0.0f;
+      block->pxx[s] = block->pxy2[s] = block->pyy[s] = block->pxz2[s] = block->pyz2[s] = block->pzz[s] = 0.0f;
       block->g[s] = in.bound;
       continue;
     }
     const VoxelGaussian& v = map.voxel(id);
-    const float dz = bz - v.mz;
     block->mx[s] = v.mx;
     block->my[s] = v.my;
+    block->mz[s] = v.mz;
     block->pxx[s] = v.pxx;
     block->pxy2[s] = 2.0f * v.pxy;
     block->pyy[s] = v.pyy;
-    block->e[s] = 2.0f * v.pxz * dz;
-    block->f[s] = 2.0f * v.pyz * dz;
-    block->g[s] = v.pzz * dz * dz;
+    block->pxz2[s] = 2.0f * v.pxz;
+    block->pyz2[s] = 2.0f * v.pyz;
+    block->pzz[s] = v.pzz;
+    block->g[s] = 0.0f;
   }
   return true;
 }
@@ -46,16 +49,16 @@ void ndt_yaw_portable(const NdtYawInput& in) {
     int layer = 0;
     if (fill_voxel_block(in, bx, by, bz, &layer, &block)) {
       for (size_t h = 0; h < in.hypotheses; ++h) {
-        const float x = bx + in.off_x[h], y = by + in.off_y[h];
-        const int s = (map.column_of(x) - block.ix0) + 4 * (map.column_of(y) - block.iy0);
-        const float dx = x - block.mx[s], dy = y - block.my[s];
-        const float q = (block.pxx[s] * dx + block.pxy2[s] * dy + block.e[s]) * dx +
-                        (block.pyy[s] * dy + block.f[s]) * dy + block.g[s];
+        const float x = bx + in.off_x[h], y = by + in.off_y[h], z = bz + in.off_z[h];
+        const int s = (map.column_of(x) - block.ix0) + 4 * (map.column_of(y) - block.iy0) + 16 * (map.layer_of(z) - layer);
+        const float dx = x - block.mx[s], dy = y - block.my[s], dz = z - block.mz[s];
+        const float q = (block.pxx[s] * dx + block.pxy2[s] * dy + block.pxz2[s] * dz) * dx +
+                        (block.pyy[s] * dy + block.pyz2[s] * dz) * dy + block.pzz[s] * dz * dz + block.g[s];
         acc[h] += std::min(q, in.bound);
       }
     } else {
       for (size_t h = 0; h < in.hypotheses; ++h) {
-        acc[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz, in.bound);
+        acc[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz + in.off_z[h], in.bound);
       }
     }
     if ((i + 1) % kFoldEvery == 0 || i + 1 == in.points) {

@@ -60,6 +60,40 @@ TEST(PoseScoring, FastKernelsAgreeWithTheBruteForceReference) {
   }
 }
 
+// Hypotheses that follow the attitude's plane: each point's height changes with the translation,
+// so the fast kernels evaluate the height difference per hypothesis and, where the heights reach
+// into the next layer, pick voxels from a two-layer block. A steep attitude makes many such points.
+TEST(PoseScoring, FastKernelsAgreeWhenTheHypothesesFollowTheAttitudePlane) {
+  const auto& f = fixture();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(-6.0, 0.8, 0.0);
+  const double yaw = 0.6;
+  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
+  const BodyPoints ndt = scan_at(f.scene, truth, yaw, 50.0, 600, 8);
+  const BodyPoints inten = scan_at(f.scene, truth, yaw, 50.0, 1000, 9);
+  const Eigen::Vector3d local = truth - map.origin();
+  PoseGrid grid(PoseGridConfig{}, local.head<2>() + Eigen::Vector2d(-0.1, 0.15), yaw - 0.003);
+  const Attitude att{local.z() + 0.02, 0.04, -0.08};
+  ScoringConfig config;
+  config.follow_attitude_plane = true;
+  const Eigen::Vector2d slope = hypothesis_slopes(grid, att, config);
+  ASSERT_GT(slope.norm(), 0.05) << "the attitude's plane is steep";
+  EXPECT_EQ(hypothesis_slopes(grid, att, ScoringConfig{}), Eigen::Vector2d::Zero()) << "horizontal by default";
+  CostVolume ref, portable, avx, flat;
+  score_reference(map, grid, att, ndt, inten, config, &ref);
+  PoseScorer(PoseScorer::Kernel::Portable).score(map, grid, att, ndt, inten, config, &portable);
+  expect_same_costs(ref, portable);
+  if (PoseScorer::avx512_available()) {
+    PoseScorer(PoseScorer::Kernel::Avx512).score(map, grid, att, ndt, inten, config, &avx);
+    expect_same_costs(ref, avx);
+  }
+  // The plane changes the NDT costs (and only those).
+  PoseScorer().score(map, grid, att, ndt, inten, ScoringConfig{}, &flat);
+  EXPECT_EQ(flat.intensity, portable.intensity);
+  double largest = 0.0;
+  for (size_t h = 0; h < flat.ndt.size(); ++h) largest = std::max(largest, std::abs(flat.ndt[h] - ref.ndt[h]));
+  EXPECT_GT(largest, 1.0);
+}
+
 TEST(PoseScoring, AgreementHoldsForOddGridsAndOneThread) {
   const auto& f = fixture();
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(-20.0, -1.0, 0.0);

@@ -32,6 +32,10 @@ struct LocalizerConfig {
   // the mode, and over their range the fast kernels cost about seven times the normal pass's.
   int initialization_ndt_points = 2000;
   int initialization_intensity_points = 10000;
+  // When the chosen distribution peaks on the grid's outermost hypotheses of an axis, the pose may
+  // lie beyond the grid, whose truncated posterior would then understate both the error and the
+  // spread: the grid is centred on the best hypothesis and scored again, at most this many times.
+  int edge_recentres = 1;
   ScoringConfig scoring;
   PosteriorConfig posterior;
   LocalMapConfig local_map;
@@ -75,6 +79,7 @@ struct LocalizationResult {
   StageTimes times;
   uint32_t input_points = 0;
   bool wide_search = false;
+  int recentres = 0;  // extra passes of the grid centred on an edge peak (edge_recentres)
   // How this scan got its map window: the one in use, the prefetched one (ready, or finished while
   // the scan waited), or one built on the scan's path.
   enum class Window { Kept, Prefetched, PrefetchWaited, Built } window = Window::Kept;
@@ -145,6 +150,8 @@ void LocalizerConfig::describe(S& s) {
       .range(100, 100000);
   s.field("initialization_intensity_points", &LocalizerConfig::initialization_intensity_points,
           "intensity points of the wide passes").range(100, 1000000);
+  s.field("edge_recentres", &LocalizerConfig::edge_recentres,
+          "times the grid is centred again on a best hypothesis at its edge and scored again").range(0, 5);
   s.section("scoring", &LocalizerConfig::scoring, "likelihood costs");
   s.section("posterior", &LocalizerConfig::posterior, "probabilities, covariance and status");
   s.section("local_map", &LocalizerConfig::local_map, "the map window around the vehicle");

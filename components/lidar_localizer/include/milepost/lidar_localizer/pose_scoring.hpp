@@ -40,6 +40,9 @@ struct ScoringConfig {
   double ndt_bound = 16.0;        // cost of a point in an empty voxel, and the most one point costs
   double intensity_bound = 9.0;   // likewise for a cell
   int threads = 2;                // PoseScorer's worker threads (the caller's thread is one of them)
+  // Translate the hypotheses along the plane of the attitude (hypothesis_slopes) instead of
+  // horizontally at the optimized height, as the paper's sampling does.
+  bool follow_attitude_plane = false;
 
   template <typename S>
   static void describe(S& s) {
@@ -47,6 +50,8 @@ struct ScoringConfig {
     s.field("ndt_bound", &C::ndt_bound, "cost of an NDT point in an empty voxel (and the most any costs)").range(0.1, 1000.0);
     s.field("intensity_bound", &C::intensity_bound, "likewise for an intensity point").range(0.1, 1000.0);
     s.field("threads", &C::threads, "threads of the pose sampling").range(1, 64);
+    s.field("follow_attitude_plane", &C::follow_attitude_plane,
+            "hypotheses move along the plane of the optimized roll and pitch, not horizontally");
   }
 };
 
@@ -63,6 +68,14 @@ struct CostVolume {
   std::vector<double> ndt;
   std::vector<double> intensity;
 };
+
+// The height change of a hypothesis per metre of horizontal offset (local x, y): zero, as in the
+// paper (the hypotheses translate horizontally at the optimized height), or with
+// follow_attitude_plane the slopes of the plane of the attitude at the grid's heading, so the
+// hypotheses translate along the road the vehicle stands on. Horizontally, on a 2.5 % grade a 1 m
+// step lifts the scan 2.5 cm off the road, which the road's flat voxels (a few cm thick) charge as
+// a wrong pose: the NDT likelihood then favours the grid's centre (the prior) along the grade.
+Eigen::Vector2d hypothesis_slopes(const PoseGrid& grid, const Attitude& att, const ScoringConfig& config);
 
 // The rotation of yaw hypothesis k: Rz(heading + yaw_offset(k)) Ry(pitch) Rx(roll).
 Eigen::Matrix3d hypothesis_rotation(const PoseGrid& grid, const Attitude& att, int k);
@@ -94,7 +107,8 @@ struct UnmatchedCounts {
   uint32_t ndt = 0;
   uint32_t intensity = 0;
 };
-UnmatchedCounts count_unmatched(const LocalMap& map, const PoseGrid& grid, const Attitude& att, int k, int a, int b,
+UnmatchedCounts count_unmatched(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const ScoringConfig& config,
+                                int k, int a, int b,
                                 const BodyPoints& ndt_points, const BodyPoints& intensity_points);
 
 class PoseScorer {
