@@ -1,5 +1,5 @@
 // milepost-bench-localizer: time per stage and per scan of the LiDAR localizer on a simulated
-// highway clip, for the paper's configuration and a lighter one; one scan through the brute-force
+// highway clip, for the paper's configuration (as deployed and in one pass) and a lighter one; one scan through the brute-force
 // reference for comparison; and the same scans through PCL's NDT at Autoware's defaults, the
 // matcher the paper compares against.
 #include "milepost/common/angles.hpp"
@@ -262,7 +262,7 @@ int run(int argc, char** argv) {
   cli::ArgParser args("milepost-bench-localizer",
                       "Times the LiDAR localizer per stage on a simulated highway clip (generated unless --clip is "
                       "given): the paper's configuration (8000 hypotheses, 5000 NDT points, 30000 intensity points) "
-                      "and a lighter one, plus one scan through the brute-force reference, and the same scans "
+                      "as deployed and in one pass (no second pass for a peak on the grid's edge), and a lighter one, plus one scan through the brute-force reference, and the same scans "
                       "through PCL's NDT at Autoware's defaults (error and time per scan).");
   args.option("clip", "DIR", "a clip directory with test.mcap, mapping.mcap and map/ (default: generate one)")
       .option("scans", "N", "scans per configuration", "40")
@@ -295,12 +295,14 @@ int run(int argc, char** argv) {
     std::string name;
     LocalizerConfig config;
   };
-  std::vector<Variant> variants(2);
+  std::vector<Variant> variants(3);
   variants[0].name = "paper: 20x20x20 hypotheses, 5000 NDT + 30000 intensity points";
-  variants[1].name = "light: 10x10x10 hypotheses, 2000 NDT + 10000 intensity points";
-  variants[1].config.grid.longitudinal_steps = variants[1].config.grid.lateral_steps = variants[1].config.grid.yaw_steps = 10;
-  variants[1].config.sampler.ndt_points = 2000;
-  variants[1].config.sampler.intensity_points = 10000;
+  variants[1].name = "paper, one pass (edge_recentres 0: no second pass for a peak on the grid's edge)";
+  variants[1].config.edge_recentres = 0;
+  variants[2].name = "light: 10x10x10 hypotheses, 2000 NDT + 10000 intensity points";
+  variants[2].config.grid.longitudinal_steps = variants[2].config.grid.lateral_steps = variants[2].config.grid.yaw_steps = 10;
+  variants[2].config.sampler.ndt_points = 2000;
+  variants[2].config.sampler.intensity_points = 10000;
   for (const auto& var : variants) {
     std::vector<Row> rows{{"preprocess", {}}, {"map window", {}}, {"initial optimization (LM)", {}},
                           {"pose sampling", {}}, {"posterior", {}}, {"total", {}},
@@ -308,8 +310,10 @@ int run(int argc, char** argv) {
     DriveEvaluationOptions opt;
     opt.max_scans = scans;
     size_t windows[4] = {0, 0, 0, 0};
+    size_t recentred = 0;
     const auto frames = evaluate_drive(drive, map, var.config, opt, [&](const FrameError& f, const LocalizationResult& r) {
       ++windows[static_cast<int>(r.window)];
+      recentred += r.recentres > 0 ? 1 : 0;
       rows[0].v.push_back(f.times.preprocess_ms);
       rows[1].v.push_back(f.times.map_ms);
       rows[2].v.push_back(f.times.optimization_ms);
@@ -327,6 +331,7 @@ int run(int argc, char** argv) {
     print_rows(rows);
     std::printf("  map windows: %zu prefetched (%zu of them waited for), %zu built on the scan's path (the first scan's included)\n",
                 windows[1] + windows[2], windows[2], windows[3]);
+    std::printf("  grid recentred on an edge peak (a second LM and sampling pass, in the times above): %zu scans\n", recentred);
   }
   std::cout << "\ntarget (paper configuration): total median <= 46 ms, p99 <= 60 ms" << std::endl;
 
