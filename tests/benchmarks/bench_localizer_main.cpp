@@ -262,7 +262,7 @@ int run(int argc, char** argv) {
   cli::ArgParser args("milepost-bench-localizer",
                       "Times the LiDAR localizer per stage on a simulated highway clip (generated unless --clip is "
                       "given): the paper's configuration (8000 hypotheses, 5000 NDT points, 30000 intensity points) "
-                      "as deployed and in one pass (no second pass for a peak on the grid's edge), and a lighter one, plus one scan through the brute-force reference, and the same scans "
+                      "as deployed and in one pass (the grid never grows beyond an edge peak), and a lighter one, plus one scan through the brute-force reference, and the same scans "
                       "through PCL's NDT at Autoware's defaults (error and time per scan).");
   args.option("clip", "DIR", "a clip directory with test.mcap, mapping.mcap and map/ (default: generate one)")
       .option("scans", "N", "scans per configuration", "40")
@@ -297,8 +297,8 @@ int run(int argc, char** argv) {
   };
   std::vector<Variant> variants(3);
   variants[0].name = "paper: 20x20x20 hypotheses, 5000 NDT + 30000 intensity points";
-  variants[1].name = "paper, one pass (edge_recentres 0: no second pass for a peak on the grid's edge)";
-  variants[1].config.edge_recentres = 0;
+  variants[1].name = "paper, one pass (edge_extensions 0: the grid never grows beyond an edge peak)";
+  variants[1].config.edge_extensions = 0;
   variants[2].name = "light: 10x10x10 hypotheses, 2000 NDT + 10000 intensity points";
   variants[2].config.grid.longitudinal_steps = variants[2].config.grid.lateral_steps = variants[2].config.grid.yaw_steps = 10;
   variants[2].config.sampler.ndt_points = 2000;
@@ -310,10 +310,10 @@ int run(int argc, char** argv) {
     DriveEvaluationOptions opt;
     opt.max_scans = scans;
     size_t windows[4] = {0, 0, 0, 0};
-    size_t recentred = 0;
+    size_t grown = 0;
     const auto frames = evaluate_drive(drive, map, var.config, opt, [&](const FrameError& f, const LocalizationResult& r) {
       ++windows[static_cast<int>(r.window)];
-      recentred += r.recentres > 0 ? 1 : 0;
+      grown += r.extensions > 0 ? 1 : 0;
       rows[0].v.push_back(f.times.preprocess_ms);
       rows[1].v.push_back(f.times.map_ms);
       rows[2].v.push_back(f.times.optimization_ms);
@@ -331,7 +331,7 @@ int run(int argc, char** argv) {
     print_rows(rows);
     std::printf("  map windows: %zu prefetched (%zu of them waited for), %zu built on the scan's path (the first scan's included)\n",
                 windows[1] + windows[2], windows[2], windows[3]);
-    std::printf("  grid recentred on an edge peak (a second LM and sampling pass, in the times above): %zu scans\n", recentred);
+    std::printf("  grid grown beyond an edge peak (the added hypotheses scored, in the times above): %zu scans\n", grown);
   }
   std::cout << "\ntarget (paper configuration): total median <= 46 ms, p99 <= 60 ms" << std::endl;
 

@@ -377,34 +377,32 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
     out.posterior = decide(grid, costs, out.counts, mode_, config_.posterior);
   };
   assess();
-  double recentre_ms = 0.0;
-  while (out.recentres < config_.edge_recentres) {
-    // Along the axes whose peak is at the edge only: on the others the centre stays, so a flat
-    // axis does not wander with the recentring.
+  double extension_ms = 0.0;
+  while (out.extensions < config_.edge_extensions) {
     const std::array<int, 3> edge = edge_peaks(out.posterior.chosen(), config_.posterior.flat_fraction);
     if (edge[0] < 0 && edge[1] < 0 && edge[2] < 0) break;
     const auto re = Clock::now();
-    if (edge[0] >= 0) center += grid.lon_offset(edge[0]) * grid.forward();
-    if (edge[1] >= 0) center += grid.lat_offset(edge[1]) * grid.left();
-    if (edge[2] >= 0) heading += grid.yaw_offset(edge[2]);
-    // The attitude was optimized with x, y and yaw where the vehicle is not.
-    const LocalPose recentred{center.x(), center.y(), out.optimization.attitude.z, out.optimization.attitude.roll,
-                              out.optimization.attitude.pitch, heading};
-    out.optimization = optimize_height_attitude(map, recentred, ndt_points, config_.optimization);
-    grid = PoseGrid(config_.grid, center, heading);
-    scorer_.score(map, grid, out.optimization.attitude, use_ndt, use_int, config_.scoring, &costs);
+    const int axis = edge[1] >= 0 ? 1 : edge[2] >= 0 ? 2 : 0;
+    // The grid grows by half its configured size beyond that edge, at the same attitude and
+    // translation axes, so the scored hypotheses keep their costs and only the new ones are scored.
+    const int configured[3] = {config_.grid.longitudinal_steps, config_.grid.lateral_steps, config_.grid.yaw_steps};
+    const GridExtension ext = extend_grid(grid, axis, edge[axis] == 0 ? -1 : 1, std::max(1, configured[axis] / 2));
+    CostVolume added;
+    scorer_.score(map, ext.added, out.optimization.attitude, use_ndt, use_int, config_.scoring, &added);
+    costs = merge_extension(grid, costs, ext, added);
+    grid = ext.combined;
     assess();
-    ++out.recentres;
-    recentre_ms += ms_since(re);
+    ++out.extensions;
+    extension_ms += ms_since(re);
   }
-  out.times.sampling_ms += recentre_ms;
+  out.times.sampling_ms += extension_ms;
   const Distribution& d = out.posterior.chosen();
   const Eigen::Vector2d xy = grid.center() + d.mean.x() * grid.forward() + d.mean.y() * grid.left();
   // Along the attitude's plane, where the hypotheses moved on it.
   const double z = out.optimization.attitude.z +
                    hypothesis_slopes(grid, out.optimization.attitude, config_.scoring).dot(xy - grid.center());
   out.position = map.origin() + Eigen::Vector3d(xy.x(), xy.y(), z);
-  out.yaw = wrap_angle(heading + d.mean.z());
+  out.yaw = wrap_angle(grid.heading() + d.mean.z());
   out.roll = out.optimization.attitude.roll;
   out.pitch = out.optimization.attitude.pitch;
   // Translation offsets were along the centre's axes; the right perturbation is along the reported
@@ -422,7 +420,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   out.status = out.posterior.status;
   out.reason = out.posterior.reason;
   out.grid.emplace(grid);
-  out.times.posterior_ms = ms_since(t) - recentre_ms;
+  out.times.posterior_ms = ms_since(t) - extension_ms;
   out.times.total_ms = ms_since(t0);
   return out;
 }

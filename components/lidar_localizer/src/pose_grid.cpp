@@ -19,6 +19,25 @@ PoseGrid::PoseGrid(const PoseGridConfig& config, const Eigen::Vector2d& center, 
   lon_step_ = step(config.longitudinal_range_m, config.longitudinal_steps);
   lat_step_ = step(config.lateral_range_m, config.lateral_steps);
   yaw_step_ = step(config.yaw_range_deg * M_PI / 180.0, config.yaw_steps);
+  lon_origin_ = 0.5 * (config.longitudinal_steps - 1);
+  lat_origin_ = 0.5 * (config.lateral_steps - 1);
+  yaw_origin_ = 0.5 * (config.yaw_steps - 1);
+}
+
+PoseGrid PoseGrid::span(int axis, int first, int count) const {
+  const int n = axis == 0 ? n_lon() : axis == 1 ? n_lat() : axis == 2 ? n_yaw() : 0;
+  if (count < 1 || n < 2) throw std::invalid_argument("PoseGrid::span: an axis of several hypotheses and count >= 1");
+  PoseGrid g = *this;
+  int* steps[3] = {&g.config_.longitudinal_steps, &g.config_.lateral_steps, &g.config_.yaw_steps};
+  double* origin[3] = {&g.lon_origin_, &g.lat_origin_, &g.yaw_origin_};
+  const double step[3] = {lon_step_, lat_step_, yaw_step_};
+  *steps[axis] = count;
+  *origin[axis] -= first;
+  const double half = 0.5 * (count - 1) * step[axis];
+  if (axis == 0) g.config_.longitudinal_range_m = half;
+  if (axis == 1) g.config_.lateral_range_m = half;
+  if (axis == 2) g.config_.yaw_range_deg = half * 180.0 / M_PI;
+  return g;
 }
 
 }  // namespace milepost::lidar_localizer

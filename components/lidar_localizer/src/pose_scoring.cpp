@@ -84,8 +84,8 @@ IntensityLattice::IntensityLattice(const PoseGrid& grid, double cell_size)
       step_lat(grid.lat_step() > 0.0 ? grid.lat_step() : 0.5 * cell_size) {}
 
 Eigen::Vector2d IntensityLattice::node(const PoseGrid& grid, int m, int n) const {
-  const double u = (m - 0.5 * (grid.n_lon() - 1)) * step_lon;
-  const double v = (n - 0.5 * (grid.n_lat() - 1)) * step_lat;
+  const double u = (m - grid.lon_origin()) * step_lon;
+  const double v = (n - grid.lat_origin()) * step_lat;
   return grid.center() + u * grid.forward() + v * grid.left();
 }
 
@@ -131,6 +131,36 @@ void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& 
       }
     }
   }
+}
+
+GridExtension extend_grid(const PoseGrid& grid, int axis, int side, int extra) {
+  if ((side != -1 && side != 1) || extra < 1) throw std::invalid_argument("extend_grid: side -1 or +1, extra >= 1");
+  const int n = axis == 0 ? grid.n_lon() : axis == 1 ? grid.n_lat() : axis == 2 ? grid.n_yaw() : 0;
+  const int first = side > 0 ? 0 : -extra;
+  return {grid.span(axis, first, n + extra), grid.span(axis, side > 0 ? n : -extra, extra), axis, side, extra};
+}
+
+CostVolume merge_extension(const PoseGrid& grid, const CostVolume& costs, const GridExtension& e, const CostVolume& added) {
+  const PoseGrid& c = e.combined;
+  CostVolume out;
+  out.ndt.resize(c.size());
+  out.intensity.resize(c.size());
+  const int n = e.axis == 0 ? grid.n_lon() : e.axis == 1 ? grid.n_lat() : grid.n_yaw();
+  for (int k = 0; k < c.n_yaw(); ++k) {
+    for (int a = 0; a < c.n_lon(); ++a) {
+      for (int b = 0; b < c.n_lat(); ++b) {
+        int idx[3] = {a, b, k};
+        int& i = idx[e.axis];  // along the extended axis, from the combined numbering to its source's
+        const bool old = e.side > 0 ? i < n : i >= e.extra;
+        i -= old ? (e.side > 0 ? 0 : e.extra) : (e.side > 0 ? n : 0);
+        const size_t from = old ? grid.index(idx[2], idx[0], idx[1]) : e.added.index(idx[2], idx[0], idx[1]);
+        const CostVolume& src = old ? costs : added;
+        out.ndt[c.index(k, a, b)] = src.ndt[from];
+        out.intensity[c.index(k, a, b)] = src.intensity[from];
+      }
+    }
+  }
+  return out;
 }
 
 UnmatchedCounts count_unmatched(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const ScoringConfig& config,

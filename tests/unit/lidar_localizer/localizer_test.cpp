@@ -82,8 +82,8 @@ TEST(LidarLocalizer, AWideSearchRecoversFromAGnssGradePrior) {
 }
 
 // A prior 0.7 m off laterally puts the truth beyond the grid's +-0.5 m: the posterior peaks on the
-// grid's edge. The recentred grid reaches it; without the recentring the estimate stays on the edge.
-TEST(LidarLocalizer, APeakOnTheGridsEdgeRecentresTheGrid) {
+// grid's edge. The grid grown beyond it reaches the truth; without that the estimate stays on the edge.
+TEST(LidarLocalizer, APeakOnTheGridsEdgeGrowsTheGrid) {
   const Scene& s = scene();
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(12.0, 1.8, 0.02 * 1.8 + 0.001 * 12.0);
   const BodyPoints scan = testing::scan_at(s.points, truth, 0.0, 60.0, 200000, 5);
@@ -91,22 +91,24 @@ TEST(LidarLocalizer, APeakOnTheGridsEdgeRecentresTheGrid) {
   prior.position = truth + Eigen::Vector3d(0.1, -0.7, 0.0);
   prior.yaw = 0.1 * M_PI / 180.0;
   LocalizerConfig once = light_config();
-  once.edge_recentres = 0;
+  once.edge_extensions = 0;
   LidarLocalizer plain(once, mapping::TileGrid(64.0), s.source());
   const LocalizationResult edge = plain.localize(raw_scan(scan), prior, 1);
-  EXPECT_EQ(edge.recentres, 0);
+  EXPECT_EQ(edge.extensions, 0);
   EXPECT_GT(std::abs((edge.position - truth).y()), 0.15) << "the grid reaches 0.5 m of the 0.7 m";
 
   LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());
   const LocalizationResult r = loc.localize(raw_scan(scan), prior, 1);
-  EXPECT_EQ(r.recentres, 1);
+  EXPECT_EQ(r.extensions, 1);
+  EXPECT_EQ(r.grid->n_lat(), 30) << "half the 20 lateral hypotheses added";
+  EXPECT_EQ(r.grid->n_lon(), 20);
   EXPECT_LT(std::abs((r.position - truth).y()), 0.05) << "lateral error";
   EXPECT_LT(std::abs((r.position - truth).x()), 0.10) << "longitudinal error";
   EXPECT_NE(r.status, Status::Lost) << reason_name(r.reason);
 
   // A prior inside the grid leaves it where it is.
   prior.position = truth + Eigen::Vector3d(0.1, -0.2, 0.0);
-  EXPECT_EQ(loc.localize(raw_scan(scan), prior, 1).recentres, 0);
+  EXPECT_EQ(loc.localize(raw_scan(scan), prior, 1).extensions, 0);
 }
 
 TEST(LidarLocalizer, OutsideTheMapIsLost) {

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace milepost::lidar_localizer {
 namespace {
@@ -92,6 +94,52 @@ TEST(PoseScoring, FastKernelsAgreeWhenTheHypothesesFollowTheAttitudePlane) {
   double largest = 0.0;
   for (size_t h = 0; h < flat.ndt.size(); ++h) largest = std::max(largest, std::abs(flat.ndt[h] - ref.ndt[h]));
   EXPECT_GT(largest, 1.0);
+}
+
+// Growing a grid beyond an edge keeps the old hypotheses: the merged costs of the old grid and the
+// added hypotheses are those of the combined grid scored whole, on either axis and side.
+TEST(PoseScoring, AnExtendedGridKeepsItsCostsAndScoresOnlyTheAddedHypotheses) {
+  const auto& f = fixture();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(8.0, -0.6, 0.0);
+  const double yaw = -0.4;
+  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
+  const BodyPoints ndt = scan_at(f.scene, truth, yaw, 50.0, 300, 11);
+  const BodyPoints inten = scan_at(f.scene, truth, yaw, 50.0, 800, 12);
+  const Eigen::Vector3d local = truth - map.origin();
+  PoseGridConfig gc;
+  gc.longitudinal_steps = 8;
+  gc.lateral_steps = 6;
+  gc.yaw_steps = 3;
+  const PoseGrid grid(gc, local.head<2>(), yaw);
+  const Attitude att{local.z(), 0.01, 0.0};
+  CostVolume costs;
+  PoseScorer scorer;
+  scorer.score(map, grid, att, ndt, inten, ScoringConfig{}, &costs);
+  const int steps[3] = {8, 6, 3};
+  for (int axis : {0, 1, 2}) {
+    for (int side : {-1, 1}) {
+      const GridExtension e = extend_grid(grid, axis, side, 3);
+      ASSERT_EQ(e.combined.size(), grid.size() / steps[axis] * (steps[axis] + 3));
+      ASSERT_EQ(e.added.size(), grid.size() / steps[axis] * 3);
+      // The old hypotheses are the same poses in the combined grid.
+      const int shift = side > 0 ? 0 : 3;
+      const int a0 = axis == 0 ? shift : 0, b0 = axis == 1 ? shift : 0, k0 = axis == 2 ? shift : 0;
+      EXPECT_LT((grid.center() + grid.offset(0, 0) - e.combined.center() - e.combined.offset(a0, b0)).norm(), 1e-12);
+      EXPECT_NEAR(grid.yaw_offset(0), e.combined.yaw_offset(k0), 1e-15);
+      EXPECT_EQ(grid.heading(), e.combined.heading());
+      CostVolume added, whole;
+      scorer.score(map, e.added, att, ndt, inten, ScoringConfig{}, &added);
+      scorer.score(map, e.combined, att, ndt, inten, ScoringConfig{}, &whole);
+      const CostVolume merged = merge_extension(grid, costs, e, added);
+      // Both grids place every point from the same centre with the same offsets; a point whose
+      // reach fits one 4 x 4 voxel block over the smaller grid but not over the combined one is
+      // evaluated by the kernels' other path, whose float arithmetic is ordered differently.
+      SCOPED_TRACE("axis " + std::to_string(axis) + " side " + std::to_string(side));
+      expect_same_costs(whole, merged);
+    }
+  }
+  EXPECT_THROW(extend_grid(grid, 3, 1, 3), std::invalid_argument);
+  EXPECT_THROW(extend_grid(grid, 0, 0, 3), std::invalid_argument);
 }
 
 TEST(PoseScoring, AgreementHoldsForOddGridsAndOneThread) {

@@ -34,8 +34,9 @@ struct LocalizerConfig {
   int initialization_intensity_points = 10000;
   // When the chosen distribution peaks on the grid's outermost hypotheses of an axis, the pose may
   // lie beyond the grid, whose truncated posterior would then understate both the error and the
-  // spread: the grid is centred on the best hypothesis and scored again, at most this many times.
-  int edge_recentres = 1;
+  // spread: the grid grows by half its size beyond that edge (only the new hypotheses are scored),
+  // at most this many times.
+  int edge_extensions = 1;
   ScoringConfig scoring;
   PosteriorConfig posterior;
   LocalMapConfig local_map;
@@ -79,7 +80,7 @@ struct LocalizationResult {
   StageTimes times;
   uint32_t input_points = 0;
   bool wide_search = false;
-  int recentres = 0;  // extra passes of the grid centred on an edge peak (edge_recentres)
+  int extensions = 0;  // grid extensions for an edge peak (edge_extensions)
   // How this scan got its map window: the one in use, the prefetched one (ready, or finished while
   // the scan waited), or one built on the scan's path.
   enum class Window { Kept, Prefetched, PrefetchWaited, Built } window = Window::Kept;
@@ -150,8 +151,9 @@ void LocalizerConfig::describe(S& s) {
       .range(100, 100000);
   s.field("initialization_intensity_points", &LocalizerConfig::initialization_intensity_points,
           "intensity points of the wide passes").range(100, 1000000);
-  s.field("edge_recentres", &LocalizerConfig::edge_recentres,
-          "times the grid is centred again on a best hypothesis at its edge and scored again").range(0, 5);
+  s.field("edge_extensions", &LocalizerConfig::edge_extensions,
+          "times the grid grows by half its size beyond an edge where the distribution peaks")
+      .range(0, 5);
   s.section("scoring", &LocalizerConfig::scoring, "likelihood costs");
   s.section("posterior", &LocalizerConfig::posterior, "probabilities, covariance and status");
   s.section("local_map", &LocalizerConfig::local_map, "the map window around the vehicle");

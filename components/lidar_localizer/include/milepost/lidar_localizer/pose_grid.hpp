@@ -44,9 +44,20 @@ class PoseGrid {
   double lon_step() const { return lon_step_; }  // m between neighbouring hypotheses (0 for one step)
   double lat_step() const { return lat_step_; }
   double yaw_step() const { return yaw_step_; }  // rad
-  double lon_offset(int a) const { return (a - 0.5 * (n_lon() - 1)) * lon_step_; }
-  double lat_offset(int b) const { return (b - 0.5 * (n_lat() - 1)) * lat_step_; }
-  double yaw_offset(int k) const { return (k - 0.5 * (n_yaw() - 1)) * yaw_step_; }
+  double lon_offset(int a) const { return (a - lon_origin_) * lon_step_; }
+  double lat_offset(int b) const { return (b - lat_origin_) * lat_step_; }
+  double yaw_offset(int k) const { return (k - yaw_origin_) * yaw_step_; }
+  // The (fractional) index of the centre on each axis: the middle, (n - 1) / 2, unless spanned.
+  double lon_origin() const { return lon_origin_; }
+  double lat_origin() const { return lat_origin_; }
+  double yaw_origin() const { return yaw_origin_; }
+
+  // The hypotheses first .. first + count - 1 of this grid's numbering on one axis (0
+  // longitudinal, 1 lateral, 2 yaw; first may be negative or beyond the last), every other axis as
+  // it is: the same centre, heading (so the same translation axes) and steps, so a hypothesis both
+  // grids hold is the same pose in each. Its config's range on that axis is half the span. Throws
+  // std::invalid_argument on another axis, count < 1, or an axis of one hypothesis.
+  PoseGrid span(int axis, int first, int count) const;
 
   const Eigen::Vector2d& center() const { return center_; }
   double heading() const { return heading_; }
@@ -61,6 +72,7 @@ class PoseGrid {
   double heading_;
   Eigen::Vector2d forward_, left_;
   double lon_step_ = 0.0, lat_step_ = 0.0, yaw_step_ = 0.0;
+  double lon_origin_ = 0.0, lat_origin_ = 0.0, yaw_origin_ = 0.0;
 };
 
 }  // namespace milepost::lidar_localizer

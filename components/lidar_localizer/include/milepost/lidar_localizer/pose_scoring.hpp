@@ -89,7 +89,7 @@ inline float intensity_point_cost(const IntensityStat& cell, float intensity, fl
 }
 
 // The intensity lattice: node (m, n) sits at center + (m - A) * step_lon * forward +
-// (n - B) * step_lat * left, A and B the grid's middle indices; hypothesis (a, b) of a point whose
+// (n - B) * step_lat * left, A and B the grid's centre indices (lon_origin, lat_origin); hypothesis (a, b) of a point whose
 // nearest node at zero offset is (m, n) evaluates node (m + a, n + b).
 struct IntensityLattice {
   double step_lon, step_lat;  // the grid's steps, or half a cell along an axis with one step
@@ -101,6 +101,23 @@ struct IntensityLattice {
 
 void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const BodyPoints& ndt_points,
                      const BodyPoints& intensity_points, const ScoringConfig& config, CostVolume* out);
+
+// A grid grown beyond one end of an axis by `extra` hypotheses at the same step
+// (PoseGrid::span): `combined` holds the old hypotheses and the new ones, `added` the new ones
+// alone, so the old costs are kept and only the added hypotheses are scored. Both keep the old
+// centre, so every point is placed as before and the merged costs equal the combined grid's.
+// Throws std::invalid_argument on an axis with one hypothesis, a side other than -1 / +1 or extra < 1.
+struct GridExtension {
+  PoseGrid combined;
+  PoseGrid added;
+  int axis;   // 0 longitudinal, 1 lateral, 2 yaw
+  int side;   // -1: before the first hypothesis, +1: after the last
+  int extra;
+};
+GridExtension extend_grid(const PoseGrid& grid, int axis, int side, int extra);
+// The combined grid's costs from the old grid's and the added hypotheses'.
+CostVolume merge_extension(const PoseGrid& grid, const CostVolume& costs, const GridExtension& extension,
+                           const CostVolume& added);
 
 // Points of one hypothesis that fell in an empty voxel / cell.
 struct UnmatchedCounts {
