@@ -316,6 +316,9 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
   t0 = Clock::now();
 
   const bool avx = kernel_ == Kernel::Avx512;
+  // Each thread scores all its yaws with one likelihood, then with the other: interleaved per yaw,
+  // the voxel layer and the intensity lattice evict each other from the caches (measured in four
+  // alternating benchmark runs: kernels 25.7 ms mean split, 28.6 ms interleaved).
   run_parallel([&](int first) {
     for (int k = first; k < n_yaw; k += threads) {
       kernels::NdtYawInput ni{&map,
@@ -336,6 +339,15 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
                               oz_max,
                               static_cast<float>(config.ndt_bound),
                               out->ndt.data() + grid.index(k, 0, 0)};
+#if defined(__x86_64__)
+      if (avx) {
+        kernels::ndt_yaw_avx512(ni);
+        continue;
+      }
+#endif
+      kernels::ndt_yaw_portable(ni);
+    }
+    for (int k = first; k < n_yaw; k += threads) {
       kernels::IntensityYawInput ii{lattice_mean_.data(),
                                     lattice_weight_.data(),
                                     cols,
@@ -349,12 +361,10 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
                                     out->intensity.data() + grid.index(k, 0, 0)};
 #if defined(__x86_64__)
       if (avx) {
-        kernels::ndt_yaw_avx512(ni);
         kernels::intensity_yaw_avx512(ii);
         continue;
       }
 #endif
-      kernels::ndt_yaw_portable(ni);
       kernels::intensity_yaw_portable(ii);
     }
   });
