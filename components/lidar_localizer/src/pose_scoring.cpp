@@ -320,6 +320,7 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
   // the voxel layer and the intensity lattice evict each other from the caches (measured in four
   // alternating benchmark runs: kernels 25.7 ms mean split, 28.6 ms interleaved).
   run_parallel([&](int first) {
+    std::vector<kernels::NdtYawInput> ndt_yaws;
     for (int k = first; k < n_yaw; k += threads) {
       kernels::NdtYawInput ni{&map,
                               bx.data() + static_cast<size_t>(k) * n_ndt,
@@ -339,14 +340,15 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
                               oz_max,
                               static_cast<float>(config.ndt_bound),
                               out->ndt.data() + grid.index(k, 0, 0)};
-#if defined(__x86_64__)
       if (avx) {
-        kernels::ndt_yaw_avx512(ni);
+        ndt_yaws.push_back(ni);
         continue;
       }
-#endif
       kernels::ndt_yaw_portable(ni);
     }
+#if defined(__x86_64__)
+    kernels::ndt_yaws_avx512(ndt_yaws.data(), ndt_yaws.size());
+#endif
     for (int k = first; k < n_yaw; k += threads) {
       kernels::IntensityYawInput ii{lattice_mean_.data(),
                                     lattice_weight_.data(),

@@ -51,6 +51,17 @@ struct VoxelBlock {
   float mx[32], my[32], mz[32], pxx[32], pxy2[32], pyy[32], pxz2[32], pyz2[32], pzz[32], g[32];
 };
 
+// Which block a point needs: its first column, row and layer and the number of layers. The
+// block's content depends on nothing else, so a point whose next yaw needs the same block keeps it.
+struct BlockKey {
+  int ix0 = 0, iy0 = 0, layer = 0, layers = 0;  // layers 0: does not fit (see fill_voxel_block)
+  bool operator==(const BlockKey& o) const {
+    return ix0 == o.ix0 && iy0 == o.iy0 && layer == o.layer && layers == o.layers;
+  }
+};
+BlockKey block_key(const NdtYawInput& in, float bx, float by, float bz);
+void fill_block(const NdtYawInput& in, const BlockKey& key, VoxelBlock* block);
+
 // Fills `block` for one point (its first layer in *layer); false when the reachable columns do
 // not fit 4 x 4 or the heights span more than two layers (the caller then looks every hypothesis
 // up on its own).
@@ -59,7 +70,10 @@ bool fill_voxel_block(const NdtYawInput& in, float bx, float by, float bz, int* 
 void ndt_yaw_portable(const NdtYawInput& in);
 void intensity_yaw_portable(const IntensityYawInput& in);
 #if defined(__x86_64__)
-void ndt_yaw_avx512(const NdtYawInput& in);
+// Several yaws of one thread, point by point, so consecutive yaws of a point share its voxel
+// block (a yaw step turns a point 50 m out by 4.6 cm, a block spans 3.2 m). Same costs as
+// ndt_yaw_portable per yaw.
+void ndt_yaws_avx512(const NdtYawInput* yaws, size_t count);
 void intensity_yaw_avx512(const IntensityYawInput& in);
 #endif
 

@@ -85,27 +85,41 @@ void ndt_block_avx512(const NdtYawInput& in, const VoxelBlock& block, float bx, 
 
 }  // namespace
 
-void ndt_yaw_avx512(const NdtYawInput& in) {
-  const LocalMap& map = *in.map;
-  std::vector<float> acc(in.padded, 0.0f);
+void ndt_yaws_avx512(const NdtYawInput* yaws, size_t count) {
+  if (count == 0) return;
+  const LocalMap& map = *yaws[0].map;
+  const size_t padded = yaws[0].padded;
+  std::vector<float> acc(count * padded, 0.0f);
   VoxelBlock block;
-  for (size_t i = 0; i < in.points; ++i) {
-    const float bx = in.bx[i], by = in.by[i], bz = in.bz[i];
-    int layer = 0;
-    if (fill_voxel_block(in, bx, by, bz, &layer, &block)) {
-      // floor(z / voxel) of the first layer, computed as LocalMap::layer_of computes it.
-      const int first_floor = static_cast<int>(std::floor((bz + in.off_z_min) * map.inv_voxel_size()));
-      if (block.layers == 2) {
-        ndt_block_avx512<2>(in, block, bx, by, bz, first_floor, acc.data());
+  BlockKey held;  // layers 0: nothing held
+  const size_t points = yaws[0].points;
+  for (size_t i = 0; i < points; ++i) {
+    for (size_t j = 0; j < count; ++j) {
+      const NdtYawInput& in = yaws[j];
+      float* a = acc.data() + j * padded;
+      const float bx = in.bx[i], by = in.by[i], bz = in.bz[i];
+      const BlockKey key = block_key(in, bx, by, bz);
+      if (key.layers == 0) {
+        for (size_t h = 0; h < in.hypotheses; ++h) {
+          a[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz + in.off_z[h], in.bound);
+        }
       } else {
-        ndt_block_avx512<1>(in, block, bx, by, bz, first_floor, acc.data());
-      }
-    } else {
-      for (size_t h = 0; h < in.hypotheses; ++h) {
-        acc[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz + in.off_z[h], in.bound);
+        if (!(key == held)) {
+          fill_block(in, key, &block);
+          held = key;
+        }
+        // floor(z / voxel) of the first layer, computed as LocalMap::layer_of computes it.
+        const int first_floor = static_cast<int>(std::floor((bz + in.off_z_min) * map.inv_voxel_size()));
+        if (key.layers == 2) {
+          ndt_block_avx512<2>(in, block, bx, by, bz, first_floor, a);
+        } else {
+          ndt_block_avx512<1>(in, block, bx, by, bz, first_floor, a);
+        }
       }
     }
-    if ((i + 1) % kFoldEvery == 0 || i + 1 == in.points) fold(acc.data(), in.out, in.hypotheses);
+    if ((i + 1) % kFoldEvery == 0 || i + 1 == points) {
+      for (size_t j = 0; j < count; ++j) fold(acc.data() + j * padded, yaws[j].out, yaws[j].hypotheses);
+    }
   }
 }
 

@@ -7,18 +7,25 @@
 #include <vector>
 
 namespace milepost::lidar_localizer::kernels {
-bool fill_voxel_block(const NdtYawInput& in, float bx, float by, float bz, int* layer, VoxelBlock* block) {
+BlockKey block_key(const NdtYawInput& in, float bx, float by, float bz) {
   const LocalMap& map = *in.map;
-  *layer = map.layer_of(bz + in.off_z_min);
-  block->layers = map.layer_of(bz + in.off_z_max) - *layer + 1;
-  if (block->layers > 2) return false;
-  const int ix0 = map.column_of(bx + in.off_x_min), ix1 = map.column_of(bx + in.off_x_max);
-  const int iy0 = map.column_of(by + in.off_y_min), iy1 = map.column_of(by + in.off_y_max);
-  if (ix1 - ix0 > 3 || iy1 - iy0 > 3) return false;
-  block->ix0 = ix0;
-  block->iy0 = iy0;
-  for (int s = 0; s < 16 * block->layers; ++s) {
-    const int32_t id = map.voxel_id(ix0 + (s & 3), iy0 + ((s >> 2) & 3), *layer + (s >> 4));
+  BlockKey k;
+  k.layer = map.layer_of(bz + in.off_z_min);
+  const int layers = map.layer_of(bz + in.off_z_max) - k.layer + 1;
+  k.ix0 = map.column_of(bx + in.off_x_min);
+  k.iy0 = map.column_of(by + in.off_y_min);
+  const int ix1 = map.column_of(bx + in.off_x_max), iy1 = map.column_of(by + in.off_y_max);
+  k.layers = layers <= 2 && ix1 - k.ix0 <= 3 && iy1 - k.iy0 <= 3 ? layers : 0;
+  return k;
+}
+
+void fill_block(const NdtYawInput& in, const BlockKey& key, VoxelBlock* block) {
+  const LocalMap& map = *in.map;
+  block->ix0 = key.ix0;
+  block->iy0 = key.iy0;
+  block->layers = key.layers;
+  for (int s = 0; s < 16 * key.layers; ++s) {
+    const int32_t id = map.voxel_id(key.ix0 + (s & 3), key.iy0 + ((s >> 2) & 3), key.layer + (s >> 4));
     if (id < 0) {
       block->mx[s] = block->my[s] = block->mz[s] = 0.0f;
       block->pxx[s] = block->pxy2[s] = block->pyy[s] = block->pxz2[s] = block->pyz2[s] = block->pzz[s] = 0.0f;
@@ -37,6 +44,13 @@ bool fill_voxel_block(const NdtYawInput& in, float bx, float by, float bz, int* 
     block->pzz[s] = v.pzz;
     block->g[s] = 0.0f;
   }
+}
+
+bool fill_voxel_block(const NdtYawInput& in, float bx, float by, float bz, int* layer, VoxelBlock* block) {
+  const BlockKey key = block_key(in, bx, by, bz);
+  *layer = key.layer;
+  if (key.layers == 0) return false;
+  fill_block(in, key, block);
   return true;
 }
 
