@@ -9,6 +9,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -273,10 +274,20 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   deskew(prior.velocity_body, prior.angular_velocity_body, &scan);
   const BodyPoints kept = crop(scan.points, config_.crop, &out.preprocess);
   const uint64_t s = mix(config_.sampler.seed, seed);
+  // The two samplers are independent: with a second scoring thread, the intensity one runs beside.
+  BodyPoints int_points;
+  auto sample_intensity = [&] {
+    int_points = sample_grid_2d(road_band(kept, config_.sampler.intensity_max_range_m, config_.sampler.intensity_max_z_m),
+                                config_.sampler.intensity_grid_m, config_.sampler.intensity_points, mix(s, 1));
+  };
+  std::thread intensity_sampler;
+  if (config_.scoring.threads > 1) {
+    intensity_sampler = std::thread(sample_intensity);
+  } else {
+    sample_intensity();
+  }
   const BodyPoints ndt_points = sample_voxel_grid(kept, config_.sampler.ndt_voxel_m, config_.sampler.ndt_points, s);
-  const BodyPoints int_points =
-      sample_grid_2d(road_band(kept, config_.sampler.intensity_max_range_m, config_.sampler.intensity_max_z_m),
-                     config_.sampler.intensity_grid_m, config_.sampler.intensity_points, mix(s, 1));
+  if (intensity_sampler.joinable()) intensity_sampler.join();
   const BodyPoints empty;
   const BodyPoints& use_ndt = mode_ == Mode::IntensityOnly ? empty : ndt_points;
   const BodyPoints& use_int = mode_ == Mode::NdtOnly ? empty : int_points;
