@@ -29,6 +29,21 @@ const Fixture& fixture() {
   return f;
 }
 
+// A scan of the scene from `truth`, the window around it and the truth in the window's frame.
+struct ScanAt {
+  LocalMap map;
+  BodyPoints ndt, inten;
+  Eigen::Vector3d local;
+};
+ScanAt scan_from(const Eigen::Vector3d& truth, double yaw, double range, size_t ndt_points, size_t intensity_points,
+                 uint64_t seed) {
+  const auto& f = fixture();
+  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
+  const Eigen::Vector3d local = truth - map.origin();
+  return {std::move(map), scan_at(f.scene, truth, yaw, range, ndt_points, seed),
+          scan_at(f.scene, truth, yaw, range, intensity_points, seed + 1), local};
+}
+
 size_t argmin(const std::vector<double>& v) { return static_cast<size_t>(std::min_element(v.begin(), v.end()) - v.begin()); }
 
 void expect_same_costs(const CostVolume& ref, const CostVolume& fast) {
@@ -41,17 +56,9 @@ void expect_same_costs(const CostVolume& ref, const CostVolume& fast) {
   EXPECT_EQ(argmin(fast.intensity), argmin(ref.intensity));
 }
 
-TEST(PoseScoring, FastKernelsAgreeWithTheBruteForceReference) {
-  const auto& f = fixture();
-  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(3.0, 0.4, 0.0);
-  const double yaw = 0.3;
-  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
-  const BodyPoints ndt = scan_at(f.scene, truth, yaw, 50.0, 400, 1);
-  const BodyPoints inten = scan_at(f.scene, truth, yaw, 50.0, 1500, 2);
-  const Eigen::Vector3d local = truth - map.origin();
-  PoseGrid grid(PoseGridConfig{}, local.head<2>() + Eigen::Vector2d(0.2, -0.1), yaw + 0.002);
-  Attitude att{local.z(), 0.0, 0.0};
-  ScoringConfig config;
+// Both kernels (AVX-512 where the CPU has it) against the brute-force reference; returns the reference.
+CostVolume expect_kernels_agree_with_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& att,
+                                               const BodyPoints& ndt, const BodyPoints& inten, const ScoringConfig& config) {
   CostVolume ref, portable, avx;
   score_reference(map, grid, att, ndt, inten, config, &ref);
   PoseScorer(PoseScorer::Kernel::Portable).score(map, grid, att, ndt, inten, config, &portable);
@@ -60,19 +67,26 @@ TEST(PoseScoring, FastKernelsAgreeWithTheBruteForceReference) {
     PoseScorer(PoseScorer::Kernel::Avx512).score(map, grid, att, ndt, inten, config, &avx);
     expect_same_costs(ref, avx);
   }
+  return ref;
+}
+
+TEST(PoseScoring, FastKernelsAgreeWithTheBruteForceReference) {
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(3.0, 0.4, 0.0);
+  const double yaw = 0.3;
+  const auto [map, ndt, inten, local] = scan_from(truth, yaw, 50.0, 400, 1500, 1);
+  PoseGrid grid(PoseGridConfig{}, local.head<2>() + Eigen::Vector2d(0.2, -0.1), yaw + 0.002);
+  Attitude att{local.z(), 0.0, 0.0};
+  ScoringConfig config;
+  expect_kernels_agree_with_reference(map, grid, att, ndt, inten, config);
 }
 
 // Hypotheses that follow the attitude's plane: each point's height changes with the translation,
 // so the fast kernels evaluate the height difference per hypothesis and, where the heights reach
 // into the next layer, pick voxels from a two-layer block. A steep attitude makes many such points.
 TEST(PoseScoring, FastKernelsAgreeWhenTheHypothesesFollowTheAttitudePlane) {
-  const auto& f = fixture();
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(-6.0, 0.8, 0.0);
   const double yaw = 0.6;
-  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
-  const BodyPoints ndt = scan_at(f.scene, truth, yaw, 50.0, 600, 8);
-  const BodyPoints inten = scan_at(f.scene, truth, yaw, 50.0, 1000, 9);
-  const Eigen::Vector3d local = truth - map.origin();
+  const auto [map, ndt, inten, local] = scan_from(truth, yaw, 50.0, 600, 1000, 8);
   PoseGrid grid(PoseGridConfig{}, local.head<2>() + Eigen::Vector2d(-0.1, 0.15), yaw - 0.003);
   const Attitude att{local.z() + 0.02, 0.04, -0.08};
   ScoringConfig config;
@@ -80,17 +94,12 @@ TEST(PoseScoring, FastKernelsAgreeWhenTheHypothesesFollowTheAttitudePlane) {
   const Eigen::Vector2d slope = hypothesis_slopes(grid, att, config);
   ASSERT_GT(slope.norm(), 0.05) << "the attitude's plane is steep";
   EXPECT_EQ(hypothesis_slopes(grid, att, ScoringConfig{}), Eigen::Vector2d::Zero()) << "horizontal by default";
-  CostVolume ref, portable, avx, flat;
-  score_reference(map, grid, att, ndt, inten, config, &ref);
-  PoseScorer(PoseScorer::Kernel::Portable).score(map, grid, att, ndt, inten, config, &portable);
-  expect_same_costs(ref, portable);
-  if (PoseScorer::avx512_available()) {
-    PoseScorer(PoseScorer::Kernel::Avx512).score(map, grid, att, ndt, inten, config, &avx);
-    expect_same_costs(ref, avx);
-  }
+  const CostVolume ref = expect_kernels_agree_with_reference(map, grid, att, ndt, inten, config);
   // The plane changes the NDT costs (and only those).
+  CostVolume plane, flat;
+  PoseScorer().score(map, grid, att, ndt, inten, config, &plane);
   PoseScorer().score(map, grid, att, ndt, inten, ScoringConfig{}, &flat);
-  EXPECT_EQ(flat.intensity, portable.intensity);
+  EXPECT_EQ(flat.intensity, plane.intensity);
   double largest = 0.0;
   for (size_t h = 0; h < flat.ndt.size(); ++h) largest = std::max(largest, std::abs(flat.ndt[h] - ref.ndt[h]));
   EXPECT_GT(largest, 1.0);
@@ -99,13 +108,9 @@ TEST(PoseScoring, FastKernelsAgreeWhenTheHypothesesFollowTheAttitudePlane) {
 // Growing a grid beyond an edge keeps the old hypotheses: the merged costs of the old grid and the
 // added hypotheses are those of the combined grid scored whole, on either axis and side.
 TEST(PoseScoring, AnExtendedGridKeepsItsCostsAndScoresOnlyTheAddedHypotheses) {
-  const auto& f = fixture();
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(8.0, -0.6, 0.0);
   const double yaw = -0.4;
-  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
-  const BodyPoints ndt = scan_at(f.scene, truth, yaw, 50.0, 300, 11);
-  const BodyPoints inten = scan_at(f.scene, truth, yaw, 50.0, 800, 12);
-  const Eigen::Vector3d local = truth - map.origin();
+  const auto [map, ndt, inten, local] = scan_from(truth, yaw, 50.0, 300, 800, 11);
   PoseGridConfig gc;
   gc.longitudinal_steps = 8;
   gc.lateral_steps = 6;
@@ -143,13 +148,9 @@ TEST(PoseScoring, AnExtendedGridKeepsItsCostsAndScoresOnlyTheAddedHypotheses) {
 }
 
 TEST(PoseScoring, AgreementHoldsForOddGridsAndOneThread) {
-  const auto& f = fixture();
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(-20.0, -1.0, 0.0);
   const double yaw = -2.5;
-  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
-  const BodyPoints ndt = scan_at(f.scene, truth, yaw, 40.0, 300, 3);
-  const BodyPoints inten = scan_at(f.scene, truth, yaw, 40.0, 700, 4);
-  const Eigen::Vector3d local = truth - map.origin();
+  const auto [map, ndt, inten, local] = scan_from(truth, yaw, 40.0, 300, 700, 3);
   PoseGridConfig gc;
   gc.longitudinal_steps = 7;
   gc.lateral_steps = 21;
@@ -166,12 +167,8 @@ TEST(PoseScoring, AgreementHoldsForOddGridsAndOneThread) {
 }
 
 TEST(PoseScoring, TheTrueHypothesisScoresBestOnBothLikelihoods) {
-  const auto& f = fixture();
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(10.0, 1.7, 0.0);
-  LocalMap map = local_map_at(f.tiles, truth.x(), truth.y(), truth.z());
-  const BodyPoints ndt = scan_at(f.scene, truth, 0.0, 50.0, 3000, 5);
-  const BodyPoints inten = scan_at(f.scene, truth, 0.0, 50.0, 8000, 6);
-  const Eigen::Vector3d local = truth - map.origin();
+  const auto [map, ndt, inten, local] = scan_from(truth, 0.0, 50.0, 3000, 8000, 5);
   PoseGridConfig gc;  // odd counts put a hypothesis exactly on the truth
   gc.longitudinal_steps = gc.lateral_steps = gc.yaw_steps = 21;
   PoseGrid grid(gc, local.head<2>(), 0.0);
