@@ -91,7 +91,9 @@ void bench_reference(const std::string& map, const DriveScan& d) {
   deskew(d.prior.velocity_body, d.prior.angular_velocity_body, &scan);
   const BodyPoints kept = crop(scan.points, config.crop);
   const BodyPoints ndt = sample_voxel_grid(kept, config.sampler.ndt_voxel_m, config.sampler.ndt_points, 1);
-  const BodyPoints intensity = sample_grid_2d(kept, config.sampler.intensity_grid_m, config.sampler.intensity_points, 2);
+  const BodyPoints intensity =
+      sample_grid_2d(road_band(kept, config.sampler.intensity_max_range_m, config.sampler.intensity_max_z_m),
+                     config.sampler.intensity_grid_m, config.sampler.intensity_points, 2);  // the localizer's band
   const PoseGrid& grid = *r.grid;
   const Attitude& att = r.optimization.attitude;
 
@@ -110,7 +112,8 @@ void bench_reference(const std::string& map, const DriveScan& d) {
     ndt_diff = std::max(ndt_diff, std::abs(ref.ndt[h] - fast.ndt[h]) / std::max(1.0, std::abs(ref.ndt[h])));
     int_diff = std::max(int_diff, std::abs(ref.intensity[h] - fast.intensity[h]) / std::max(1.0, std::abs(ref.intensity[h])));
   }
-  std::printf("\nbrute-force reference, one scan, paper configuration (%zu hypotheses x (%zu NDT + %zu intensity points))\n",
+  std::printf("\nbrute-force reference, one scan, paper configuration (%zu hypotheses x (%zu NDT + %zu intensity points, "
+              "as many as the scan has up to 5000 + 30000))\n",
               grid.size(), ndt.size(), intensity.size());
   std::printf("  score_reference (one thread)   %9.1f ms\n", ref_ms);
   std::printf("  PoseScorer (%d threads, %s) %6.2f ms median of 5  -> %.0fx faster\n", config.scoring.threads,
@@ -311,9 +314,12 @@ int run(int argc, char** argv) {
     opt.max_scans = scans;
     size_t windows[4] = {0, 0, 0, 0};
     size_t grown = 0;
+    std::vector<double> ndt_used, intensity_used;
     const auto frames = evaluate_drive(drive, map, var.config, opt, [&](const FrameError& f, const LocalizationResult& r) {
       ++windows[static_cast<int>(r.window)];
       grown += r.extensions > 0 ? 1 : 0;
+      ndt_used.push_back(r.counts.ndt);
+      intensity_used.push_back(r.counts.intensity);
       rows[0].v.push_back(f.times.preprocess_ms);
       rows[1].v.push_back(f.times.map_ms);
       rows[2].v.push_back(f.times.optimization_ms);
@@ -326,6 +332,8 @@ int run(int argc, char** argv) {
     });
     const DriveSummary s = summarize(frames);
     std::printf("\n%s (%zu scans)\n", var.name.c_str(), frames.size());
+    std::printf("  points scored per scan (median): %.0f NDT + %.0f intensity (the samplers take all a scan has below their counts)\n",
+                percentile(ndt_used, 0.5), percentile(intensity_used, 0.5));
     std::printf("  error vs ground truth: lateral RMSE %.3f m (max %.3f), longitudinal RMSE %.3f m (max %.3f), yaw RMSE %.3f deg (max %.3f)\n",
                 s.lateral_rmse, s.lateral_max, s.longitudinal_rmse, s.longitudinal_max, s.yaw_rmse_deg, s.yaw_max_deg);
     print_rows(rows);
