@@ -132,33 +132,59 @@ void intensity_yaw_avx512(const IntensityYawInput& in) {
   const __m256 bound8 = _mm256_set1_ps(in.bound);
   const __m128 bound4 = _mm_set1_ps(in.bound);
   const int n8 = in.n_lat / 8 * 8, n4 = in.n_lat / 4 * 4;
-  for (size_t i = 0; i < in.points; ++i) {
-    const float value = in.intensity[i];
-    const __m256 intensity8 = _mm256_set1_ps(value);
-    const __m128 intensity4 = _mm_set1_ps(value);
+  // Points in groups of kGroup: their costs for one hypothesis row are summed before the row's
+  // accumulator is read and written once (the fold boundary, every kFoldEvery points, is a
+  // multiple of the group). Measured on the paper rig's 28k points: kernels 33 ms per point,
+  // 24 ms in groups of 4, 23 ms in groups of 8.
+  constexpr size_t kGroup = 8;
+  static_assert(kFoldEvery % kGroup == 0, "groups must not straddle a fold");
+  for (size_t i0 = 0; i0 < in.points; i0 += kGroup) {
+    const size_t g = std::min(kGroup, in.points - i0);
+    const float* mean[kGroup];
+    const float* weight[kGroup];
+    __m256 v8[kGroup];
+    __m128 v4[kGroup];
+    float v1[kGroup];
+    for (size_t j = 0; j < g; ++j) {
+      const size_t i = i0 + j;
+      const size_t base = static_cast<size_t>(in.row[i]) * in.cols + static_cast<size_t>(in.col[i]);
+      mean[j] = in.lattice_mean + base;
+      weight[j] = in.lattice_weight + base;
+      v1[j] = in.intensity[i];
+      v8[j] = _mm256_set1_ps(v1[j]);
+      v4[j] = _mm_set1_ps(v1[j]);
+    }
     for (int a = 0; a < in.n_lon; ++a) {
-      const size_t base = static_cast<size_t>(in.row[i] + a) * in.cols + static_cast<size_t>(in.col[i]);
-      const float* mean = in.lattice_mean + base;
-      const float* weight = in.lattice_weight + base;
+      const size_t row = static_cast<size_t>(a) * in.cols;
       float* row_acc = acc.data() + static_cast<size_t>(a) * in.n_lat;
       int c = 0;
       for (; c < n8; c += 8) {
-        const __m256 d = _mm256_sub_ps(intensity8, _mm256_loadu_ps(mean + c));
-        const __m256 cost = _mm256_min_ps(_mm256_mul_ps(_mm256_mul_ps(d, d), _mm256_loadu_ps(weight + c)), bound8);
-        _mm256_storeu_ps(row_acc + c, _mm256_add_ps(_mm256_loadu_ps(row_acc + c), cost));
+        __m256 sum = _mm256_setzero_ps();
+        for (size_t j = 0; j < g; ++j) {
+          const __m256 d = _mm256_sub_ps(v8[j], _mm256_loadu_ps(mean[j] + row + c));
+          sum = _mm256_add_ps(sum, _mm256_min_ps(_mm256_mul_ps(_mm256_mul_ps(d, d), _mm256_loadu_ps(weight[j] + row + c)), bound8));
+        }
+        _mm256_storeu_ps(row_acc + c, _mm256_add_ps(_mm256_loadu_ps(row_acc + c), sum));
       }
       for (; c < n4; c += 4) {
-        const __m128 d = _mm_sub_ps(intensity4, _mm_loadu_ps(mean + c));
-        const __m128 cost = _mm_min_ps(_mm_mul_ps(_mm_mul_ps(d, d), _mm_loadu_ps(weight + c)), bound4);
-        _mm_storeu_ps(row_acc + c, _mm_add_ps(_mm_loadu_ps(row_acc + c), cost));
+        __m128 sum = _mm_setzero_ps();
+        for (size_t j = 0; j < g; ++j) {
+          const __m128 d = _mm_sub_ps(v4[j], _mm_loadu_ps(mean[j] + row + c));
+          sum = _mm_add_ps(sum, _mm_min_ps(_mm_mul_ps(_mm_mul_ps(d, d), _mm_loadu_ps(weight[j] + row + c)), bound4));
+        }
+        _mm_storeu_ps(row_acc + c, _mm_add_ps(_mm_loadu_ps(row_acc + c), sum));
       }
       for (; c < in.n_lat; ++c) {
-        const float d = value - mean[c];
-        const float cost = (d * d) * weight[c];
-        row_acc[c] += cost < in.bound ? cost : in.bound;
+        float sum = 0.0f;
+        for (size_t j = 0; j < g; ++j) {
+          const float d = v1[j] - mean[j][row + c];
+          const float cost = (d * d) * weight[j][row + c];
+          sum += cost < in.bound ? cost : in.bound;
+        }
+        row_acc[c] += sum;
       }
     }
-    if ((i + 1) % kFoldEvery == 0 || i + 1 == in.points) fold(acc.data(), in.out, hyp);
+    if ((i0 + g) % kFoldEvery == 0 || i0 + g == in.points) fold(acc.data(), in.out, hyp);
   }
 }
 
