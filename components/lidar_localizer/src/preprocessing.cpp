@@ -8,13 +8,37 @@
 #include <numeric>
 #include <random>
 #include <stdexcept>
-#include <unordered_set>
+#include <vector>
 
 namespace milepost::lidar_localizer {
 namespace {
 
-struct KeyHash {
-  size_t operator()(uint64_t k) const { return static_cast<size_t>(k * 0x9E3779B97F4A7C15ull >> 7); }
+// The cells seen so far: open addressing over a power-of-two table (a sampler inserts every
+// point of a scan once, and std::unordered_set's node per key made it the largest part of the
+// preprocessing). Keys are below 2^63, so ~0 marks an empty slot.
+class CellSet {
+ public:
+  explicit CellSet(size_t expected) {
+    size_t n = 16;
+    while (n < 2 * expected) n <<= 1;
+    slots_.assign(n, kEmpty);
+    mask_ = n - 1;
+  }
+  // True when `key` was not in the set (it is now).
+  bool insert(uint64_t key) {
+    for (size_t i = static_cast<size_t>(key * 0x9E3779B97F4A7C15ull >> 17) & mask_;; i = (i + 1) & mask_) {
+      if (slots_[i] == key) return false;
+      if (slots_[i] == kEmpty) {
+        slots_[i] = key;
+        return true;
+      }
+    }
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = ~0ull;
+  std::vector<uint64_t> slots_;
+  size_t mask_ = 0;
 };
 
 // 21 bits per axis, offset so +-1 million cells fit.
@@ -35,11 +59,21 @@ BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uin
   }
   // Scoring reads the map around each point for every hypothesis: points in spatial order (1 m
   // strips along x, then y) keep consecutive points' map reads in cache.
-  std::sort(picked.begin(), picked.end(), [&points](uint32_t a, uint32_t b) {
-    const int sa = static_cast<int>(std::floor(points.x[a])), sb = static_cast<int>(std::floor(points.x[b]));
-    if (sa != sb) return sa < sb;
-    return points.y[a] != points.y[b] ? points.y[a] < points.y[b] : a < b;
+  struct Order {
+    int strip;
+    float y;
+    uint32_t index;
+  };
+  std::vector<Order> order(picked.size());
+  for (size_t j = 0; j < picked.size(); ++j) {
+    const uint32_t i = picked[j];
+    order[j] = {static_cast<int>(std::floor(points.x[i])), points.y[i], i};
+  }
+  std::sort(order.begin(), order.end(), [](const Order& a, const Order& b) {
+    if (a.strip != b.strip) return a.strip < b.strip;
+    return a.y != b.y ? a.y < b.y : a.index < b.index;
   });
+  for (size_t j = 0; j < order.size(); ++j) picked[j] = order[j].index;
   BodyPoints out;
   out.x.reserve(picked.size());
   out.y.reserve(picked.size());
@@ -52,12 +86,11 @@ BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uin
 BodyPoints sample_grid(const BodyPoints& points, double size_m, bool use_z, uint32_t count, uint64_t seed) {
   if (!(size_m > 0.0)) throw std::invalid_argument("sampler: grid size must be positive");
   const double inv = 1.0 / size_m;
-  std::unordered_set<uint64_t, KeyHash> seen;
-  seen.reserve(points.size());
+  CellSet seen(points.size());
   std::vector<uint32_t> picked;
   for (size_t i = 0; i < points.size(); ++i) {
     const uint64_t key = cell_key(points.x[i], points.y[i], use_z ? points.z[i] : 0.0, inv);
-    if (seen.insert(key).second) picked.push_back(static_cast<uint32_t>(i));
+    if (seen.insert(key)) picked.push_back(static_cast<uint32_t>(i));
   }
   return subsample(points, std::move(picked), count, seed);
 }
