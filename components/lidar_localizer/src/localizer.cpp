@@ -271,8 +271,8 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   out.mode = mode_;
   out.input_points = static_cast<uint32_t>(scan.points.size());
 
-  deskew(prior.velocity_body, prior.angular_velocity_body, &scan);
-  const BodyPoints kept = crop(scan.points, config_.crop, &out.preprocess);
+  const BodyPoints kept = deskew_and_crop(&scan, prior.velocity_body, prior.angular_velocity_body, config_.crop,
+                                         &out.preprocess, config_.scoring.threads);
   const uint64_t s = mix(config_.sampler.seed, seed);
   // The two samplers are independent: with a second scoring thread, the intensity one runs beside.
   BodyPoints int_points;

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace milepost::lidar_localizer {
@@ -97,15 +98,16 @@ BodyPoints sample_grid(const BodyPoints& points, double size_m, bool use_z, uint
 
 }  // namespace
 
-void deskew(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity, RawScan* scan) {
-  if (scan->deskewed) return;
+namespace {
+
+void deskew_range(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity, RawScan* scan, size_t begin,
+                  size_t end) {
   BodyPoints& p = scan->points;
-  if (scan->time_offset.size() != p.size()) throw std::invalid_argument("deskew: time offsets and points differ in count");
   // Points come in firing order, so neighbours share a time offset: one rotation per distinct offset.
   float last_dt = std::numeric_limits<float>::quiet_NaN();
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < p.size(); ++i) {
+  for (size_t i = begin; i < end; ++i) {
     if (!(scan->time_offset[i] == last_dt)) {
       last_dt = scan->time_offset[i];
       const double dt = last_dt;
@@ -119,6 +121,45 @@ void deskew(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velo
     p.y[i] = static_cast<float>(moved.y());
     p.z[i] = static_cast<float>(moved.z());
   }
+}
+
+void crop_range(const BodyPoints& points, const CropConfig& c, size_t begin, size_t end, BodyPoints* out, PreprocessStats* s) {
+  out->x.reserve(end - begin);
+  out->y.reserve(end - begin);
+  out->z.reserve(end - begin);
+  out->intensity.reserve(end - begin);
+  const double r_min2 = c.min_range_m * c.min_range_m, r_max2 = c.max_range_m * c.max_range_m;
+  for (size_t i = begin; i < end; ++i) {
+    const float x = points.x[i], y = points.y[i], z = points.z[i], in = points.intensity[i];
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || !std::isfinite(in)) {
+      ++s->non_finite;
+      continue;
+    }
+    const double r2 = static_cast<double>(x) * x + static_cast<double>(y) * y + static_cast<double>(z) * z;
+    if (r2 < r_min2 || r2 > r_max2 || z < c.min_z_m || z > c.max_z_m) {
+      ++s->cropped;
+      continue;
+    }
+    if (x >= c.ego_rear_m && x <= c.ego_front_m && std::abs(y) <= c.ego_half_width_m && z <= c.ego_top_m) {
+      ++s->ego;
+      continue;
+    }
+    out->push_back(x, y, z, in);
+  }
+}
+
+void check_time_offsets(const RawScan& scan) {
+  if (!scan.deskewed && scan.time_offset.size() != scan.points.size()) {
+    throw std::invalid_argument("deskew: time offsets and points differ in count");
+  }
+}
+
+}  // namespace
+
+void deskew(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity, RawScan* scan) {
+  if (scan->deskewed) return;
+  check_time_offsets(*scan);
+  deskew_range(velocity, angular_velocity, scan, 0, scan->points.size());
   scan->deskewed = true;
 }
 
@@ -126,30 +167,45 @@ BodyPoints crop(const BodyPoints& points, const CropConfig& c, PreprocessStats* 
   PreprocessStats s;
   s.input = static_cast<uint32_t>(points.size());
   BodyPoints out;
-  out.x.reserve(points.size());
-  out.y.reserve(points.size());
-  out.z.reserve(points.size());
-  out.intensity.reserve(points.size());
-  const double r_min2 = c.min_range_m * c.min_range_m, r_max2 = c.max_range_m * c.max_range_m;
-  for (size_t i = 0; i < points.size(); ++i) {
-    const float x = points.x[i], y = points.y[i], z = points.z[i], in = points.intensity[i];
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || !std::isfinite(in)) {
-      ++s.non_finite;
-      continue;
-    }
-    const double r2 = static_cast<double>(x) * x + static_cast<double>(y) * y + static_cast<double>(z) * z;
-    if (r2 < r_min2 || r2 > r_max2 || z < c.min_z_m || z > c.max_z_m) {
-      ++s.cropped;
-      continue;
-    }
-    if (x >= c.ego_rear_m && x <= c.ego_front_m && std::abs(y) <= c.ego_half_width_m && z <= c.ego_top_m) {
-      ++s.ego;
-      continue;
-    }
-    out.push_back(x, y, z, in);
-  }
+  crop_range(points, c, 0, points.size(), &out, &s);
   s.kept = static_cast<uint32_t>(out.size());
   if (stats) *stats = s;
+  return out;
+}
+
+BodyPoints deskew_and_crop(RawScan* scan, const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity,
+                           const CropConfig& config, PreprocessStats* stats, int threads) {
+  check_time_offsets(*scan);
+  const size_t n = scan->points.size();
+  if (threads < 2 || n < 4096) {
+    deskew(velocity, angular_velocity, scan);
+    return crop(scan->points, config, stats);
+  }
+  // Two halves; each point's result depends on nothing but itself, and the halves keep the order.
+  const size_t half = n / 2;
+  PreprocessStats first, second;
+  BodyPoints tail;
+  const bool moved = !scan->deskewed;
+  std::thread worker([&] {
+    if (moved) deskew_range(velocity, angular_velocity, scan, half, n);
+    crop_range(scan->points, config, half, n, &tail, &second);
+  });
+  BodyPoints out;
+  if (moved) deskew_range(velocity, angular_velocity, scan, 0, half);
+  crop_range(scan->points, config, 0, half, &out, &first);
+  worker.join();
+  scan->deskewed = true;
+  out.x.insert(out.x.end(), tail.x.begin(), tail.x.end());
+  out.y.insert(out.y.end(), tail.y.begin(), tail.y.end());
+  out.z.insert(out.z.end(), tail.z.begin(), tail.z.end());
+  out.intensity.insert(out.intensity.end(), tail.intensity.begin(), tail.intensity.end());
+  if (stats) {
+    stats->input = static_cast<uint32_t>(n);
+    stats->non_finite = first.non_finite + second.non_finite;
+    stats->cropped = first.cropped + second.cropped;
+    stats->ego = first.ego + second.ego;
+    stats->kept = static_cast<uint32_t>(out.size());
+  }
   return out;
 }
 

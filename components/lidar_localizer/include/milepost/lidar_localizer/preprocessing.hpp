@@ -85,6 +85,11 @@ void deskew(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velo
 // Drops non-finite points, points outside the crop window and the ego truck's points.
 BodyPoints crop(const BodyPoints& points, const CropConfig& config, PreprocessStats* stats = nullptr);
 
+// deskew, then crop, with `threads` >= 2 on two halves of the scan at once: the same points in
+// the same order (a test compares them).
+BodyPoints deskew_and_crop(RawScan* scan, const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity,
+                           const CropConfig& config, PreprocessStats* stats, int threads);
+
 // One point per occupied voxel (the first in scan order), then at most `count` of them drawn at
 // random without replacement, returned in spatial order (1 m strips along x, then y).
 // Deterministic in `seed`.
