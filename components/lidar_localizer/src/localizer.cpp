@@ -330,7 +330,6 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
       scorer_.score(map, wide, out.optimization.attitude, wide_ndt, wide_int, config_.scoring, &costs);
       PointCounts counts{static_cast<uint32_t>(wide_ndt.size()), static_cast<uint32_t>(wide_int.size()), 0, 0};
       const Posterior p = decide(wide, costs, counts, mode_, config_.posterior);
-      const size_t per_yaw = static_cast<size_t>(wide.n_lon()) * wide.n_lat();
       size_t best = p.chosen().best;
       if (prior.position_std_m > 0.0 && prior.yaw_std_rad > 0.0) {
         // Likelihood times the prior's Gaussian: of several modes, the one the prior supports.
@@ -353,8 +352,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
           }
         }
       }
-      const int k = static_cast<int>(best / per_yaw), a = static_cast<int>(best % per_yaw) / wide.n_lat(),
-                b = static_cast<int>(best % wide.n_lat());
+      const auto [k, a, b] = wide.indices(best);
       center += wide.offset(a, b);
       heading += wide.yaw_offset(k);
       LocalPose recentred{center.x(), center.y(), out.optimization.attitude.z, out.optimization.attitude.roll,
@@ -379,9 +377,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
     std::vector<double> sum(costs.ndt.size());
     for (size_t h = 0; h < sum.size(); ++h) sum[h] = costs.ndt[h] + costs.intensity[h];
     const size_t best = static_cast<size_t>(std::min_element(sum.begin(), sum.end()) - sum.begin());
-    const size_t per_yaw = static_cast<size_t>(grid.n_lon()) * grid.n_lat();
-    const int k = static_cast<int>(best / per_yaw), a = static_cast<int>(best % per_yaw) / grid.n_lat(),
-              b = static_cast<int>(best % grid.n_lat());
+    const auto [k, a, b] = grid.indices(best);
     const UnmatchedCounts u = count_unmatched(map, grid, out.optimization.attitude, config_.scoring, k, a, b, use_ndt, use_int);
     out.counts.ndt_unmatched = u.ndt;
     out.counts.intensity_unmatched = u.intensity;

@@ -25,13 +25,12 @@ PoseGrid::PoseGrid(const PoseGridConfig& config, const Eigen::Vector2d& center, 
 }
 
 PoseGrid PoseGrid::span(int axis, int first, int count) const {
-  const int n = axis == 0 ? n_lon() : axis == 1 ? n_lat() : axis == 2 ? n_yaw() : 0;
-  if (count < 1 || n < 2) throw std::invalid_argument("PoseGrid::span: an axis of several hypotheses and count >= 1");
+  if (count < 1 || steps(axis) < 2) throw std::invalid_argument("PoseGrid::span: an axis of several hypotheses and count >= 1");
   PoseGrid g = *this;
-  int* steps[3] = {&g.config_.longitudinal_steps, &g.config_.lateral_steps, &g.config_.yaw_steps};
+  int* counts[3] = {&g.config_.longitudinal_steps, &g.config_.lateral_steps, &g.config_.yaw_steps};
   double* origin[3] = {&g.lon_origin_, &g.lat_origin_, &g.yaw_origin_};
   const double step[3] = {lon_step_, lat_step_, yaw_step_};
-  *steps[axis] = count;
+  *counts[axis] = count;
   *origin[axis] -= first;
   const double half = 0.5 * (count - 1) * step[axis];
   if (axis == 0) g.config_.longitudinal_range_m = half;

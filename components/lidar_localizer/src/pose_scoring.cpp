@@ -135,7 +135,7 @@ void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& 
 
 GridExtension extend_grid(const PoseGrid& grid, int axis, int side, int extra) {
   if ((side != -1 && side != 1) || extra < 1) throw std::invalid_argument("extend_grid: side -1 or +1, extra >= 1");
-  const int n = axis == 0 ? grid.n_lon() : axis == 1 ? grid.n_lat() : axis == 2 ? grid.n_yaw() : 0;
+  const int n = grid.steps(axis);
   const int first = side > 0 ? 0 : -extra;
   return {grid.span(axis, first, n + extra), grid.span(axis, side > 0 ? n : -extra, extra), axis, side, extra};
 }
@@ -145,7 +145,7 @@ CostVolume merge_extension(const PoseGrid& grid, const CostVolume& costs, const 
   CostVolume out;
   out.ndt.resize(c.size());
   out.intensity.resize(c.size());
-  const int n = e.axis == 0 ? grid.n_lon() : e.axis == 1 ? grid.n_lat() : grid.n_yaw();
+  const int n = grid.steps(e.axis);
   for (int k = 0; k < c.n_yaw(); ++k) {
     for (int a = 0; a < c.n_lon(); ++a) {
       for (int b = 0; b < c.n_lat(); ++b) {

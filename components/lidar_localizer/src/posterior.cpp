@@ -109,9 +109,7 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
 
   // A second mode: a local maximum (over its 26 neighbours) at least `secondary_mode_ratio` of the
   // peak and at least `secondary_mode_distance` steps from it.
-  const int bk = static_cast<int>(d.best / (static_cast<size_t>(grid.n_lon()) * grid.n_lat()));
-  const int ba = static_cast<int>(d.best / grid.n_lat()) % grid.n_lon();
-  const int bb = static_cast<int>(d.best % grid.n_lat());
+  const auto [bk, ba, bb] = grid.indices(d.best);
   const double floor_p = config.secondary_mode_ratio * d.peak_probability;
   for (int k = 0; k < grid.n_yaw() && !d.multi_modal; ++k) {
     for (int a = 0; a < grid.n_lon() && !d.multi_modal; ++a) {

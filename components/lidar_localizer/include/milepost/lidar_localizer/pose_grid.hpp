@@ -40,6 +40,16 @@ class PoseGrid {
   int n_yaw() const { return config_.yaw_steps; }
   size_t size() const { return static_cast<size_t>(n_lon()) * n_lat() * n_yaw(); }
   size_t index(int k, int a, int b) const { return (static_cast<size_t>(k) * n_lon() + a) * n_lat() + b; }
+  // The inverse of index: yaw k, longitudinal a, lateral b of hypothesis h.
+  struct Indices {
+    int k, a, b;
+  };
+  Indices indices(size_t h) const {
+    const size_t per_yaw = static_cast<size_t>(n_lon()) * n_lat();
+    return {static_cast<int>(h / per_yaw), static_cast<int>(h % per_yaw) / n_lat(), static_cast<int>(h % n_lat())};
+  }
+  // Hypotheses on axis 0 (longitudinal), 1 (lateral) or 2 (yaw); 0 for another axis.
+  int steps(int axis) const { return axis == 0 ? n_lon() : axis == 1 ? n_lat() : axis == 2 ? n_yaw() : 0; }
 
   double lon_step() const { return lon_step_; }  // m between neighbouring hypotheses (0 for one step)
   double lat_step() const { return lat_step_; }
