@@ -51,22 +51,23 @@ void translation_offsets(const PoseGrid& grid, const Attitude& att, const Scorin
   }
 }
 
+// Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d attitude_rotation(double yaw, const Attitude& att) {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(att.pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(att.roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
 }  // namespace
 
 Eigen::Vector2d hypothesis_slopes(const PoseGrid& grid, const Attitude& att, const ScoringConfig& config) {
   if (!config.follow_attitude_plane) return Eigen::Vector2d::Zero();
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(grid.heading(), Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(att.pitch, Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(att.roll, Eigen::Vector3d::UnitX()))
-                                .toRotationMatrix();
-  const Eigen::Vector3d n = R.col(2);  // the body's up axis: the plane's normal
+  const Eigen::Vector3d n = attitude_rotation(grid.heading(), att).col(2);  // the body's up axis: the plane's normal
   return {-n.x() / n.z(), -n.y() / n.z()};
 }
 
 Eigen::Matrix3d hypothesis_rotation(const PoseGrid& grid, const Attitude& att, int k) {
-  return (Eigen::AngleAxisd(grid.heading() + grid.yaw_offset(k), Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(att.pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(att.roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
+  return attitude_rotation(grid.heading() + grid.yaw_offset(k), att);
 }
 
 float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound) {
