@@ -177,9 +177,7 @@ void intensity_yaw_avx512(const IntensityYawInput& in) {
       for (; c < in.n_lat; ++c) {
         float sum = 0.0f;
         for (size_t j = 0; j < g; ++j) {
-          const float d = v1[j] - mean[j][row + c];
-          const float cost = (d * d) * weight[j][row + c];
-          sum += cost < in.bound ? cost : in.bound;
+          sum += intensity_point_cost(IntensityStat{mean[j][row + c], weight[j][row + c]}, v1[j], in.bound);
         }
         row_acc[c] += sum;
       }
