@@ -83,7 +83,7 @@ LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::Til
 }
 
 // The next window, built on a thread of its own under SCHED_IDLE: it runs only on a core nothing
-// else wants, where the scan's threads leave one free (preprocessing and the LM are
+// else wants, where the scan's threads leave one free (the LM and parts of the preprocessing are
 // single-threaded, and scans are 100 ms apart). At nice 10 it took a tenth of a core from the pose
 // sampling, which showed as the scan-time p99. On a machine too loaded to leave it a core, a scan
 // entering the tile builds the window itself, or finishes a build under way at normal priority.
