@@ -96,10 +96,6 @@ BodyPoints sample_grid(const BodyPoints& points, double size_m, bool use_z, uint
   return subsample(points, std::move(picked), count, seed);
 }
 
-}  // namespace
-
-namespace {
-
 void deskew_range(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity, RawScan* scan, size_t begin,
                   size_t end) {
   BodyPoints& p = scan->points;
