@@ -1,7 +1,7 @@
 // milepost-bench-localizer: time per stage and per scan of the LiDAR localizer on a simulated
-// highway clip, for the paper's configuration (as deployed and in one pass) and a lighter one; one scan through the brute-force
-// reference for comparison; and the same scans through PCL's NDT at Autoware's defaults, the
-// matcher the paper compares against.
+// highway clip, for the paper's configuration (as deployed and in one pass) and a lighter one; one
+// scan through the brute-force reference for comparison; and the same scans through PCL's NDT at
+// Autoware's defaults, the matcher the paper compares against.
 #include "milepost/common/angles.hpp"
 #include "milepost/common/cli.hpp"
 #include "milepost/common/time.hpp"

@@ -16,7 +16,6 @@
 namespace milepost::lidar_localizer {
 namespace {
 
-
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());

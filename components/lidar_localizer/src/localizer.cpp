@@ -59,7 +59,6 @@ uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of the pair: per-scan seed
   return z ^ (z >> 31);
 }
 
-
 // At most n of the points, an even stride through them (the samples are in spatial order: a
 // prefix would be one side of the vehicle).
 BodyPoints every_nth(const BodyPoints& in, size_t n) {

@@ -89,8 +89,9 @@ inline float intensity_point_cost(const IntensityStat& cell, float intensity, fl
 }
 
 // The intensity lattice: node (m, n) sits at center + (m - A) * step_lon * forward +
-// (n - B) * step_lat * left, A and B the grid's centre indices (lon_origin, lat_origin); hypothesis (a, b) of a point whose
-// nearest node at zero offset is (m, n) evaluates node (m + a, n + b).
+// (n - B) * step_lat * left, A and B the grid's centre indices (lon_origin, lat_origin);
+// hypothesis (a, b) of a point whose nearest node at zero offset is (m, n) evaluates node
+// (m + a, n + b).
 struct IntensityLattice {
   double step_lon, step_lat;  // the grid's steps, or half a cell along an axis with one step
   explicit IntensityLattice(const PoseGrid& grid, double cell_size);
