@@ -35,6 +35,9 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
     s.lateral_rmse += f.lateral * f.lateral;
     s.longitudinal_rmse += f.longitudinal * f.longitudinal;
     s.yaw_rmse_deg += f.yaw * f.yaw;
+    s.vertical_rmse += f.vertical * f.vertical;
+    s.roll_rmse_deg += f.roll * f.roll;
+    s.pitch_rmse_deg += f.pitch * f.pitch;
     s.lateral_max = std::max(s.lateral_max, std::abs(f.lateral));
     s.longitudinal_max = std::max(s.longitudinal_max, std::abs(f.longitudinal));
     s.yaw_max_deg = std::max(s.yaw_max_deg, std::abs(f.yaw) * 180.0 / M_PI);
@@ -50,6 +53,9 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
   s.lateral_rmse = std::sqrt(s.lateral_rmse / n);
   s.longitudinal_rmse = std::sqrt(s.longitudinal_rmse / n);
   s.yaw_rmse_deg = std::sqrt(s.yaw_rmse_deg / n) * 180.0 / M_PI;
+  s.vertical_rmse = std::sqrt(s.vertical_rmse / n);
+  s.roll_rmse_deg = std::sqrt(s.roll_rmse_deg / n) * 180.0 / M_PI;
+  s.pitch_rmse_deg = std::sqrt(s.pitch_rmse_deg / n) * 180.0 / M_PI;
   s.failed_share = static_cast<double>(failed) / n;
   s.nees_mean /= n;
   s.nees_longitudinal /= n;
@@ -112,7 +118,8 @@ std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std:
   std::vector<FrameError> frames;
   for_each_drive_scan(drive_mcap, options, [&](DriveScan& d) {
     const TruthSample& gt = d.truth;
-    const double truth_yaw = roll_pitch_yaw(gt.orientation).z();
+    const Eigen::Vector3d truth_rpy = roll_pitch_yaw(gt.orientation);
+    const double truth_yaw = truth_rpy.z();
     const Eigen::Matrix3d R = gt.orientation.toRotationMatrix();
     const LocalizationResult r = localizer.localize(std::move(d.scan), d.prior, static_cast<uint64_t>(d.stamp));
     FrameError f;
@@ -122,6 +129,8 @@ std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std:
     f.lateral = e.y();
     f.vertical = e.z();
     f.yaw = wrap_angle(r.yaw - truth_yaw);
+    f.roll = wrap_angle(r.roll - truth_rpy.x());
+    f.pitch = wrap_angle(r.pitch - truth_rpy.y());
     f.prior_longitudinal = d.prior_longitudinal;
     f.prior_lateral = d.prior_lateral;
     f.prior_yaw = d.prior_yaw;

@@ -75,10 +75,16 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   ceres::CauchyLoss loss(config.loss_scale);
   // An even stride over the sample: the samplers return points in spatial order, so the first n
   // would all lie behind the truck.
-  const size_t n = std::min<size_t>(points.size(), config.points);
-  const double stride = n > 0 ? static_cast<double>(points.size()) / static_cast<double>(n) : 1.0;
+  std::vector<size_t> near;
+  near.reserve(points.size());
+  const double r2 = config.max_range_m * config.max_range_m;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (double(points.x[i]) * points.x[i] + double(points.y[i]) * points.y[i] <= r2) near.push_back(i);
+  }
+  const size_t n = std::min<size_t>(near.size(), config.points);
+  const double stride = n > 0 ? static_cast<double>(near.size()) / static_cast<double>(n) : 1.0;
   std::vector<size_t> used(n);
-  for (size_t j = 0; j < n; ++j) used[j] = std::min(points.size() - 1, static_cast<size_t>(std::floor(j * stride)));
+  for (size_t j = 0; j < n; ++j) used[j] = near[std::min(near.size() - 1, static_cast<size_t>(std::floor(j * stride)))];
   for (size_t i : used) {
     problem.AddResidualBlock(new NdtPointResidual(map, prior, Eigen::Vector3d(points.x[i], points.y[i], points.z[i])), &loss,
                              params);

@@ -362,7 +362,7 @@ int run_drive(const cli::ArgParser& args, const LocalizerConfig& config) {
     csv.open(*path);
     if (!csv) throw InputError("--csv: cannot write " + *path);
     csv << "stamp_ns,longitudinal_m,lateral_m,vertical_m,yaw_deg,prior_longitudinal_m,prior_lateral_m,prior_yaw_deg,"
-           "nees,std_longitudinal_m,std_lateral_m,std_yaw_deg,status,reason,total_ms,sampling_ms,optimization_ms\n";
+           "nees,std_longitudinal_m,std_lateral_m,std_yaw_deg,status,reason,total_ms,sampling_ms,optimization_ms,roll_deg,pitch_deg\n";
   }
   size_t n = 0;
   const auto plot = args.get_optional("plot");
@@ -379,7 +379,7 @@ int run_drive(const cli::ArgParser& args, const LocalizerConfig& config) {
       csv << f.stamp_ns << ',' << f.longitudinal << ',' << f.lateral << ',' << f.vertical << ',' << f.yaw * 180.0 / M_PI << ','
           << f.prior_longitudinal << ',' << f.prior_lateral << ',' << f.prior_yaw * 180.0 / M_PI << ',' << f.nees << ',' << f.std_longitudinal << ','
           << f.std_lateral << ',' << f.std_yaw * 180.0 / M_PI << ',' << status_name(f.status) << ',' << reason_name(f.reason) << ',' << f.times.total_ms << ',' << f.times.sampling_ms
-          << ',' << f.times.optimization_ms << '\n';
+          << ',' << f.times.optimization_ms << ',' << f.roll * 180.0 / M_PI << ',' << f.pitch * 180.0 / M_PI << '\n';
     }
     if (!args.has("json") && n % 20 == 0) std::cerr << "localized " << n << " scans\n";
   });
@@ -388,7 +388,9 @@ int run_drive(const cli::ArgParser& args, const LocalizerConfig& config) {
     std::cout << "{\"frames\": " << s.frames << ", \"mode\": \"" << config.mode << "\", \"lateral_rmse_m\": " << s.lateral_rmse
               << ", \"longitudinal_rmse_m\": " << s.longitudinal_rmse << ", \"yaw_rmse_deg\": " << s.yaw_rmse_deg
               << ", \"lateral_max_m\": " << s.lateral_max << ", \"longitudinal_max_m\": " << s.longitudinal_max
-              << ", \"yaw_max_deg\": " << s.yaw_max_deg << ", \"failed_share\": " << s.failed_share
+              << ", \"yaw_max_deg\": " << s.yaw_max_deg << ", \"vertical_rmse_m\": " << s.vertical_rmse
+              << ", \"roll_rmse_deg\": " << s.roll_rmse_deg << ", \"pitch_rmse_deg\": " << s.pitch_rmse_deg
+              << ", \"failed_share\": " << s.failed_share
               << ", \"nees_mean\": " << s.nees_mean << ", \"nees_longitudinal\": " << s.nees_longitudinal
               << ", \"nees_lateral\": " << s.nees_lateral << ", \"nees_yaw\": " << s.nees_yaw << ", \"ok\": " << s.ok << ", \"degraded\": " << s.degraded
               << ", \"lost\": " << s.lost << ", \"total_ms_median\": " << s.total_ms_median
@@ -398,6 +400,8 @@ int run_drive(const cli::ArgParser& args, const LocalizerConfig& config) {
               << "  lateral      RMSE " << fixed(s.lateral_rmse, 3) << " m   max " << fixed(s.lateral_max, 3) << " m\n"
               << "  longitudinal RMSE " << fixed(s.longitudinal_rmse, 3) << " m   max " << fixed(s.longitudinal_max, 3) << " m\n"
               << "  yaw          RMSE " << fixed(s.yaw_rmse_deg, 3) << " deg max " << fixed(s.yaw_max_deg, 3) << " deg\n"
+              << "  height RMSE " << fixed(s.vertical_rmse, 3) << " m, roll " << fixed(s.roll_rmse_deg, 3) << " deg, pitch "
+              << fixed(s.pitch_rmse_deg, 3) << " deg (the initial optimization)\n"
               << "  frames over the thresholds " << fixed(100.0 * s.failed_share, 1) << " %\n"
               << "  NEES (x, y, yaw) mean " << fixed(s.nees_mean, 2) << " (3 when the covariance is honest); per axis longitudinal "
               << fixed(s.nees_longitudinal, 2) << ", lateral " << fixed(s.nees_lateral, 2) << ", yaw " << fixed(s.nees_yaw, 2)

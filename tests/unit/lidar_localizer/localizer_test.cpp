@@ -65,6 +65,30 @@ TEST(LidarLocalizer, RecoversThePoseFromAPriorOffBy30cmAnd03Degrees) {
   EXPECT_GT(r.covariance(5, 5), 0.0);
 }
 
+// The initial optimization fits z, roll and pitch to the points within optimization.max_range_m
+// only. Here the points beyond 20 m are tilted by 0.29 deg about the body's x axis (as a sparse
+// map's ring streaks mislead them): with all points roll follows the tilt (0.21 deg), within 15 m
+// it stays at the truth.
+TEST(LidarLocalizer, TheInitialOptimizationIgnoresPointsBeyondItsRange) {
+  const Scene& s = scene();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(5.0, 1.8, 0.0 + 0.02 * 1.8 + 0.001 * 5.0);
+  BodyPoints scan = testing::scan_at(s.points, truth, 0.0, 60.0, 200000, 3);
+  for (size_t i = 0; i < scan.size(); ++i) {
+    if (std::hypot(scan.x[i], scan.y[i]) > 20.0f) scan.z[i] += 0.005f * scan.y[i];
+  }
+  Prior prior;
+  prior.position = truth;
+  auto roll_deg = [&](double max_range_m) {
+    LocalizerConfig c = light_config();
+    c.optimization.max_range_m = max_range_m;
+    LidarLocalizer loc(c, mapping::TileGrid(64.0), s.source());
+    return loc.localize(raw_scan(scan), prior, 1).roll * 180.0 / M_PI;
+  };
+  const double all = roll_deg(1000.0), near = roll_deg(15.0);
+  EXPECT_GT(std::abs(all), 0.1) << "the tilted far points should pull roll with them";
+  EXPECT_LT(std::abs(near), 0.05) << "roll from the points within 15 m";
+}
+
 TEST(LidarLocalizer, AWideSearchRecoversFromAGnssGradePrior) {
   const Scene& s = scene();
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(-30.0, -1.8, 0.02 * -1.8 + 0.001 * -30.0);

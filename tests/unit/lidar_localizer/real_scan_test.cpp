@@ -77,6 +77,11 @@ LocalizerConfig car_config() {
   c.crop.ego_top_m = 0.1;
   c.crop.min_z_m = -20.0;
   c.crop.max_z_m = 30.0;
+  // The map is one 32-beam scan: beyond about 15 m its rings are farther apart than a voxel, so a
+  // voxel there holds a single ring's streak, whose thin vertical spread is the beam's, not a
+  // surface's. Fitted to those streaks, the second scan's rings line up with the first's and roll
+  // settles at the first scan's (0.34 deg off). The sampling still scores every point.
+  c.optimization.max_range_m = 15.0;
   return c;
 }
 
@@ -141,13 +146,13 @@ TEST_P(RealHdl32ScanPair, LocalizesTheSecondScanInAMapOfTheFirstWithin5cmAnd05De
   if (err.norm() > 0.05 || angle_deg > 0.2) print_marginals(r);
 
   EXPECT_LT(err.norm(), 0.05) << "position error (lon, lat, z) " << err.transpose();
-  // Rotation: 0.5 deg, not the 0.2 deg we aim for. Against relative.txt both likelihoods put their
-  // best yaw 0.3-0.45 deg away and the optimization settles roll near 0 (relative.txt: 0.34 deg),
-  // at every prior; PCL's GICP on the same pair also differs from relative.txt by 0.24 deg, and the
-  // pair's own upstream test asks for 1 deg. A change that breaks the rotation still fails here.
+  EXPECT_LT(std::abs(roll_deg), 0.2) << "roll error, deg (from the initial optimization)";
+  EXPECT_LT(std::abs(pitch_deg), 0.2) << "pitch error, deg (from the initial optimization)";
+  // Yaw: 0.5 deg, not 0.2. Every registration of this pair puts the yaw below relative.txt's: PCL's
+  // GICP by 0.15-0.25 deg, its ICP by 0.13-0.30, its NDT by 0.05-0.11 (0.1-0.5 m voxel filters, a
+  // start at relative.txt +-0.3 deg), and both our likelihoods peak 0.3-0.4 deg below it, broadly:
+  // the mean then lands between that peak and the prior. A change that breaks yaw still fails here.
   EXPECT_LT(std::abs(yaw_deg), 0.5) << "yaw error, deg";
-  EXPECT_LT(std::abs(roll_deg), 0.5) << "roll error, deg (from the initial optimization)";
-  EXPECT_LT(std::abs(pitch_deg), 0.5) << "pitch error, deg (from the initial optimization)";
   EXPECT_NE(r.status, Status::Lost) << reason_name(r.reason);
 }
 

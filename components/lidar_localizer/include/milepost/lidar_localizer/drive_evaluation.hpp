@@ -46,6 +46,7 @@ void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOpt
 struct FrameError {
   int64_t stamp_ns = 0;
   double longitudinal = 0.0, lateral = 0.0, vertical = 0.0, yaw = 0.0;  // m, m, m, rad
+  double roll = 0.0, pitch = 0.0;                                        // rad (the initial optimization's)
   double prior_longitudinal = 0.0, prior_lateral = 0.0, prior_yaw = 0.0;
   double nees = 0.0;  // over x, y, yaw of the reported covariance
   double std_longitudinal = 0.0, std_lateral = 0.0, std_yaw = 0.0;  // reported, m, m, rad
@@ -58,6 +59,7 @@ struct DriveSummary {
   size_t frames = 0;
   double lateral_rmse = 0.0, longitudinal_rmse = 0.0, yaw_rmse_deg = 0.0;
   double lateral_max = 0.0, longitudinal_max = 0.0, yaw_max_deg = 0.0;
+  double vertical_rmse = 0.0, roll_rmse_deg = 0.0, pitch_rmse_deg = 0.0;  // of the initial optimization
   double failed_share = 0.0;  // frames over the thresholds of DESIGN.md section 3
   double nees_mean = 0.0;     // expected 3
   // Per axis, mean of (error / reported std)^2: expected 1 each.

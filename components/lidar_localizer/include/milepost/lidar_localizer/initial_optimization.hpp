@@ -12,6 +12,7 @@ namespace milepost::lidar_localizer {
 
 struct InitialOptimizationConfig {
   uint32_t points = 1500;        // NDT points used, an even stride over the NDT sample
+  double max_range_m = 1000.0;   // horizontal range of the points used
   int max_iterations = 10;
   double loss_scale = 2.0;       // Cauchy loss scale on the Mahalanobis residual (robust to changed places)
   double covariance_scale = 4.0; // the Gauss-Newton covariance underrates the error of correlated points
@@ -20,6 +21,7 @@ struct InitialOptimizationConfig {
   static void describe(S& s) {
     using C = InitialOptimizationConfig;
     s.field("points", &C::points, "NDT points in the optimization").range(10u, 100000u);
+    s.field("max_range_m", &C::max_range_m, "farthest point in the optimization (horizontal), m").range(1.0, 1000.0);
     s.field("max_iterations", &C::max_iterations, "Levenberg-Marquardt iterations at most").range(1, 100);
     s.field("loss_scale", &C::loss_scale, "Cauchy loss scale").range(0.01, 100.0);
     s.field("covariance_scale", &C::covariance_scale, "inflation of the z/roll/pitch covariance").range(0.01, 1e4);
