@@ -13,7 +13,10 @@ namespace milepost::lidar_localizer {
 struct InitialOptimizationConfig {
   uint32_t points = 1500;        // NDT points used, an even stride over the NDT sample
   double max_range_m = 1000.0;   // horizontal range of the points used
-  int max_iterations = 10;
+  // Past about five iterations the LM mostly moves points between voxels and back: with 10, half
+  // the scans of the paper rig ran out of iterations, and the errors over four simulated clips
+  // were the same as with 5.
+  int max_iterations = 5;
   double loss_scale = 2.0;       // Cauchy loss scale on the Mahalanobis residual (robust to changed places)
   double covariance_scale = 4.0; // the Gauss-Newton covariance underrates the error of correlated points
 
