@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <thread>
@@ -58,7 +59,32 @@ Eigen::Matrix3d attitude_rotation(double yaw, const Attitude& att) {
       .toRotationMatrix();
 }
 
+// A hash of the points' coordinates and intensities (their bits), for the placement key.
+uint64_t fingerprint(const BodyPoints& a, const BodyPoints& b) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const std::vector<float>& v) {
+    for (float f : v) {
+      uint32_t bits;
+      std::memcpy(&bits, &f, sizeof bits);
+      h = (h ^ bits) * 1099511628211ull;
+    }
+  };
+  for (const BodyPoints* p : {&a, &b}) {
+    mix(p->x);
+    mix(p->y);
+    mix(p->z);
+    mix(p->intensity);
+  }
+  return h;
+}
+
 }  // namespace
+
+bool PoseScorer::PlacementKey::operator==(const PlacementKey& o) const {
+  return cx == o.cx && cy == o.cy && heading == o.heading && yaw_first == o.yaw_first && yaw_step == o.yaw_step &&
+         lon_step == o.lon_step && lat_step == o.lat_step && z == o.z && roll == o.roll && pitch == o.pitch &&
+         n_yaw == o.n_yaw && n_ndt == o.n_ndt && n_int == o.n_int && fingerprint == o.fingerprint;
+}
 
 Eigen::Vector2d hypothesis_slopes(const PoseGrid& grid, const Attitude& att, const ScoringConfig& config) {
   if (!config.follow_attitude_plane) return Eigen::Vector2d::Zero();
@@ -234,8 +260,26 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
   std::vector<float>& bz = place_z_;
   std::vector<int32_t>& row = place_row_;
   std::vector<int32_t>& col = place_col_;
-  for (auto* v : {&bx, &by, &bz}) v->resize(n_ndt * n_yaw);
-  for (auto* v : {&row, &col}) v->resize(n_int * n_yaw);
+  const PlacementKey key{grid.center().x(), grid.center().y(), grid.heading(), grid.yaw_offset(0), grid.yaw_step(),
+                         lattice.step_lon, lattice.step_lat, att.z, att.roll, att.pitch, n_yaw, n_ndt, n_int,
+                         fingerprint(ndt_points, intensity_points)};
+  const bool reuse = placed_ && *placed_ == key;
+  times_.placement_reused = reuse;
+  if (!reuse) {
+    placed_.reset();
+    for (auto* v : {&bx, &by, &bz}) v->resize(n_ndt * n_yaw);
+    for (auto* v : {&row, &col}) v->resize(n_int * n_yaw);
+  }
+  // The lattice's first row and column: no point lands farther from the centre than its range, so
+  // the nodes are numbered from that bound and no pass over the placed points has to find them.
+  double r_max = 0.0;
+  for (size_t i = 0; i < n_int; ++i) {
+    const double x = intensity_points.x[i], y = intensity_points.y[i], z = intensity_points.z[i];
+    r_max = std::max(r_max, x * x + y * y + z * z);
+  }
+  r_max = std::sqrt(r_max);
+  const int m_base = -static_cast<int>(std::ceil(r_max / lattice.step_lon)) - 1;
+  const int n_base = -static_cast<int>(std::ceil(r_max / lattice.step_lat)) - 1;
   auto place_yaws = [&](int first) {
     for (int k = first; k < n_yaw; k += threads) {
       const Eigen::Matrix3d R = hypothesis_rotation(grid, att, k);
@@ -251,8 +295,8 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
         const Eigen::Vector3d q = place(R, t, intensity_points, i);
         int m = 0, n = 0;
         lattice.nearest(grid, q.x(), q.y(), &m, &n);
-        row[oi + i] = m;
-        col[oi + i] = n;
+        row[oi + i] = m - m_base;
+        col[oi + i] = n - n_base;
       }
     }
   };
@@ -265,19 +309,15 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
     work(0);
     for (auto& th : pool) th.join();
   };
-  run_parallel(place_yaws);
+  if (!reuse) {
+    run_parallel(place_yaws);
+    placed_ = key;
+  }
   times_.placement_ms = ms(t0);
   t0 = Clock::now();
 
-  int m_min = 0, m_max = -1, n_min = 0, n_max = -1;
-  if (n_int > 0) {
-    const auto [r0, r1] = std::minmax_element(row.begin(), row.end());
-    const auto [c0, c1] = std::minmax_element(col.begin(), col.end());
-    m_min = *r0;
-    m_max = *r1 + grid.n_lon() - 1;
-    n_min = *c0;
-    n_max = *c1 + grid.n_lat() - 1;
-  }
+  const int m_min = m_base, m_max = -m_base + grid.n_lon() - 1;
+  const int n_min = n_base, n_max = -n_base + grid.n_lat() - 1;
   const size_t rows = static_cast<size_t>(m_max - m_min + 1), cols = static_cast<size_t>(n_max - n_min + 1);
   // Only the nodes some hypothesis reads: per row, the span of columns of the points whose first
   // row is within n_lon rows above, widened by n_lat.
@@ -285,9 +325,10 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
   {
     std::vector<int> first_lo(rows, std::numeric_limits<int>::max()), first_hi(rows, std::numeric_limits<int>::min());
     for (size_t j = 0; j < row.size(); ++j) {
-      const size_t r = static_cast<size_t>(row[j] - m_min);
-      first_lo[r] = std::min(first_lo[r], col[j] - n_min);
-      first_hi[r] = std::max(first_hi[r], col[j] - n_min + grid.n_lat() - 1);
+      const size_t r = static_cast<size_t>(row[j]);
+      if (r >= rows || static_cast<size_t>(col[j]) >= cols) throw std::logic_error("pose scoring: a point beyond the lattice");
+      first_lo[r] = std::min(first_lo[r], col[j]);
+      first_hi[r] = std::max(first_hi[r], col[j] + grid.n_lat() - 1);
     }
     for (size_t r = 0; r < rows; ++r) {
       if (first_lo[r] > first_hi[r]) continue;
@@ -311,8 +352,6 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
       }
     }
   });
-  for (auto& v : row) v -= m_min;
-  for (auto& v : col) v -= n_min;
   times_.lattice_ms = ms(t0);
   t0 = Clock::now();
 

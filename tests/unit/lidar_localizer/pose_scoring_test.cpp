@@ -132,8 +132,14 @@ TEST(PoseScoring, AnExtendedGridKeepsItsCostsAndScoresOnlyTheAddedHypotheses) {
       EXPECT_LT((grid.center() + grid.offset(0, 0) - e.combined.center() - e.combined.offset(a0, b0)).norm(), 1e-12);
       EXPECT_NEAR(grid.yaw_offset(0), e.combined.yaw_offset(k0), 1e-15);
       EXPECT_EQ(grid.heading(), e.combined.heading());
-      CostVolume added, whole;
+      CostVolume added, whole, fresh;
       scorer.score(map, e.added, att, ndt, inten, ScoringConfig{}, &added);
+      // Grown along longitudinal or lateral, the grid keeps its yaws: the placement is reused, and
+      // gives what a placement of its own does.
+      EXPECT_EQ(scorer.last_times().placement_reused, axis != 2);
+      PoseScorer().score(map, e.added, att, ndt, inten, ScoringConfig{}, &fresh);
+      EXPECT_EQ(added.ndt, fresh.ndt);
+      EXPECT_EQ(added.intensity, fresh.intensity);
       scorer.score(map, e.combined, att, ndt, inten, ScoringConfig{}, &whole);
       const CostVolume merged = merge_extension(grid, costs, e, added);
       // Both grids place every point from the same centre with the same offsets; a point whose
@@ -145,6 +151,35 @@ TEST(PoseScoring, AnExtendedGridKeepsItsCostsAndScoresOnlyTheAddedHypotheses) {
   }
   EXPECT_THROW(extend_grid(grid, 3, 1, 3), std::invalid_argument);
   EXPECT_THROW(extend_grid(grid, 0, 0, 3), std::invalid_argument);
+}
+
+// The placement is kept only for the same points: a scan whose points differ by one coordinate
+// is placed anew.
+TEST(PoseScoring, APlacementIsReusedOnlyForTheSamePoints) {
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(8.0, -0.6, 0.0);
+  const auto [map, ndt, inten, local] = scan_from(truth, 0.2, 50.0, 300, 800, 11);
+  PoseGridConfig gc;
+  gc.longitudinal_steps = gc.lateral_steps = 6;
+  gc.yaw_steps = 3;
+  const PoseGrid grid(gc, local.head<2>(), 0.2);
+  const Attitude att{local.z(), 0.0, 0.0};
+  PoseScorer scorer;
+  CostVolume first, again, other, fresh;
+  scorer.score(map, grid, att, ndt, inten, ScoringConfig{}, &first);
+  EXPECT_FALSE(scorer.last_times().placement_reused);
+  scorer.score(map, grid, att, ndt, inten, ScoringConfig{}, &again);
+  EXPECT_TRUE(scorer.last_times().placement_reused);
+  EXPECT_EQ(first.ndt, again.ndt);
+  EXPECT_EQ(first.intensity, again.intensity);
+  BodyPoints moved = inten;
+  moved.x[moved.size() / 2] += 0.3f;
+  scorer.score(map, grid, att, ndt, moved, ScoringConfig{}, &other);
+  EXPECT_FALSE(scorer.last_times().placement_reused);
+  PoseScorer().score(map, grid, att, ndt, moved, ScoringConfig{}, &fresh);
+  EXPECT_EQ(other.ndt, fresh.ndt);
+  EXPECT_EQ(other.intensity, fresh.intensity);
+  scorer.score(map, grid, Attitude{local.z(), 0.001, 0.0}, ndt, moved, ScoringConfig{}, &fresh);
+  EXPECT_FALSE(scorer.last_times().placement_reused) << "another attitude";
 }
 
 TEST(PoseScoring, AgreementHoldsForOddGridsAndOneThread) {

@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace milepost::lidar_localizer {
@@ -137,6 +138,9 @@ class PoseScorer {
   Kernel kernel() const { return kernel_; }
   static bool avx512_available();
 
+  // The placement of the points (one rotation per yaw) is kept: a call with the same points,
+  // attitude, centre, heading, yaws and steps as the last (a grid grown along longitudinal or
+  // lateral, extend_grid) reuses it.
   void score(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const BodyPoints& ndt_points,
              const BodyPoints& intensity_points, const ScoringConfig& config, CostVolume* out);
 
@@ -144,6 +148,7 @@ class PoseScorer {
   struct PhaseTimes {
     double placement_ms = 0.0, lattice_ms = 0.0, kernels_ms = 0.0;
     size_t lattice_nodes = 0;
+    bool placement_reused = false;
   };
   const PhaseTimes& last_times() const { return times_; }
 
@@ -154,6 +159,16 @@ class PoseScorer {
   std::vector<float> lattice_mean_, lattice_weight_;
   std::vector<float> place_x_, place_y_, place_z_;   // NDT points placed, per yaw
   std::vector<int32_t> place_row_, place_col_;       // intensity points' lattice nodes, per yaw
+  // What the placement above was made for (rows and columns count from the lattice's first node).
+  struct PlacementKey {
+    double cx = 0.0, cy = 0.0, heading = 0.0, yaw_first = 0.0, yaw_step = 0.0, lon_step = 0.0, lat_step = 0.0;
+    double z = 0.0, roll = 0.0, pitch = 0.0;
+    int n_yaw = 0;
+    size_t n_ndt = 0, n_int = 0;
+    uint64_t fingerprint = 0;
+    bool operator==(const PlacementKey& o) const;
+  };
+  std::optional<PlacementKey> placed_;
 };
 
 }  // namespace milepost::lidar_localizer
