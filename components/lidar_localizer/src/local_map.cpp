@@ -22,7 +22,8 @@ int whole_ratio(double tile_size, double resolution, const char* what) {
 }  // namespace
 
 LocalMap::LocalMap(const std::vector<std::shared_ptr<const mapping::Tile>>& tiles, const mapping::TileGrid& grid,
-                   const mapping::TileIndex& center, double vehicle_z, const LocalMapConfig& config, LocalMap* recycle)
+                   const mapping::TileIndex& center, double vehicle_z, const LocalMapConfig& config, LocalMap* recycle,
+                   const std::function<void()>& pause)
     : config_(config), center_(center) {
   if (recycle) {
     voxel_ids_.swap(recycle->voxel_ids_);
@@ -72,24 +73,36 @@ LocalMap::LocalMap(const std::vector<std::shared_ptr<const mapping::Tile>>& tile
   iz_offset_ = static_cast<int>(std::floor((vz_local - config.z_below_m) / voxel_size));
   nz_ = static_cast<int>(std::ceil((config.z_below_m + config.z_above_m) / voxel_size)) + 1;
   z_min_ = static_cast<float>(iz_offset_ * voxel_size);
-  voxel_ids_.assign(static_cast<size_t>(nx_) * ny_ * nz_, -1);
-
   cells_x_ = cells_y_ = cells_per_tile * span;
-  cells_.assign(static_cast<size_t>(cells_x_) * cells_y_, empty_);
+  // The arrays are filled in slices (tens of MB in all), like the tiles below.
+  auto fill = [&pause](auto& v, size_t n, const auto& value) {
+    constexpr size_t kSlice = size_t{1} << 18;
+    v.clear();  // a recycled array keeps its capacity
+    v.reserve(n);
+    for (size_t i = 0; i < n; i += kSlice) {
+      v.insert(v.end(), std::min(kSlice, n - i), value);
+      if (pause) pause();
+    }
+  };
+  fill(voxel_ids_, static_cast<size_t>(nx_) * ny_ * nz_, int32_t{-1});
+  fill(cells_, static_cast<size_t>(cells_x_) * cells_y_, empty_);
 
   for (const auto& t : tiles) {
-    if (t) add_tile(*t, first);
+    if (t) add_tile(*t, first, pause);
   }
 }
 
-void LocalMap::add_tile(const mapping::Tile& tile, const mapping::TileIndex& first) {
+void LocalMap::add_tile(const mapping::Tile& tile, const mapping::TileIndex& first, const std::function<void()>& pause) {
+  constexpr size_t kSlice = 8192;
   const int span = 2 * config_.tile_radius + 1;
   const int tx = tile.info.index.x - first.x;
   const int ty = tile.info.index.y - first.y;
   if (tx < 0 || ty < 0 || tx >= span || ty >= span) return;  // not part of this window
   const int vpt = nx_ / span;
   const Eigen::Vector3d shift = tile.info.origin - origin_;  // whole tiles in x, y; 0 in z
+  size_t done = 0;
   for (const auto& v : tile.voxels) {
+    if (pause && ++done % kSlice == 0) pause();
     const int ix = tx * vpt + v.index.x;
     const int iy = ty * vpt + v.index.y;
     const int iz = v.index.z - iz_offset_;
@@ -112,6 +125,7 @@ void LocalMap::add_tile(const mapping::Tile& tile, const mapping::TileIndex& fir
   const int cpt = cells_x_ / span;
   const double noise_var = config_.intensity_noise * config_.intensity_noise;
   for (const auto& c : tile.cells) {
+    if (pause && ++done % kSlice == 0) pause();
     const int cx = tx * cpt + c.index.x;
     const int cy = ty * cpt + c.index.y;
     if (cx < 0 || cy < 0 || cx >= cells_x_ || cy >= cells_y_) continue;

@@ -81,11 +81,13 @@ LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::Til
   prefetcher_ = std::make_unique<Prefetcher>(*this);
 }
 
-// The next window, built on a thread of its own under SCHED_IDLE: it runs only on a core nothing
-// else wants, where the scan's threads leave one free (the LM and parts of the preprocessing are
-// single-threaded, and scans are 100 ms apart). At nice 10 it took a tenth of a core from the pose
-// sampling, which showed as the scan-time p99. On a machine too loaded to leave it a core, a scan
-// entering the tile builds the window itself, or finishes a build under way at normal priority.
+// The next window, built on a thread of its own under SCHED_IDLE, and only between scans: it
+// waits while a scan is localized (at slices of the tile reads and of the build), because beside
+// the scan's threads it took their caches and memory bandwidth even on a core they left free
+// (a scan's pose sampling then ran 20 ms longer). Scans are 100 ms apart and take about half of
+// that, so the build finishes in the gaps. At nice 10 it had taken a tenth of a core from the
+// pose sampling. A scan entering the tile before the build is done builds the window itself, or
+// lets the build under way finish at normal priority and without pauses.
 // It also takes back the window the scan's thread has finished with (tens of MB): the next build
 // writes into its arrays, since faulting in fresh pages slowed the scans running beside it.
 struct LidarLocalizer::Prefetcher {
@@ -127,6 +129,8 @@ struct LidarLocalizer::Prefetcher {
     }
     if (building_) {
       set_policy(SCHED_OTHER);
+      urgent_ = true;  // the scan waits for it: no more pauses
+      wake_.notify_all();
       if (waited) *waited = true;
     }
     wake_.wait(lock, [&] { return !building_; });
@@ -134,6 +138,17 @@ struct LidarLocalizer::Prefetcher {
     std::optional<Built> out = std::move(result_);
     result_.reset();
     return out;
+  }
+
+  // A scan is being localized between these two: builds wait.
+  void scan_started() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    scanning_ = true;
+  }
+  void scan_finished() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    scanning_ = false;
+    wake_.notify_all();
   }
 
   void retire(std::shared_ptr<const LocalMap> map) {
@@ -173,15 +188,20 @@ struct LidarLocalizer::Prefetcher {
       const double z = z_;
       pending_ = false;
       building_ = true;
+      urgent_ = false;
       lock.unlock();
       set_policy(SCHED_IDLE);
       Built built;
+      const std::function<void()> pause = [this] {
+        std::unique_lock<std::mutex> l(mutex_);
+        wake_.wait(l, [&] { return !scanning_ || urgent_ || stop_; });
+      };
       try {
-        const auto tiles = owner_.window_tiles(center);
+        const auto tiles = owner_.window_tiles(center, pause);
         built.tiles = tiles.size();
         // Every window is made non-const (make_shared<LocalMap>), so taking one back is legal.
         LocalMap* reuse = storage ? const_cast<LocalMap*>(storage.get()) : nullptr;
-        built.map = std::make_shared<LocalMap>(tiles, owner_.grid_, center, z, owner_.config_.local_map, reuse);
+        built.map = std::make_shared<LocalMap>(tiles, owner_.grid_, center, z, owner_.config_.local_map, reuse, pause);
       } catch (const std::exception&) {
         built.map.reset();
       }
@@ -195,7 +215,7 @@ struct LidarLocalizer::Prefetcher {
   const LidarLocalizer& owner_;
   std::mutex mutex_;
   std::condition_variable wake_;
-  bool stop_ = false, pending_ = false, building_ = false;
+  bool stop_ = false, pending_ = false, building_ = false, scanning_ = false, urgent_ = false;
   std::optional<mapping::TileIndex> wanted_;
   double z_ = 0.0;
   std::atomic<pid_t> tid_{0};
@@ -206,11 +226,13 @@ struct LidarLocalizer::Prefetcher {
 
 LidarLocalizer::~LidarLocalizer() = default;
 
-std::vector<std::shared_ptr<const mapping::Tile>> LidarLocalizer::window_tiles(const mapping::TileIndex& center) const {
+std::vector<std::shared_ptr<const mapping::Tile>> LidarLocalizer::window_tiles(const mapping::TileIndex& center,
+                                                                            const std::function<void()>& pause) const {
   const int r = config_.local_map.tile_radius;
   std::vector<std::shared_ptr<const mapping::Tile>> tiles;
   for (int dy = -r; dy <= r; ++dy) {
     for (int dx = -r; dx <= r; ++dx) {
+      if (pause) pause();
       if (auto t = tiles_({center.x + dx, center.y + dy})) tiles.push_back(std::move(t));
     }
   }
@@ -266,6 +288,11 @@ const LocalMap& LidarLocalizer::window_for(const Prior& prior, LocalizationResul
 
 LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, uint64_t seed, bool wide_search) {
   const auto t0 = Clock::now();
+  struct Scanning {  // the window prefetcher waits until this scan is done
+    Prefetcher& p;
+    explicit Scanning(Prefetcher& q) : p(q) { p.scan_started(); }
+    ~Scanning() { p.scan_finished(); }
+  } scanning(*prefetcher_);
   LocalizationResult out;
   out.mode = mode_;
   out.input_points = static_cast<uint32_t>(scan.points.size());

@@ -182,6 +182,33 @@ TEST(PoseScoring, APlacementIsReusedOnlyForTheSamePoints) {
   EXPECT_FALSE(scorer.last_times().placement_reused) << "another attitude";
 }
 
+// A window built in slices, with a pause between them (the prefetcher waits there while a scan
+// is localized), is the window built at once.
+TEST(PoseScoring, AWindowBuiltWithPausesIsTheSameWindow) {
+  const auto& f = fixture();
+  const mapping::TileGrid grid(64.0);
+  std::vector<std::shared_ptr<const mapping::Tile>> ptrs;
+  for (const auto& t : f.tiles) ptrs.push_back(std::make_shared<mapping::Tile>(t));
+  const mapping::TileIndex center = grid.index_of(kUtm.x(), kUtm.y());
+  const LocalMap whole(ptrs, grid, center, kUtm.z());
+  size_t pauses = 0;
+  const LocalMap sliced(ptrs, grid, center, kUtm.z(), LocalMapConfig{}, nullptr, [&] { ++pauses; });
+  EXPECT_GT(pauses, 10u);
+  EXPECT_EQ(sliced.voxel_count(), whole.voxel_count());
+  EXPECT_EQ(sliced.cell_count(), whole.cell_count());
+  const Eigen::Vector3d local = kUtm - whole.origin();
+  PoseGridConfig gc;
+  gc.longitudinal_steps = gc.lateral_steps = 4;
+  gc.yaw_steps = 2;
+  const PoseGrid g(gc, local.head<2>(), 0.1);
+  const BodyPoints ndt = scan_at(f.scene, kUtm, 0.1, 50.0, 500, 3), inten = scan_at(f.scene, kUtm, 0.1, 50.0, 2000, 4);
+  CostVolume a, b;
+  score_reference(whole, g, Attitude{local.z(), 0.0, 0.0}, ndt, inten, ScoringConfig{}, &a);
+  score_reference(sliced, g, Attitude{local.z(), 0.0, 0.0}, ndt, inten, ScoringConfig{}, &b);
+  EXPECT_EQ(a.ndt, b.ndt);
+  EXPECT_EQ(a.intensity, b.intensity);
+}
+
 TEST(PoseScoring, AgreementHoldsForOddGridsAndOneThread) {
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(-20.0, -1.0, 0.0);
   const double yaw = -2.5;

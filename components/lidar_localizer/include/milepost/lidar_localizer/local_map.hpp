@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -58,10 +59,11 @@ class LocalMap {
   // map has (any order; missing tiles are empty). All tiles must share the grid's resolutions.
   // Throws std::invalid_argument when a tile disagrees with the others or a size is not a multiple.
   // `recycle`: a window no longer in use whose arrays this one takes over (tens of MB written in
-  // place instead of freshly faulted in); it is left empty.
+  // place instead of freshly faulted in); it is left empty. `pause`, when given, is called between
+  // slices of the build (a few thousand voxels or cells each), so a background build can wait there.
   LocalMap(const std::vector<std::shared_ptr<const mapping::Tile>>& tiles, const mapping::TileGrid& grid,
            const mapping::TileIndex& center, double vehicle_z, const LocalMapConfig& config = {},
-           LocalMap* recycle = nullptr);
+           LocalMap* recycle = nullptr, const std::function<void()>& pause = {});
 
   const Eigen::Vector3d& origin() const { return origin_; }  // world (UTM) of local (0, 0, 0)
   const mapping::TileIndex& center() const { return center_; }
@@ -94,7 +96,7 @@ class LocalMap {
   const IntensityStat& cell_at(double x, double y) const;
 
  private:
-  void add_tile(const mapping::Tile& tile, const mapping::TileIndex& first);
+  void add_tile(const mapping::Tile& tile, const mapping::TileIndex& first, const std::function<void()>& pause);
 
   LocalMapConfig config_;
   mapping::TileIndex center_;

@@ -110,7 +110,9 @@ class LidarLocalizer {
 
  private:
   struct Prefetcher;
-  std::vector<std::shared_ptr<const mapping::Tile>> window_tiles(const mapping::TileIndex& center) const;
+  // `pause` (the prefetcher's) is called before each tile is looked up: a tile may be read from disk.
+  std::vector<std::shared_ptr<const mapping::Tile>> window_tiles(const mapping::TileIndex& center,
+                                                                 const std::function<void()>& pause = {}) const;
   bool height_fits(const LocalMap& map, double z) const;
   const LocalMap& window_for(const Prior& prior, LocalizationResult::Window* how);
 
