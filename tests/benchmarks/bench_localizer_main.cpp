@@ -4,6 +4,7 @@
 // Autoware's defaults, the matcher the paper compares against.
 #include "milepost/common/angles.hpp"
 #include "milepost/common/cli.hpp"
+#include "milepost/common/text.hpp"
 #include "milepost/common/time.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
@@ -31,8 +32,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace milepost {
@@ -270,12 +273,18 @@ int run(int argc, char** argv) {
   args.option("clip", "DIR", "a clip directory with test.mcap, mapping.mcap and map/ (default: generate one)")
       .option("scans", "N", "scans per configuration", "40")
       .option("work", "DIR", "where a generated clip goes", "/tmp/milepost-bench-localizer")
+      .option("rate-hz", "HZ",
+              "scans per second at most, as the sensor delivers them (the map window prefetch runs between scans); "
+              "0: back to back",
+              "10")
       .flag("skip-reference", "do not run the brute-force reference (it takes tens of seconds)")
       .flag("skip-pcl", "do not run PCL's NDT");
   if (!args.parse(argc, argv)) return 0;
   const long long scans_arg = args.get_int("scans");
   if (scans_arg < 1) throw cli::UsageError("--scans: must be at least 1");
   const size_t scans = static_cast<size_t>(scans_arg);
+  const double rate_hz = args.get_double("rate-hz");
+  if (!(rate_hz >= 0.0 && rate_hz <= 1000.0)) throw cli::UsageError("--rate-hz: must be within 0..1000");
   std::string clip = args.get_optional("clip").value_or("");
   if (clip.empty()) {
     clip = args.get("work");
@@ -292,7 +301,9 @@ int run(int argc, char** argv) {
     }
   }
   const std::string drive = (fs::path(clip) / "test.mcap").string(), map = (fs::path(clip) / "map").string();
-  std::cout << "clip " << clip << "; AVX-512 kernels " << (PoseScorer::avx512_available() ? "yes" : "no (portable)") << "\n";
+  std::cout << "clip " << clip << "; AVX-512 kernels " << (PoseScorer::avx512_available() ? "yes" : "no (portable)") << "; scans "
+            << (rate_hz > 0.0 ? "at most " + text::fixed(rate_hz, 1) + " per second (the sensor's rate)" : std::string("back to back"))
+            << "\n";
 
   struct Variant {
     std::string name;
@@ -315,7 +326,15 @@ int run(int argc, char** argv) {
     size_t windows[4] = {0, 0, 0, 0};
     size_t grown = 0;
     std::vector<double> ndt_used, intensity_used;
+    std::optional<Clock::time_point> next_scan;
     const auto frames = evaluate_drive(drive, map, var.config, opt, [&](const FrameError& f, const LocalizationResult& r) {
+      if (rate_hz > 0.0) {  // the next scan starts one sensor period after this one did, or later
+        const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+        const Clock::time_point started =
+            Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(f.times.total_ms));
+        next_scan = std::max(started, next_scan.value_or(started)) + period;
+        std::this_thread::sleep_until(*next_scan);
+      }
       ++windows[static_cast<int>(r.window)];
       grown += r.extensions > 0 ? 1 : 0;
       ndt_used.push_back(r.counts.ndt);
