@@ -116,12 +116,12 @@ Eigen::Vector2d IntensityLattice::node(const PoseGrid& grid, int m, int n) const
   return grid.center() + u * grid.forward() + v * grid.left();
 }
 
-void IntensityLattice::nearest(const PoseGrid& grid, double x, double y, int* m, int* n) const {
-  const Eigen::Vector2d d(x - grid.center().x(), y - grid.center().y());
+IntensityLattice::Projection IntensityLattice::projection(const PoseGrid& grid, const Eigen::Matrix3d& R) const {
   // Node m sits at (m - A) steps; hypothesis a adds (a - A) steps. So the point's hypothesis a is
-  // nearest node round(d / step) + a.
-  *m = static_cast<int>(std::lround(d.dot(grid.forward()) / step_lon));
-  *n = static_cast<int>(std::lround(d.dot(grid.left()) / step_lat));
+  // nearest node round(d / step) + a, d the point's offset from the centre along the axis.
+  const Eigen::Vector3d lon = R.transpose() * Eigen::Vector3d(grid.forward().x(), grid.forward().y(), 0.0) / step_lon;
+  const Eigen::Vector3d lat = R.transpose() * Eigen::Vector3d(grid.left().x(), grid.left().y(), 0.0) / step_lat;
+  return {{lon.x(), lon.y(), lon.z()}, {lat.x(), lat.y(), lat.z()}};
 }
 
 void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const BodyPoints& ndt_points,
@@ -137,6 +137,7 @@ void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& 
   const float int_bound = static_cast<float>(config.intensity_bound);
   for (int k = 0; k < grid.n_yaw(); ++k) {
     const Eigen::Matrix3d R = hypothesis_rotation(grid, att, k);
+    const IntensityLattice::Projection P = lattice.projection(grid, R);
     for (int a = 0; a < grid.n_lon(); ++a) {
       for (int b = 0; b < grid.n_lat(); ++b) {
         const size_t h = static_cast<size_t>(a) * grid.n_lat() + b;
@@ -147,9 +148,8 @@ void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& 
                                 static_cast<float>(q.z()) + off_z[h], ndt_bound);
         }
         for (size_t i = 0; i < intensity_points.size(); ++i) {
-          const Eigen::Vector3d q = place(R, t, intensity_points, i);
           int m = 0, n = 0;
-          lattice.nearest(grid, q.x(), q.y(), &m, &n);
+          IntensityLattice::nearest(P, intensity_points.x[i], intensity_points.y[i], intensity_points.z[i], &m, &n);
           const Eigen::Vector2d node = lattice.node(grid, m + a, n + b);
           intensity += intensity_point_cost(map.cell_at(node.x(), node.y()), intensity_points.intensity[i], int_bound);
         }
@@ -205,10 +205,10 @@ UnmatchedCounts count_unmatched(const LocalMap& map, const PoseGrid& grid, const
     if (map.voxel_at(static_cast<float>(q.x()) + ox, static_cast<float>(q.y()) + oy, static_cast<float>(q.z()) + oz) < 0) ++c.ndt;
   }
   const IntensityLattice lattice(grid, map.cell_size());
+  const IntensityLattice::Projection P = lattice.projection(grid, R);
   for (size_t i = 0; i < intensity_points.size(); ++i) {
-    const Eigen::Vector3d q = place(R, t, intensity_points, i);
     int m = 0, n = 0;
-    lattice.nearest(grid, q.x(), q.y(), &m, &n);
+    IntensityLattice::nearest(P, intensity_points.x[i], intensity_points.y[i], intensity_points.z[i], &m, &n);
     const Eigen::Vector2d node = lattice.node(grid, m + a, n + b);
     if (map.cell_at(node.x(), node.y()).mean == kEmptyIntensityMean) ++c.intensity;
   }
@@ -291,10 +291,13 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
         bz[o + i] = static_cast<float>(q.z());
       }
       const size_t oi = static_cast<size_t>(k) * n_int;
+      const IntensityLattice::Projection P = lattice.projection(grid, R);
+      const float* px = intensity_points.x.data();
+      const float* py = intensity_points.y.data();
+      const float* pz = intensity_points.z.data();
       for (size_t i = 0; i < n_int; ++i) {
-        const Eigen::Vector3d q = place(R, t, intensity_points, i);
         int m = 0, n = 0;
-        lattice.nearest(grid, q.x(), q.y(), &m, &n);
+        IntensityLattice::nearest(P, px[i], py[i], pz[i], &m, &n);
         row[oi + i] = m - m_base;
         col[oi + i] = n - n_base;
       }

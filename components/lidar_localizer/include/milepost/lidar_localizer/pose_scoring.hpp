@@ -97,8 +97,26 @@ struct IntensityLattice {
   double step_lon, step_lat;  // the grid's steps, or half a cell along an axis with one step
   explicit IntensityLattice(const PoseGrid& grid, double cell_size);
   Eigen::Vector2d node(const PoseGrid& grid, int m, int n) const;
-  // Nearest node at zero offset of a point placed at local (x, y) by the centre hypothesis's rotation.
-  void nearest(const PoseGrid& grid, double x, double y, int* m, int* n) const;
+
+  // A body point p placed by a yaw's rotation R lies R p from the grid's centre (the centre
+  // hypothesis adds the centre's x, y and the attitude's height). Its nearest node at zero offset
+  // is that offset along the grid's axes in steps, rounded: the rows of Projection are those axes
+  // turned back by R and divided by the steps.
+  struct Projection {
+    double lon[3], lat[3];
+  };
+  Projection projection(const PoseGrid& grid, const Eigen::Matrix3d& R) const;
+  static void nearest(const Projection& P, double x, double y, double z, int* m, int* n) {
+    *m = round_half_away(P.lon[0] * x + P.lon[1] * y + P.lon[2] * z);
+    *n = round_half_away(P.lat[0] * x + P.lat[1] * y + P.lat[2] * z);
+  }
+  // std::lround for |v| < 2^31, inline: the truncation and v - t are exact, so the result is
+  // lround's, without a library call per point and axis.
+  static int round_half_away(double v) {
+    const int t = static_cast<int>(v);
+    const double f = v - static_cast<double>(t);
+    return t + (f >= 0.5 ? 1 : 0) - (f <= -0.5 ? 1 : 0);
+  }
 };
 
 void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const BodyPoints& ndt_points,
