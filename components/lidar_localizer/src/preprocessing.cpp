@@ -43,8 +43,14 @@ class CellSet {
 };
 
 // 21 bits per axis, offset so +-1 million cells fit.
+// std::floor for |v| < 2^63, inline: the library call took a tenth of a sampler's time.
+int64_t floor_int(double v) {
+  const int64_t t = static_cast<int64_t>(v);
+  return t - (v < static_cast<double>(t) ? 1 : 0);
+}
+
 uint64_t cell_key(double x, double y, double z, double inv) {
-  auto q = [inv](double v) { return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF; };
+  auto q = [inv](double v) { return static_cast<uint64_t>(floor_int(v * inv) + (1 << 20)) & 0x1FFFFF; };
   return q(x) | (q(y) << 21) | (q(z) << 42);
 }
 
