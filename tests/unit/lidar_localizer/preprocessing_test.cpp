@@ -77,7 +77,7 @@ TEST(Preprocessing, CropCountsWhatItDrops) {
 }
 
 TEST(Preprocessing, TwoThreadsDeskewAndCropAsOneDoes) {
-  RawScan a = sweep(2100, 2);  // 67,200 points, the paper rig's size
+  RawScan a = sweep(2100, 2);  // 67,200 points, about the default rig's size
   a.points.x[5] = std::numeric_limits<float>::quiet_NaN();
   RawScan b = a;
   const Eigen::Vector3d v(30.0, -0.2, 0.1), w(0.0, 0.01, -0.08);
