@@ -83,11 +83,11 @@ LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::Til
 
 // The next window, built on a thread of its own under SCHED_IDLE, and only between scans: it
 // waits while a scan is localized (at slices of the tile reads and of the build), because beside
-// the scan's threads it took their caches and memory bandwidth even on a core they left free
-// (a scan's pose sampling then ran 20 ms longer). Scans are 100 ms apart and take about half of
-// that, so the build finishes in the gaps. At nice 10 it had taken a tenth of a core from the
-// pose sampling. A scan entering the tile before the build is done builds the window itself, or
-// lets the build under way finish at normal priority and without pauses.
+// the scan's threads it took their caches and memory bandwidth even on a core they left free (on
+// the paper rig one such scan's kernels took 46 ms instead of 25). Scans are 100 ms apart and take
+// about half of that, so the build finishes in the gaps. At nice 10 it had taken a tenth of a core
+// from the pose sampling. A scan entering the tile before the build is done builds the window
+// itself, or lets the build under way finish at normal priority and without pauses.
 // It also takes back the window the scan's thread has finished with (tens of MB): the next build
 // writes into its arrays, since faulting in fresh pages slowed the scans running beside it.
 struct LidarLocalizer::Prefetcher {
