@@ -416,10 +416,11 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
     if (edge[0] < 0 && edge[1] < 0 && edge[2] < 0) break;
     const auto re = Clock::now();
     const int axis = edge[1] >= 0 ? 1 : edge[2] >= 0 ? 2 : 0;
-    // The grid grows by half its configured size beyond that edge, at the same attitude and
+    // The grid grows by a fraction of its configured size beyond that edge, at the same attitude and
     // translation axes, so the scored hypotheses keep their costs and only the new ones are scored.
     const int configured[3] = {config_.grid.longitudinal_steps, config_.grid.lateral_steps, config_.grid.yaw_steps};
-    const GridExtension ext = extend_grid(grid, axis, edge[axis] == 0 ? -1 : 1, std::max(1, configured[axis] / 2));
+    const int extra = std::max(1, static_cast<int>(std::lround(config_.edge_extension_fraction * configured[axis])));
+    const GridExtension ext = extend_grid(grid, axis, edge[axis] == 0 ? -1 : 1, extra);
     CostVolume added;
     scorer_.score(map, ext.added, out.optimization.attitude, use_ndt, use_int, config_.scoring, &added);
     costs = merge_extension(grid, costs, ext, added);

@@ -34,9 +34,11 @@ struct LocalizerConfig {
   int initialization_intensity_points = 10000;
   // When the chosen distribution peaks on the grid's outermost hypotheses of an axis, the pose may
   // lie beyond the grid, whose truncated posterior would then understate both the error and the
-  // spread: the grid grows by half its size beyond that edge (only the new hypotheses are scored),
-  // at most this many times.
-  int edge_extensions = 1;
+  // spread: the grid grows by this fraction of its configured size beyond that edge (only the new
+  // hypotheses are scored), at most edge_extensions times. Two quarters cost less than one half
+  // where one suffices, with the same errors over the four simulated clips.
+  int edge_extensions = 2;
+  double edge_extension_fraction = 0.25;
   ScoringConfig scoring;
   PosteriorConfig posterior;
   LocalMapConfig local_map;
@@ -154,8 +156,11 @@ void LocalizerConfig::describe(S& s) {
   s.field("initialization_intensity_points", &LocalizerConfig::initialization_intensity_points,
           "intensity points of the wide passes").range(100, 1000000);
   s.field("edge_extensions", &LocalizerConfig::edge_extensions,
-          "times the grid grows by half its size beyond an edge where the distribution peaks")
+          "times the grid grows beyond an edge where the distribution peaks")
       .range(0, 5);
+  s.field("edge_extension_fraction", &LocalizerConfig::edge_extension_fraction,
+          "each growth, as a fraction of the grid's configured steps on that axis")
+      .range(0.05, 2.0);
   s.section("scoring", &LocalizerConfig::scoring, "likelihood costs");
   s.section("posterior", &LocalizerConfig::posterior, "probabilities, covariance and status");
   s.section("local_map", &LocalizerConfig::local_map, "the map window around the vehicle");
