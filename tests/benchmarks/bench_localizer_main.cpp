@@ -4,6 +4,7 @@
 // Autoware's defaults, the matcher the paper compares against.
 #include "milepost/common/angles.hpp"
 #include "milepost/common/cli.hpp"
+#include "milepost/common/memory.hpp"
 #include "milepost/common/text.hpp"
 #include "milepost/common/time.hpp"
 #include "milepost/common/topics.hpp"
@@ -273,6 +274,10 @@ int run(int argc, char** argv) {
   args.option("clip", "DIR", "a clip directory with test.mcap, mapping.mcap and map/ (default: generate one)")
       .option("scans", "N", "scans per configuration", "40")
       .option("work", "DIR", "where a generated clip goes", "/tmp/milepost-bench-localizer")
+      .option("warmup", "N",
+              "scans localized first with the paper configuration and reported apart: a fresh process grows its "
+              "heap and builds its first windows (a node does so once, at start-up)",
+              "20")
       .option("rate-hz", "HZ",
               "scans per second at most, as the sensor delivers them (the map window prefetch runs between scans); "
               "0: back to back",
@@ -280,9 +285,12 @@ int run(int argc, char** argv) {
       .flag("skip-reference", "do not run the brute-force reference (it takes tens of seconds)")
       .flag("skip-pcl", "do not run PCL's NDT");
   if (!args.parse(argc, argv)) return 0;
+  keep_large_blocks_in_heap();  // the nodes' allocation policy (Node does this), so the figures are theirs
   const long long scans_arg = args.get_int("scans");
   if (scans_arg < 1) throw cli::UsageError("--scans: must be at least 1");
   const size_t scans = static_cast<size_t>(scans_arg);
+  const long long warmup_arg = args.get_int("warmup");
+  if (warmup_arg < 0) throw cli::UsageError("--warmup: must be at least 0");
   const double rate_hz = args.get_double("rate-hz");
   if (!(rate_hz >= 0.0 && rate_hz <= 1000.0)) throw cli::UsageError("--rate-hz: must be within 0..1000");
   std::string clip = args.get_optional("clip").value_or("");
@@ -305,6 +313,33 @@ int run(int argc, char** argv) {
             << (rate_hz > 0.0 ? "at most " + text::fixed(rate_hz, 1) + " per second (the sensor's rate)" : std::string("back to back"))
             << "\n";
 
+  // Paces the scans at rate_hz: the next one starts one sensor period after this one did, or later.
+  auto pacer = [rate_hz] {
+    return [rate_hz, next = std::optional<Clock::time_point>()](const FrameError& f) mutable {
+      if (rate_hz <= 0.0) return;
+      const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+      const Clock::time_point started =
+          Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(f.times.total_ms));
+      next = std::max(started, next.value_or(started)) + period;
+      std::this_thread::sleep_until(*next);
+    };
+  };
+  if (warmup_arg > 0) {
+    DriveEvaluationOptions opt;
+    opt.max_scans = static_cast<size_t>(warmup_arg);
+    std::vector<double> total;
+    auto pace = pacer();
+    evaluate_drive(drive, map, LocalizerConfig{}, opt, [&](const FrameError& f, const LocalizationResult&) {
+      total.push_back(f.times.total_ms);
+      pace(f);
+    });
+    const std::vector<double> rest(total.begin() + 1, total.end());
+    std::printf("\nstart-up, a fresh process (paper configuration, %zu scans, not in the figures below): first scan %.1f ms "
+                "(its map window built on its path), then median %.1f ms, max %.1f ms\n",
+                total.size(), total.front(), rest.empty() ? 0.0 : percentile(rest, 0.5),
+                rest.empty() ? 0.0 : *std::max_element(rest.begin(), rest.end()));
+  }
+
   struct Variant {
     std::string name;
     LocalizerConfig config;
@@ -326,15 +361,9 @@ int run(int argc, char** argv) {
     size_t windows[4] = {0, 0, 0, 0};
     size_t grown = 0;
     std::vector<double> ndt_used, intensity_used;
-    std::optional<Clock::time_point> next_scan;
+    auto pace = pacer();
     const auto frames = evaluate_drive(drive, map, var.config, opt, [&](const FrameError& f, const LocalizationResult& r) {
-      if (rate_hz > 0.0) {  // the next scan starts one sensor period after this one did, or later
-        const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
-        const Clock::time_point started =
-            Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(f.times.total_ms));
-        next_scan = std::max(started, next_scan.value_or(started)) + period;
-        std::this_thread::sleep_until(*next_scan);
-      }
+      pace(f);
       ++windows[static_cast<int>(r.window)];
       grown += r.extensions > 0 ? 1 : 0;
       ndt_used.push_back(r.counts.ndt);

@@ -3,6 +3,7 @@
 // over the scans of a recorded drive with a ground-truth prior plus noise (errors, NEES and timing
 // per drive).
 #include "milepost/common/cli.hpp"
+#include "milepost/common/memory.hpp"
 #include "milepost/common/text.hpp"
 #include "milepost/common/config.hpp"
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
@@ -446,6 +447,7 @@ int run(int argc, char** argv) {
               "  milepost-localize --map maps/street --scan scan.pcd --prior 0.3,0.1,0,0,0,-0.3 --plot marginals.png\n"
               "  milepost-localize --map build/demo/map --drive build/demo/clip/test.mcap --scans 50");
   if (!args.parse(argc, argv)) return 0;
+  keep_large_blocks_in_heap();  // the node's allocation policy (Node does this): the same timings
 
   std::vector<std::string> overrides = args.get_all("set");
   if (auto m = args.get_optional("mode")) overrides.push_back("mode=" + *m);
