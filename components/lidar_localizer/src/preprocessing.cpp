@@ -93,8 +93,11 @@ BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uin
 BodyPoints sample_grid(const BodyPoints& points, double size_m, bool use_z, uint32_t count, uint64_t seed) {
   if (!(size_m > 0.0)) throw std::invalid_argument("sampler: grid size must be positive");
   const double inv = 1.0 / size_m;
-  CellSet seen(points.size());
+  // At least 2^19 slots (4 MB): a table that grew only when a scan first had more points took its
+  // pages fresh on that scan (the intensity band passes 2^17 points now and then).
+  CellSet seen(std::max<size_t>(points.size(), size_t{1} << 18));
   std::vector<uint32_t> picked;
+  picked.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     const uint64_t key = cell_key(points.x[i], points.y[i], use_z ? points.z[i] : 0.0, inv);
     if (seen.insert(key)) picked.push_back(static_cast<uint32_t>(i));
@@ -213,6 +216,12 @@ BodyPoints deskew_and_crop(RawScan* scan, const Eigen::Vector3d& velocity, const
 
 BodyPoints road_band(const BodyPoints& points, double max_range_m, double max_z_m) {
   BodyPoints out;
+  // Room for every point: grown by doubling, the arrays took fresh pages on the first scan whose
+  // band passed a power of two.
+  out.x.reserve(points.size());
+  out.y.reserve(points.size());
+  out.z.reserve(points.size());
+  out.intensity.reserve(points.size());
   const double r2 = max_range_m * max_range_m;
   for (size_t i = 0; i < points.size(); ++i) {
     const double x = points.x[i], y = points.y[i];
