@@ -42,13 +42,13 @@ class CellSet {
   size_t mask_ = 0;
 };
 
-// 21 bits per axis, offset so +-1 million cells fit.
 // std::floor for |v| < 2^63, inline: the library call took a tenth of a sampler's time.
 int64_t floor_int(double v) {
   const int64_t t = static_cast<int64_t>(v);
   return t - (v < static_cast<double>(t) ? 1 : 0);
 }
 
+// 21 bits per axis, offset so +-1 million cells fit.
 uint64_t cell_key(double x, double y, double z, double inv) {
   auto q = [inv](double v) { return static_cast<uint64_t>(floor_int(v * inv) + (1 << 20)) & 0x1FFFFF; };
   return q(x) | (q(y) << 21) | (q(z) << 42);
@@ -82,10 +82,7 @@ BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uin
   });
   for (size_t j = 0; j < order.size(); ++j) picked[j] = order[j].index;
   BodyPoints out;
-  out.x.reserve(picked.size());
-  out.y.reserve(picked.size());
-  out.z.reserve(picked.size());
-  out.intensity.reserve(picked.size());
+  out.reserve(picked.size());
   for (uint32_t i : picked) out.push_back(points.x[i], points.y[i], points.z[i], points.intensity[i]);
   return out;
 }
@@ -129,10 +126,7 @@ void deskew_range(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angula
 }
 
 void crop_range(const BodyPoints& points, const CropConfig& c, size_t begin, size_t end, BodyPoints* out, PreprocessStats* s) {
-  out->x.reserve(end - begin);
-  out->y.reserve(end - begin);
-  out->z.reserve(end - begin);
-  out->intensity.reserve(end - begin);
+  out->reserve(end - begin);
   const double r_min2 = c.min_range_m * c.min_range_m, r_max2 = c.max_range_m * c.max_range_m;
   for (size_t i = begin; i < end; ++i) {
     const float x = points.x[i], y = points.y[i], z = points.z[i], in = points.intensity[i];
@@ -218,10 +212,7 @@ BodyPoints road_band(const BodyPoints& points, double max_range_m, double max_z_
   BodyPoints out;
   // Room for every point: grown by doubling, the arrays took fresh pages on the first scan whose
   // band passed a power of two.
-  out.x.reserve(points.size());
-  out.y.reserve(points.size());
-  out.z.reserve(points.size());
-  out.intensity.reserve(points.size());
+  out.reserve(points.size());
   const double r2 = max_range_m * max_range_m;
   for (size_t i = 0; i < points.size(); ++i) {
     const double x = points.x[i], y = points.y[i];

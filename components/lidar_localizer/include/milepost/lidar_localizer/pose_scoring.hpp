@@ -29,6 +29,12 @@ struct BodyPoints {
   std::vector<float> x, y, z, intensity;
   size_t size() const { return x.size(); }
   void clear() { x.clear(); y.clear(); z.clear(); intensity.clear(); }
+  void reserve(size_t n) {
+    x.reserve(n);
+    y.reserve(n);
+    z.reserve(n);
+    intensity.reserve(n);
+  }
   void push_back(float px, float py, float pz, float pi) {
     x.push_back(px);
     y.push_back(py);
