@@ -227,10 +227,7 @@ RawScan read_scan(const std::string& path) {
     throw InputError(std::string("--scan: ") + e.what());
   }
   RawScan scan;
-  scan.points.x.reserve(d.size());
-  scan.points.y.reserve(d.size());
-  scan.points.z.reserve(d.size());
-  scan.points.intensity.reserve(d.size());
+  scan.points.reserve(d.size());
   for (size_t i = 0; i < d.size(); ++i) {
     scan.points.push_back(static_cast<float>(d.x[i]), static_cast<float>(d.y[i]), static_cast<float>(d.z[i]),
                           d.has_intensity ? d.intensity[i] : 0.0f);
