@@ -14,31 +14,45 @@
 namespace milepost::lidar_localizer {
 namespace {
 
-// The cells seen so far: open addressing over a power-of-two table (a sampler inserts every
-// point of a scan once, and std::unordered_set's node per key made it the largest part of the
-// preprocessing). Keys are below 2^63, so ~0 marks an empty slot.
-class CellSet {
+// The occupied cells in the order they were first seen, each with the point it keeps, and an
+// open-addressing index of them over a power-of-two table of cell numbers (a sampler looks up
+// every point of a scan once: std::unordered_map's node per key made it the largest part of the
+// preprocessing). The table holds 4-byte numbers and the keys sit in first-seen order, where a
+// point's cell is usually one seen a moment before.
+class CellTable {
  public:
-  explicit CellSet(size_t expected) {
+  CellTable(size_t expected_points) {
     size_t n = 16;
-    while (n < 2 * expected) n <<= 1;
-    slots_.assign(n, kEmpty);
+    while (n < 2 * expected_points) n <<= 1;
+    index_.assign(n, kEmpty);
     mask_ = n - 1;
+    keys.reserve(expected_points);
+    points.reserve(expected_points);
   }
-  // True when `key` was not in the set (it is now).
-  bool insert(uint64_t key) {
+  // The number of `key`'s cell; a new cell keeps `point`, and *inserted tells which.
+  uint32_t find_or_insert(uint64_t key, uint32_t point, bool* inserted) {
     for (size_t i = static_cast<size_t>(key * 0x9E3779B97F4A7C15ull >> 17) & mask_;; i = (i + 1) & mask_) {
-      if (slots_[i] == key) return false;
-      if (slots_[i] == kEmpty) {
-        slots_[i] = key;
-        return true;
+      const uint32_t c = index_[i];
+      if (c == kEmpty) {
+        index_[i] = static_cast<uint32_t>(keys.size());
+        keys.push_back(key);
+        points.push_back(point);
+        *inserted = true;
+        return index_[i];
+      }
+      if (keys[c] == key) {
+        *inserted = false;
+        return c;
       }
     }
   }
 
+  std::vector<uint64_t> keys;    // per cell, in first-seen order
+  std::vector<uint32_t> points;  // the point each cell keeps
+
  private:
-  static constexpr uint64_t kEmpty = ~0ull;
-  std::vector<uint64_t> slots_;
+  static constexpr uint32_t kEmpty = ~0u;
+  std::vector<uint32_t> index_;
   size_t mask_ = 0;
 };
 
@@ -90,15 +104,16 @@ BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uin
 BodyPoints sample_grid(const BodyPoints& points, double size_m, bool use_z, uint32_t count, uint64_t seed) {
   if (!(size_m > 0.0)) throw std::invalid_argument("sampler: grid size must be positive");
   const double inv = 1.0 / size_m;
-  // At least 2^19 slots (4 MB): a table that grew only when a scan first had more points took its
+  // At least 2^19 slots (2 MB): a table that grew only when a scan first had more points took its
   // pages fresh on that scan (the intensity band passes 2^17 points now and then).
-  CellSet seen(std::max<size_t>(points.size(), size_t{1} << 18));
-  std::vector<uint32_t> picked;
-  picked.reserve(points.size());
+  CellTable cells(std::max<size_t>(points.size(), size_t{1} << 18));
   for (size_t i = 0; i < points.size(); ++i) {
     const uint64_t key = cell_key(points.x[i], points.y[i], use_z ? points.z[i] : 0.0, inv);
-    if (seen.insert(key)) picked.push_back(static_cast<uint32_t>(i));
+    bool inserted = false;
+    const uint32_t c = cells.find_or_insert(key, static_cast<uint32_t>(i), &inserted);
+    if (!inserted && sampler_rank(seed, i) < sampler_rank(seed, cells.points[c])) cells.points[c] = static_cast<uint32_t>(i);
   }
+  std::vector<uint32_t> picked = std::move(cells.points);
   return subsample(points, std::move(picked), count, seed);
 }
 
@@ -154,6 +169,13 @@ void check_time_offsets(const RawScan& scan) {
 }
 
 }  // namespace
+
+uint64_t sampler_rank(uint64_t seed, size_t index) {
+  uint64_t z = (seed ^ 0xD1B54A32D192ED03ull) + 0x9E3779B97F4A7C15ull * (static_cast<uint64_t>(index) + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
 
 void deskew(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity, RawScan* scan) {
   if (scan->deskewed) return;

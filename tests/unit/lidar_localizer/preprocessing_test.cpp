@@ -1,18 +1,20 @@
 // Preprocessing against plain references: deskew against the per-point motion formula, the
-// two-thread deskew-and-crop against the one-thread pair, and the samplers' cell set against an
-// ordered map of "first point per cell".
+// two-thread deskew-and-crop against the one-thread pair, and the samplers' cell table against an
+// ordered map of "the point of least rank per cell".
 #include "milepost/lidar_localizer/preprocessing.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <random>
 #include <set>
 #include <tuple>
+#include <vector>
 
 namespace milepost::lidar_localizer {
 namespace {
@@ -95,17 +97,23 @@ TEST(Preprocessing, TwoThreadsDeskewAndCropAsOneDoes) {
   EXPECT_EQ(sb.non_finite, 1u);
 }
 
-// The first point of each cell in scan order, by an ordered map: what the samplers keep before
+using CellKey = std::tuple<long, long, long>;
+CellKey cell_of(const BodyPoints& p, size_t i, double size, bool use_z) {
+  return {static_cast<long>(std::floor(p.x[i] / size)), static_cast<long>(std::floor(p.y[i] / size)),
+          use_z ? static_cast<long>(std::floor(p.z[i] / size)) : 0L};
+}
+
+// Each cell's point of least sampler_rank, by an ordered map: what the samplers keep before
 // drawing at random.
-std::set<std::tuple<float, float, float>> first_per_cell(const BodyPoints& p, double size, bool use_z) {
-  std::map<std::tuple<long, long, long>, size_t> first;
+std::set<std::tuple<float, float, float>> least_rank_per_cell(const BodyPoints& p, double size, bool use_z, uint64_t seed) {
+  std::map<CellKey, std::pair<uint64_t, size_t>> best;
   for (size_t i = 0; i < p.size(); ++i) {
-    const auto key = std::make_tuple(static_cast<long>(std::floor(p.x[i] / size)), static_cast<long>(std::floor(p.y[i] / size)),
-                                     use_z ? static_cast<long>(std::floor(p.z[i] / size)) : 0L);
-    first.emplace(key, i);
+    const std::pair<uint64_t, size_t> cand{sampler_rank(seed, i), i};
+    auto [it, fresh] = best.emplace(cell_of(p, i, size, use_z), cand);
+    if (!fresh && cand.first < it->second.first) it->second = cand;
   }
   std::set<std::tuple<float, float, float>> out;
-  for (const auto& [key, i] : first) out.emplace(p.x[i], p.y[i], p.z[i]);
+  for (const auto& [key, ri] : best) out.emplace(p.x[ri.second], p.y[ri.second], p.z[ri.second]);
   return out;
 }
 
@@ -115,26 +123,61 @@ std::set<std::tuple<float, float, float>> as_set(const BodyPoints& p) {
   return out;
 }
 
-TEST(Preprocessing, SamplersKeepTheFirstPointOfEachCellThenDrawASeededSample) {
+TEST(Preprocessing, SamplersKeepOnePointOfEachCellThenDrawASeededSample) {
   const RawScan scan = sweep(1000, 3);
   for (const bool three_d : {true, false}) {
     const double size = three_d ? 1.0 : 0.1;
     auto sample = [&](uint32_t count, uint64_t seed) {
       return three_d ? sample_voxel_grid(scan.points, size, count, seed) : sample_grid_2d(scan.points, size, count, seed);
     };
-    const auto reference = first_per_cell(scan.points, size, three_d);
+    const auto reference = least_rank_per_cell(scan.points, size, three_d, 7);
     ASSERT_GT(reference.size(), 3000u);
-    // Every cell's first point when the count allows them all.
-    const BodyPoints all = sample(1000000, 1);
-    EXPECT_EQ(as_set(all), reference) << (three_d ? "voxel grid" : "2D grid");
+    // Every cell's point when the count allows them all.
+    EXPECT_EQ(as_set(sample(1000000, 7)), reference) << (three_d ? "voxel grid" : "2D grid");
     // A draw of 2000 of them: repeatable in the seed, another seed another draw, spatial order.
     const BodyPoints a = sample(2000, 7), b = sample(2000, 7), c = sample(2000, 8);
     ASSERT_EQ(a.size(), 2000u);
     EXPECT_EQ(a.x, b.x);
     EXPECT_NE(as_set(a), as_set(c));
-    for (const auto& t : as_set(a)) EXPECT_TRUE(reference.count(t)) << "a sampled point is a cell's first";
+    for (const auto& t : as_set(a)) EXPECT_TRUE(reference.count(t)) << "a sampled point is its cell's";
     for (size_t i = 1; i < a.size(); ++i) ASSERT_LE(std::floor(a.x[i - 1]), std::floor(a.x[i])) << "1 m strips along x";
   }
+}
+
+// A cell's point is any of its points, not the first the sweep put there: that one sits on the
+// side where the sweep enters every cell, and a registration to such points turns with the sweep.
+TEST(Preprocessing, ACellsPointIsNotTheFirstInFiringOrder) {
+  // A round wall 10 m away, swept in firing order: about 50 columns of each ring per voxel.
+  BodyPoints p;
+  for (int c = 0; c < 3600; ++c) {
+    const double az = 2.0 * M_PI * c / 3600.0;
+    for (int ring = 0; ring < 16; ++ring) {
+      const double el = (-8.0 + ring) * M_PI / 180.0;
+      p.push_back(static_cast<float>(10.0 * std::cos(az)), static_cast<float>(10.0 * std::sin(az)),
+                  static_cast<float>(10.0 * std::tan(el)), 1.0f);
+    }
+  }
+  std::map<CellKey, std::vector<size_t>> members;  // each voxel's points in firing order
+  for (size_t i = 0; i < p.size(); ++i) members[cell_of(p, i, 1.0, true)].push_back(i);
+  std::map<std::tuple<float, float, float>, size_t> index_of;
+  for (size_t i = 0; i < p.size(); ++i) index_of.emplace(std::make_tuple(p.x[i], p.y[i], p.z[i]), i);
+  const BodyPoints all = sample_voxel_grid(p, 1.0, 1000000, 7);
+  // Where in its cell's firing order each kept point falls, 0 (first) to 1 (last), over cells of
+  // at least 8 points: uniform has mean 0.5; the first point would give 0.
+  double sum = 0.0;
+  int cells = 0, first = 0;
+  for (size_t j = 0; j < all.size(); ++j) {
+    const size_t i = index_of.at(std::make_tuple(all.x[j], all.y[j], all.z[j]));
+    const std::vector<size_t>& m = members.at(cell_of(p, i, 1.0, true));
+    if (m.size() < 8) continue;
+    const size_t pos = static_cast<size_t>(std::find(m.begin(), m.end(), i) - m.begin());
+    sum += static_cast<double>(pos) / static_cast<double>(m.size() - 1);
+    first += pos == 0;
+    ++cells;
+  }
+  ASSERT_GT(cells, 200);
+  EXPECT_NEAR(sum / cells, 0.5, 0.05);
+  EXPECT_LT(first, cells / 4);
 }
 
 }  // namespace

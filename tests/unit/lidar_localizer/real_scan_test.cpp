@@ -150,8 +150,10 @@ TEST_P(RealHdl32ScanPair, LocalizesTheSecondScanInAMapOfTheFirstWithin5cmAnd05De
   EXPECT_LT(std::abs(pitch_deg), 0.2) << "pitch error, deg (from the initial optimization)";
   // Yaw: 0.5 deg, not 0.2. Every registration of this pair puts the yaw below relative.txt's: PCL's
   // GICP by 0.15-0.25 deg, its ICP by 0.13-0.30, its NDT by 0.05-0.11 (0.1-0.5 m voxel filters, a
-  // start at relative.txt +-0.3 deg), and both our likelihoods peak 0.3-0.4 deg below it, broadly:
-  // the mean then lands between that peak and the prior. A change that breaks yaw still fails here.
+  // start at relative.txt +-0.3 deg). Ours peak below it too, NDT's by 0.27-0.29 deg and the
+  // intensity's by 0.12-0.16 (a fine grid, untempered). A map of one scan fits worse than the
+  // nominal costs, so the posterior is tempered wide and its mean lands between that peak and the
+  // prior. A change that breaks yaw still fails here.
   EXPECT_LT(std::abs(yaw_deg), 0.5) << "yaw error, deg";
   EXPECT_NE(r.status, Status::Lost) << reason_name(r.reason);
 }

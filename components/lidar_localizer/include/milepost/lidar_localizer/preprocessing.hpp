@@ -90,8 +90,13 @@ BodyPoints crop(const BodyPoints& points, const CropConfig& config, PreprocessSt
 BodyPoints deskew_and_crop(RawScan* scan, const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity,
                            const CropConfig& config, PreprocessStats* stats, int threads);
 
-// One point per occupied voxel (the first in scan order), then at most `count` of them drawn at
-// random without replacement, returned in spatial order (1 m strips along x, then y).
+// The samplers keep, of each cell's points, the one of least rank: a seeded hash of the point's
+// index, so each is as likely. (The first in firing order would sit where the sweep enters the
+// cell, on the same side of every cell: on a spinning sensor's scan that biased the yaw.)
+uint64_t sampler_rank(uint64_t seed, size_t index);
+
+// One point per occupied voxel (its point of least sampler_rank), then at most `count` of them drawn
+// at random without replacement, returned in spatial order (1 m strips along x, then y).
 // Deterministic in `seed`.
 BodyPoints sample_voxel_grid(const BodyPoints& points, double voxel_m, uint32_t count, uint64_t seed);
 // The points of the road surface band: horizontal range and height below the limits.
