@@ -85,8 +85,19 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
       }
     }
   }
-  const Eigen::Vector3d scale(config.covariance_scale_longitudinal, config.covariance_scale_lateral,
-                              config.covariance_scale_yaw);
+  // Flat: judged on the spread over the grid, before the calibration below shrinks it (a uniform
+  // distribution's standard deviation is 0.58 of the half range). The calibration is of peaked
+  // distributions; a flat axis's spread, cut off by the grid, is the least its error can be, so it
+  // keeps it.
+  const Eigen::Vector3d half(grid.config().longitudinal_range_m, grid.config().lateral_range_m,
+                             grid.config().yaw_range_deg * M_PI / 180.0);
+  Eigen::Vector3d scale(config.covariance_scale_longitudinal, config.covariance_scale_lateral, config.covariance_scale_yaw);
+  for (int axis = 0; axis < 3; ++axis) {
+    if (half[axis] > 0.0 && std::sqrt(cov(axis, axis)) > config.flat_fraction * half[axis]) {
+      d.flat = true;
+      scale[axis] = std::max(1.0, scale[axis]);
+    }
+  }
   const Eigen::Vector3d root = scale.cwiseSqrt();
   cov = root.asDiagonal() * cov * root.asDiagonal();
   const Eigen::Vector3d floor = config.resolution_floor * Eigen::Vector3d(grid.lon_step(), grid.lat_step(), grid.yaw_step());
@@ -101,12 +112,6 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
     d.best_cost = *lo;
     d.worst_cost = *hi;
   }
-  const double half_lon = grid.config().longitudinal_range_m, half_lat = grid.config().lateral_range_m;
-  const double half_yaw = grid.config().yaw_range_deg * M_PI / 180.0;
-  d.flat = (half_lon > 0 && std::sqrt(cov(0, 0)) > config.flat_fraction * half_lon) ||
-           (half_lat > 0 && std::sqrt(cov(1, 1)) > config.flat_fraction * half_lat) ||
-           (half_yaw > 0 && std::sqrt(cov(2, 2)) > config.flat_fraction * half_yaw);
-
   // A second mode: a local maximum (over its 26 neighbours) at least `secondary_mode_ratio` of the
   // peak and at least `secondary_mode_distance` steps from it.
   const auto [bk, ba, bb] = grid.indices(d.best);

@@ -113,8 +113,9 @@ struct PointCounts {
 };
 
 // The decision of DESIGN.md section 4 in the chosen mode: fused multiplies the likelihoods, so a flat
-// one contributes little by itself; when both are confident and disagree, the fusion leans on the
-// one nearer the prior (the grid's centre) in its own uncertainty, and says so in the status.
+// one contributes little by itself; when both are confident and disagree, the pose comes from the
+// one that fits better (with equal fits, the one nearer the prior, the grid's centre, in its own
+// uncertainty), and the status says so.
 Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCounts& counts, Mode mode,
                  const PosteriorConfig& config);
 

@@ -1,0 +1,198 @@
+// The posterior against plain sums over the grid, and the decisions of DESIGN.md section 4 on cost
+// volumes of known shape: flat, two-peaked, a fooled likelihood beside a confident one.
+#include "milepost/lidar_localizer/posterior.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <random>
+#include <vector>
+
+namespace milepost::lidar_localizer {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+PoseGrid default_grid() { return PoseGrid(PoseGridConfig{}, Eigen::Vector2d::Zero(), 0.0); }
+
+// cost(lon, lat, yaw) at every hypothesis, in grid order.
+std::vector<double> costs(const PoseGrid& g, const std::function<double(double, double, double)>& f) {
+  std::vector<double> c(g.size());
+  for (int k = 0; k < g.n_yaw(); ++k) {
+    for (int a = 0; a < g.n_lon(); ++a) {
+      for (int b = 0; b < g.n_lat(); ++b) c[g.index(k, a, b)] = f(g.lon_offset(a), g.lat_offset(b), g.yaw_offset(k));
+    }
+  }
+  return c;
+}
+
+// n points at `per_point` each at the peak (lon0, lat0, yaw0), rising by `depth` temperatures at
+// 0.1 m, 0.1 m and 0.1 deg from it: a likelihood as peaked as a highway scan's.
+std::function<double(double, double, double)> peak(uint32_t n, double per_point, double lon0, double lat0, double yaw0,
+                                                   double temperature, double depth = 1.0) {
+  return [=](double lon, double lat, double yaw) {
+    const double u = (lon - lon0) / 0.1, v = (lat - lat0) / 0.1, w = (yaw - yaw0) / (0.1 * kDeg);
+    return n * per_point + depth * temperature * (u * u + v * v + w * w);
+  };
+}
+
+TEST(Posterior, ADistributionIsThePlainSumOverTheGrid) {
+  const PoseGrid g = default_grid();
+  const PosteriorConfig config;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> noise(0.0, 2.0);
+  const double T = 40.0;
+  const auto shape = peak(1000, 3.0, 0.2, -0.1, 0.1 * kDeg, T, 0.3);
+  const std::vector<double> c = costs(g, [&](double lon, double lat, double yaw) { return shape(lon, lat, yaw) + noise(rng); });
+  const Distribution d = distribution(g, c, T, config);
+  ASSERT_FALSE(d.flat);
+
+  // Reference: weights, mean and covariance by direct sums in long double.
+  const double c_min = *std::min_element(c.begin(), c.end());
+  long double z = 0.0L;
+  for (double v : c) z += std::exp(-(v - c_min) / T);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::vector<double> lon_pdf(g.n_lon(), 0.0);
+  for (int k = 0; k < g.n_yaw(); ++k) {
+    for (int a = 0; a < g.n_lon(); ++a) {
+      for (int b = 0; b < g.n_lat(); ++b) {
+        const double p = static_cast<double>(std::exp(-(c[g.index(k, a, b)] - c_min) / T) / z);
+        EXPECT_NEAR(d.p[g.index(k, a, b)], p, 1e-12);
+        mean += p * Eigen::Vector3d(g.lon_offset(a), g.lat_offset(b), g.yaw_offset(k));
+        lon_pdf[a] += p;
+      }
+    }
+  }
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (size_t h = 0; h < g.size(); ++h) {
+    const auto [k, a, b] = g.indices(h);
+    const Eigen::Vector3d o = Eigen::Vector3d(g.lon_offset(a), g.lat_offset(b), g.yaw_offset(k)) - mean;
+    cov += d.p[h] * o * o.transpose();
+  }
+  const Eigen::Vector3d s(config.covariance_scale_longitudinal, config.covariance_scale_lateral, config.covariance_scale_yaw);
+  const Eigen::Vector3d floor = config.resolution_floor * Eigen::Vector3d(g.lon_step(), g.lat_step(), g.yaw_step());
+  Eigen::Matrix3d expected = s.cwiseSqrt().asDiagonal() * cov * s.cwiseSqrt().asDiagonal();
+  expected.diagonal() += floor.cwiseProduct(floor);
+
+  EXPECT_LT((d.mean - mean).norm(), 1e-12);
+  EXPECT_LT((d.covariance - expected).norm(), 1e-12 * expected.norm());
+  for (int a = 0; a < g.n_lon(); ++a) EXPECT_NEAR(d.lon_pdf[a], lon_pdf[a], 1e-6);
+  EXPECT_NEAR(d.mean.x(), 0.2, 0.03);
+  EXPECT_NEAR(d.mean.y(), -0.1, 0.03);
+  EXPECT_EQ(d.best_cost, c_min);
+}
+
+TEST(Posterior, AFlatLikelihoodIsFlatAndKeepsItsSpreadOverTheGrid) {
+  const PoseGrid g = default_grid();
+  const PosteriorConfig config;
+  // Flat in yaw only: peaked in longitudinal and lateral.
+  const double T = 50.0;
+  const std::vector<double> c = costs(g, [&](double lon, double lat, double) {
+    const double u = lon / 0.1, v = lat / 0.1;
+    return 3000.0 + T * (u * u + v * v);
+  });
+  const Distribution d = distribution(g, c, T, config);
+  EXPECT_TRUE(d.flat);
+  // The yaw spread is the grid's own (uniform over +-0.5 deg, endpoints included), not shrunk by
+  // the calibration; longitudinal and lateral are calibrated as usual.
+  double uniform = 0.0;
+  for (int k = 0; k < g.n_yaw(); ++k) uniform += g.yaw_offset(k) * g.yaw_offset(k) / g.n_yaw();
+  const double floor_yaw = config.resolution_floor * g.yaw_step();
+  EXPECT_NEAR(d.covariance(2, 2), uniform + floor_yaw * floor_yaw, 1e-9 * uniform);
+  EXPECT_GT(std::sqrt(d.covariance(2, 2)), 0.28 * kDeg);
+  const Distribution peaked = distribution(g, costs(g, peak(1000, 3.0, 0.0, 0.0, 0.0, T)), T, config);
+  EXPECT_FALSE(peaked.flat);
+  EXPECT_NEAR(d.covariance(0, 0), peaked.covariance(0, 0), 1e-12);
+
+  // In the decision: DEGRADED, flat.
+  const CostVolume both{c, c};
+  const Posterior post = decide(g, both, PointCounts{1000, 1000, 0, 0}, Mode::Fused, config);
+  EXPECT_EQ(post.status, Status::Degraded);
+  EXPECT_EQ(post.reason, Reason::FlatDistribution);
+}
+
+TEST(Posterior, TwoSeparatedPeaksAreMultiModal) {
+  const PoseGrid g = default_grid();
+  const PosteriorConfig config;
+  const double T = 50.0;
+  const auto a = peak(1000, 3.0, -0.3, 0.0, 0.0, T, 3.0), b = peak(1000, 3.0, 0.3, 0.0, 0.0, T, 3.0);
+  const std::vector<double> two = costs(g, [&](double lon, double lat, double yaw) {
+    return std::min(a(lon, lat, yaw), b(lon, lat, yaw) + 0.2 * T);
+  });
+  const std::vector<double> one = costs(g, a);
+  EXPECT_TRUE(distribution(g, two, T, config).multi_modal);
+  EXPECT_FALSE(distribution(g, one, T, config).multi_modal);
+  const Posterior post = decide(g, CostVolume{two, two}, PointCounts{1000, 1000, 0, 0}, Mode::NdtOnly, config);
+  EXPECT_EQ(post.status, Status::Degraded);
+  EXPECT_EQ(post.reason, Reason::MultiModal);
+}
+
+// A flat likelihood (the intensity on a homogeneous new surface) beside a confident one: the
+// product follows the confident one, and that is no disagreement.
+TEST(Posterior, BesideAFlatLikelihoodTheFusionFollowsTheConfidentOne) {
+  const PoseGrid g = default_grid();
+  const PosteriorConfig config;
+  const uint32_t n_ndt = 5000, n_int = 30000;
+  const double t_ndt = config.ndt_temperature_per_point * n_ndt;
+  const CostVolume c{costs(g, peak(n_ndt, config.ndt_nominal_cost_per_point, 0.3, -0.15, 0.2 * kDeg, t_ndt, 2.0)),
+                     std::vector<double>(g.size(), n_int * config.intensity_nominal_cost_per_point)};
+  const Posterior post = decide(g, c, PointCounts{n_ndt, n_int, 0, 0}, Mode::Fused, config);
+  EXPECT_TRUE(post.intensity.flat);
+  EXPECT_FALSE(post.ndt.flat);
+  EXPECT_EQ(post.source, Posterior::Source::Fused);
+  EXPECT_NE(post.reason, Reason::LikelihoodsDisagree);
+  EXPECT_LT((post.fused.mean - post.ndt.mean).norm(), 1e-9);
+  EXPECT_NEAR(post.fused.mean.x(), 0.3, 0.02);
+  EXPECT_NEAR(post.fused.mean.z(), 0.2 * kDeg, 0.02 * kDeg);
+}
+
+// Two confident likelihoods 0.8 m apart laterally: the one that fits worse than usual (here the
+// intensity, as on repainted lanes; then the NDT, as on mown grass) is the fooled one.
+TEST(Posterior, WhenConfidentLikelihoodsDisagreeTheBetterFitDecides) {
+  const PoseGrid g = default_grid();
+  const PosteriorConfig config;
+  const uint32_t n_ndt = 5000, n_int = 30000;
+  for (const bool intensity_fooled : {true, false}) {
+    const double ndt_fit = intensity_fooled ? 1.0 : 1.6, int_fit = intensity_fooled ? 1.6 : 1.0;
+    // Peaks deep enough to stay confident after the worse fit's tempering (1.6^2).
+    const double t_ndt = config.ndt_temperature_per_point * n_ndt * ndt_fit * ndt_fit;
+    const double t_int = config.intensity_temperature_per_point * n_int * int_fit * int_fit;
+    const CostVolume c{costs(g, peak(n_ndt, ndt_fit * config.ndt_nominal_cost_per_point, 0.0, 0.4, 0.0, t_ndt, 2.0)),
+                       costs(g, peak(n_int, int_fit * config.intensity_nominal_cost_per_point, 0.0, -0.4, 0.0, t_int, 2.0))};
+    const Posterior post = decide(g, c, PointCounts{n_ndt, n_int, 0, 0}, Mode::Fused, config);
+    // The peaks lie between hypotheses, so the best costs sit a little above them.
+    EXPECT_NEAR(post.ndt_misfit, ndt_fit, 0.05);
+    EXPECT_NEAR(post.intensity_misfit, int_fit, 0.05);
+    EXPECT_GT(post.disagreement, config.disagreement_chi2);
+    EXPECT_EQ(post.status, Status::Degraded);
+    EXPECT_EQ(post.reason, Reason::LikelihoodsDisagree) << reason_name(post.reason);
+    EXPECT_EQ(post.source, intensity_fooled ? Posterior::Source::Ndt : Posterior::Source::Intensity);
+    EXPECT_NEAR(post.chosen().mean.y(), intensity_fooled ? 0.4 : -0.4, 0.02);
+  }
+}
+
+// The same shape fitting worse than the nominal level: tempered by (misfit)^2, so wider.
+TEST(Posterior, AWorseFitIsTemperedWider) {
+  const PoseGrid g = default_grid();
+  const PosteriorConfig config;
+  const uint32_t n = 5000;
+  const double t = config.ndt_temperature_per_point * n;
+  auto with_fit = [&](double fit) {
+    const std::vector<double> c = costs(g, [&](double lon, double lat, double yaw) {
+      return peak(n, config.ndt_nominal_cost_per_point, 0.0, 0.0, 0.0, t, 0.5)(lon, lat, yaw) +
+             n * (fit - 1.0) * config.ndt_nominal_cost_per_point;
+    });
+    return decide(g, CostVolume{c, c}, PointCounts{n, n, 0, 0}, Mode::NdtOnly, config).ndt;
+  };
+  const Distribution good = with_fit(1.0), worse = with_fit(1.5);
+  // Variance grows with the temperature, 1.5^2 times, until the grid's edge cuts it off.
+  EXPECT_GT(worse.covariance(1, 1), 1.8 * good.covariance(1, 1));
+  EXPECT_GT(good.peak_probability, 2.0 * worse.peak_probability);
+}
+
+}  // namespace
+}  // namespace milepost::lidar_localizer
