@@ -10,3 +10,9 @@ milepost_gtest(milepost_localize_cli_test
   SOURCES localize_cli_test.cpp
   LIBS milepost_lidar_localizer milepost_mapping milepost_common)
 add_dependencies(milepost_localize_cli_test milepost-localize milepost-map)
+# The categories of the paper on simulated clip pairs (milepost-sim, milepost-map), each mode.
+milepost_gtest(milepost_lidar_localizer_clip_test
+  SOURCES clip_categories_test.cpp
+  LIBS milepost_lidar_localizer_io milepost_mapping milepost_common
+  PROPERTIES TIMEOUT 300)
+add_dependencies(milepost_lidar_localizer_clip_test milepost-sim milepost-map)

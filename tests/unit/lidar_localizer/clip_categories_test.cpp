@@ -1,0 +1,135 @@
+// The localizer on simulated clips of the categories of the paper, from a ground-truth prior with
+// noise (0.3 m longitudinal, 0.2 m lateral, 0.2 deg): on typical highway the fused lateral RMSE is
+// within 3 cm, and where a change fools one likelihood (repavement the intensity, mowing and heavy
+// occlusion the NDT) the fusion leans on the other. Each test simulates its clip pair with
+// milepost-sim, builds the map of the mapping drive with milepost-map, and localizes the test drive
+// in each mode.
+#include "milepost/lidar_localizer/drive_evaluation.hpp"
+#include "tool_run.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+namespace milepost::lidar_localizer {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A scenario of the catalog with its change (if any) moved to start 40 m in, so the clip's 250 m
+// lie in it, as in the catalog's first kilometre.
+std::string scenario_with_early_change(const std::string& name) {
+  std::ifstream in(MILEPOST_SOURCE_DIR "/components/sim/scenarios/" + name + ".yaml");
+  if (!in) throw std::runtime_error("no scenario " + name);
+  std::string out, line;
+  while (std::getline(in, line)) {
+    const size_t start = line.find("start_m:"), end = line.find("end_m:");
+    if (start != std::string::npos) line = line.substr(0, start) + "start_m: 40.0";
+    if (end != std::string::npos) line = line.substr(0, end) + "end_m: 1000.0";
+    out += line + "\n";
+  }
+  return out;
+}
+
+struct Clip {
+  fs::path dir;
+  explicit Clip(const std::string& scenario) {
+    char tmpl[] = "/tmp/milepost-clip-test-XXXXXX";
+    if (mkdtemp(tmpl) == nullptr) throw std::runtime_error("mkdtemp failed");
+    dir = tmpl;
+    const fs::path file = dir / (scenario + ".yaml");  // the category must match the file's name
+    std::ofstream(file) << scenario_with_early_change(scenario);
+    const auto sim = test_tools::run_tool("milepost-sim", "generate --scenario " + test_tools::quoted(file) +
+                                                              " --seed 1 --length-m 250 --no-pictures --out " +
+                                                              test_tools::quoted(dir / "clip"));
+    if (sim.code != 0) throw std::runtime_error("milepost-sim generate failed:\n" + sim.out);
+    const auto map = test_tools::run_tool("milepost-map", "build --drive " + test_tools::quoted(dir / "clip/mapping.mcap") +
+                                                              " --out " + test_tools::quoted(dir / "map"));
+    if (map.code != 0) throw std::runtime_error("milepost-map build failed:\n" + map.out);
+  }
+  ~Clip() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  Clip(const Clip&) = delete;
+  Clip& operator=(const Clip&) = delete;
+
+  struct Run {
+    DriveSummary summary;
+    size_t ndt_fits_worse = 0;  // frames whose NDT misfit exceeds the intensity's
+    size_t frames = 0;
+  };
+  Run localize(Mode mode) const {
+    LocalizerConfig config;
+    config.mode = mode_name(mode);
+    Run run;
+    const auto frames = evaluate_drive((dir / "clip/test.mcap").string(), (dir / "map").string(), config, {},
+                                       [&](const FrameError&, const LocalizationResult& r) {
+                                         ++run.frames;
+                                         run.ndt_fits_worse += r.posterior.ndt_misfit > r.posterior.intensity_misfit;
+                                       });
+    run.summary = summarize(frames);
+    const DriveSummary& s = run.summary;
+    std::printf("%-15s %zu frames: lateral RMSE %.3f max %.3f m, longitudinal RMSE %.3f max %.3f m, yaw RMSE %.3f deg, "
+                "failed %.1f %%, NEES %.2f; NDT fits worse than intensity in %zu\n",
+                mode_name(mode), s.frames, s.lateral_rmse, s.lateral_max, s.longitudinal_rmse, s.longitudinal_max,
+                s.yaw_rmse_deg, 100.0 * s.failed_share, s.nees_mean, run.ndt_fits_worse);
+    return run;
+  }
+};
+
+TEST(ClipCategories, TypicalHighwayFusedLateralRmseIsWithin3cm) {
+  const Clip clip("highway_1");
+  const DriveSummary fused = clip.localize(Mode::Fused).summary;
+  ASSERT_GT(fused.frames, 60u);
+  EXPECT_LE(fused.lateral_rmse, 0.03);
+  EXPECT_LE(fused.yaw_rmse_deg, 0.05);
+  EXPECT_LE(fused.failed_share, 0.08);
+  EXPECT_EQ(fused.lost, 0u);
+  // An honest covariance: mean NEES over x, y and yaw near 3.
+  EXPECT_GT(fused.nees_mean, 1.0);
+  EXPECT_LT(fused.nees_mean, 6.0);
+}
+
+// New paint: the intensity map no longer matches the road, the geometry does.
+TEST(ClipCategories, OnRepavementTheFusionLeansOnTheNdt) {
+  const Clip clip("repavement_dots_to_paint_1");
+  const DriveSummary fused = clip.localize(Mode::Fused).summary, ndt = clip.localize(Mode::NdtOnly).summary,
+                     intensity = clip.localize(Mode::IntensityOnly).summary;
+  EXPECT_GT(intensity.longitudinal_max, 0.5) << "the new paint should fool the intensity likelihood";
+  EXPECT_LT(fused.longitudinal_rmse, 0.5 * intensity.longitudinal_rmse);
+  EXPECT_LT(fused.longitudinal_rmse, ndt.longitudinal_rmse + 0.02);
+  EXPECT_LE(fused.lateral_rmse, 0.03);
+  EXPECT_EQ(fused.failed_share, 0.0);
+}
+
+// Mown roadside grass: the NDT map's grass is gone, the road's paint is as mapped.
+TEST(ClipCategories, AfterMowingTheFusionLeansOnTheIntensity) {
+  const Clip clip("terrain_mow_1");
+  const Clip::Run fused = clip.localize(Mode::Fused);
+  const DriveSummary ndt = clip.localize(Mode::NdtOnly).summary, intensity = clip.localize(Mode::IntensityOnly).summary;
+  EXPECT_GT(ndt.failed_share, 0.2) << "the mowing should break NDT-only";
+  EXPECT_GT(2 * fused.ndt_fits_worse, fused.frames) << "the NDT should fit worse than usual in most frames";
+  EXPECT_LT(fused.summary.lateral_rmse, 0.25 * ndt.lateral_rmse);
+  EXPECT_LE(fused.summary.lateral_rmse, 0.03);
+  EXPECT_LT(fused.summary.failed_share, 0.5 * ndt.failed_share);
+  EXPECT_LE(fused.summary.failed_share, intensity.failed_share + 0.03);
+}
+
+// Trucks on both sides: the NDT sees mostly them, the road's paint is still visible.
+TEST(ClipCategories, InSandwichOcclusionTheFusionKeepsTheLateralError) {
+  const Clip clip("occlusion_1");
+  const DriveSummary fused = clip.localize(Mode::Fused).summary, ndt = clip.localize(Mode::NdtOnly).summary;
+  EXPECT_LE(fused.lateral_rmse, 0.03);
+  EXPECT_LT(2.0 * fused.lateral_max, ndt.lateral_max);
+  EXPECT_LT(fused.yaw_rmse_deg, ndt.yaw_rmse_deg);
+  EXPECT_EQ(fused.failed_share, 0.0);
+}
+
+}  // namespace
+}  // namespace milepost::lidar_localizer
