@@ -121,30 +121,32 @@ TEST(LidarLocalizer, APeakOnTheGridsEdgeGrowsTheGrid) {
   EXPECT_EQ(edge.extensions, 0);
   EXPECT_GT(std::abs((edge.position - truth).y()), 0.15) << "the grid reaches 0.5 m of the 0.7 m";
 
+  // By quarters, at most twice (the defaults): 0.7 m off needs one (the edge at 0.76 m), 0.95 m
+  // off two (1.03 m).
   LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());
   const LocalizationResult r = loc.localize(raw_scan(scan), prior, 1);
   EXPECT_EQ(r.extensions, 1);
-  EXPECT_EQ(r.grid->n_lat(), 30) << "half the 20 lateral hypotheses added";
+  EXPECT_EQ(r.grid->n_lat(), 25) << "a quarter of the 20 lateral hypotheses added";
   EXPECT_EQ(r.grid->n_lon(), 20);
   EXPECT_LT(std::abs((r.position - truth).y()), 0.05) << "lateral error";
   EXPECT_LT(std::abs((r.position - truth).x()), 0.10) << "longitudinal error";
   EXPECT_NE(r.status, Status::Lost) << reason_name(r.reason);
-
-  // By quarters, at most twice: 0.7 m off needs one (the edge at 0.76 m), 0.95 m off two (1.03 m).
-  LocalizerConfig quarters = light_config();
-  quarters.edge_extension_fraction = 0.25;
-  quarters.edge_extensions = 2;
-  LidarLocalizer by_quarters(quarters, mapping::TileGrid(64.0), s.source());
-  const LocalizationResult once_q = by_quarters.localize(raw_scan(scan), prior, 1);
-  EXPECT_EQ(once_q.extensions, 1);
-  EXPECT_EQ(once_q.grid->n_lat(), 25);
-  EXPECT_LT(std::abs((once_q.position - truth).y()), 0.05) << "lateral error";
   Prior far = prior;
   far.position = truth + Eigen::Vector3d(0.1, -0.95, 0.0);
-  const LocalizationResult twice = by_quarters.localize(raw_scan(scan), far, 1);
+  const LocalizationResult twice = loc.localize(raw_scan(scan), far, 1);
   EXPECT_EQ(twice.extensions, 2);
   EXPECT_EQ(twice.grid->n_lat(), 30);
   EXPECT_LT(std::abs((twice.position - truth).y()), 0.05) << "lateral error";
+
+  // By one half, once.
+  LocalizerConfig half = light_config();
+  half.edge_extension_fraction = 0.5;
+  half.edge_extensions = 1;
+  LidarLocalizer by_half(half, mapping::TileGrid(64.0), s.source());
+  const LocalizationResult once_h = by_half.localize(raw_scan(scan), prior, 1);
+  EXPECT_EQ(once_h.extensions, 1);
+  EXPECT_EQ(once_h.grid->n_lat(), 30) << "half the 20 lateral hypotheses added";
+  EXPECT_LT(std::abs((once_h.position - truth).y()), 0.05) << "lateral error";
 
   // A prior inside the grid leaves it where it is.
   prior.position = truth + Eigen::Vector3d(0.1, -0.2, 0.0);
