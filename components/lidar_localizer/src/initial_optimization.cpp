@@ -12,25 +12,54 @@
 namespace milepost::lidar_localizer {
 namespace {
 
-// The NDT residual of one point: L^T (x - mu) with L L^T = Sigma^-1, so |r|^2 is the Mahalanobis
-// distance. The voxel is chosen at the current estimate (the association is piecewise constant);
-// a point in an empty voxel contributes a zero residual.
-class NdtPointResidual final : public ceres::SizedCostFunction<3, 3> {
+// The rotation at one roll and pitch (the prior's yaw held) and its two derivatives, shared by
+// every point's residual: Ceres evaluates them one after another (one thread) at the same
+// parameters, so each evaluation pass computes them once instead of once per point.
+class AttitudeRotations {
  public:
-  NdtPointResidual(const LocalMap& map, const LocalPose& prior, const Eigen::Vector3d& p) : map_(map), prior_(prior), p_(p) {
-    const double cy = std::cos(prior.yaw), sy = std::sin(prior.yaw);
+  explicit AttitudeRotations(double yaw) {
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
     Rz_ << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
   }
+  struct At {
+    Eigen::Matrix3d R, dR_droll, dR_dpitch;
+  };
+  const At& at(double roll, double pitch) const {
+    if (roll != roll_ || pitch != pitch_) {
+      const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch);
+      Eigen::Matrix3d Rx, Ry, dRx, dRy;
+      Rx << 1, 0, 0, 0, cr, -sr, 0, sr, cr;
+      Ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
+      dRx << 0, 0, 0, 0, -sr, -cr, 0, cr, -sr;
+      dRy << -sp, 0, cp, 0, 0, 0, -cp, 0, -sp;
+      at_.R = Rz_ * Ry * Rx;
+      at_.dR_droll = Rz_ * Ry * dRx;
+      at_.dR_dpitch = Rz_ * dRy * Rx;
+      roll_ = roll;
+      pitch_ = pitch;
+    }
+    return at_;
+  }
+
+ private:
+  Eigen::Matrix3d Rz_;
+  mutable double roll_ = std::nan(""), pitch_ = std::nan("");
+  mutable At at_;
+};
+
+// The NDT residual of one point: L^T (x - mu) with L L^T = Sigma^-1, so |r|^2 is the Mahalanobis
+// distance. The voxel is chosen at the current estimate (the association is piecewise constant);
+// a point in an empty voxel contributes a zero residual. The factor of the voxel last used is
+// kept: between iterations a point mostly stays in its voxel.
+class NdtPointResidual final : public ceres::SizedCostFunction<3, 3> {
+ public:
+  NdtPointResidual(const LocalMap& map, const AttitudeRotations& rotations, const LocalPose& prior, const Eigen::Vector3d& p)
+      : map_(map), rotations_(rotations), prior_(prior), p_(p) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const double z = parameters[0][0], roll = parameters[0][1], pitch = parameters[0][2];
-    const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch);
-    Eigen::Matrix3d Rx, Ry, dRx, dRy;
-    Rx << 1, 0, 0, 0, cr, -sr, 0, sr, cr;
-    Ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
-    dRx << 0, 0, 0, 0, -sr, -cr, 0, cr, -sr;
-    dRy << -sp, 0, cp, 0, 0, 0, -cp, 0, -sp;
-    const Eigen::Vector3d X = Rz_ * Ry * Rx * p_ + Eigen::Vector3d(prior_.x, prior_.y, z);
+    const double z = parameters[0][0];
+    const AttitudeRotations::At& a = rotations_.at(parameters[0][1], parameters[0][2]);
+    const Eigen::Vector3d X = a.R * p_ + Eigen::Vector3d(prior_.x, prior_.y, z);
     const int32_t id = map_.voxel_at(static_cast<float>(X.x()), static_cast<float>(X.y()), static_cast<float>(X.z()));
     Eigen::Map<Eigen::Vector3d> r(residuals);
     if (id < 0) {
@@ -39,26 +68,31 @@ class NdtPointResidual final : public ceres::SizedCostFunction<3, 3> {
       return true;
     }
     const VoxelGaussian& g = map_.voxel(id);
-    Eigen::Matrix3d info;
-    info << g.pxx, g.pxy, g.pxz, g.pxy, g.pyy, g.pyz, g.pxz, g.pyz, g.pzz;
-    const Eigen::Matrix3d Lt = Eigen::LLT<Eigen::Matrix3d>(info).matrixU();  // Lt^T Lt = info
-    r = Lt * (X - Eigen::Vector3d(g.mx, g.my, g.mz));
+    if (id != voxel_) {
+      Eigen::Matrix3d info;
+      info << g.pxx, g.pxy, g.pxz, g.pxy, g.pyy, g.pyz, g.pxz, g.pyz, g.pzz;
+      Lt_ = Eigen::LLT<Eigen::Matrix3d>(info).matrixU();  // Lt^T Lt = info
+      voxel_ = id;
+    }
+    r = Lt_ * (X - Eigen::Vector3d(g.mx, g.my, g.mz));
     if (jacobians && jacobians[0]) {
       Eigen::Matrix3d dX;
       dX.col(0) = Eigen::Vector3d::UnitZ();
-      dX.col(1) = Rz_ * Ry * dRx * p_;
-      dX.col(2) = Rz_ * dRy * Rx * p_;
+      dX.col(1) = a.dR_droll * p_;
+      dX.col(2) = a.dR_dpitch * p_;
       Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(jacobians[0]);
-      J = Lt * dX;
+      J = Lt_ * dX;
     }
     return true;
   }
 
  private:
   const LocalMap& map_;
+  const AttitudeRotations& rotations_;
   LocalPose prior_;
   Eigen::Vector3d p_;
-  Eigen::Matrix3d Rz_;
+  mutable int32_t voxel_ = -1;
+  mutable Eigen::Matrix3d Lt_;
 };
 
 }  // namespace
@@ -73,6 +107,7 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   po.disable_all_safety_checks = true;
   ceres::Problem problem(po);
   ceres::CauchyLoss loss(config.loss_scale);
+  const AttitudeRotations rotations(prior.yaw);
   // An even stride over the sample: the samplers return points in spatial order, so the first n
   // would all lie behind the truck.
   std::vector<size_t> near;
@@ -86,7 +121,7 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   std::vector<size_t> used(n);
   for (size_t j = 0; j < n; ++j) used[j] = near[std::min(near.size() - 1, static_cast<size_t>(std::floor(j * stride)))];
   for (size_t i : used) {
-    problem.AddResidualBlock(new NdtPointResidual(map, prior, Eigen::Vector3d(points.x[i], points.y[i], points.z[i])), &loss,
+    problem.AddResidualBlock(new NdtPointResidual(map, rotations, prior, Eigen::Vector3d(points.x[i], points.y[i], points.z[i])), &loss,
                              params);
   }
   result.attitude = {prior.z, prior.roll, prior.pitch};
@@ -94,7 +129,7 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = config.max_iterations;
-  options.num_threads = 1;
+  options.num_threads = 1;  // the residuals share their rotations (AttitudeRotations)
   options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
@@ -109,7 +144,7 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   double r_sq = 0.0;
   const double* blocks[1] = {params};
   for (size_t i : used) {
-    NdtPointResidual res(map, prior, Eigen::Vector3d(points.x[i], points.y[i], points.z[i]));
+    NdtPointResidual res(map, rotations, prior, Eigen::Vector3d(points.x[i], points.y[i], points.z[i]));
     double r[3], J[9];
     double* jac[1] = {J};
     res.Evaluate(blocks, r, jac);
