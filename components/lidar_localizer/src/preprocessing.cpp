@@ -21,7 +21,7 @@ namespace {
 // point's cell is usually one seen a moment before.
 class CellTable {
  public:
-  CellTable(size_t expected_points) {
+  explicit CellTable(size_t expected_points) {
     size_t n = 16;
     while (n < 2 * expected_points) n <<= 1;
     index_.assign(n, kEmpty);
