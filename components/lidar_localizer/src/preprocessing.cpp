@@ -22,23 +22,21 @@ namespace {
 class CellTable {
  public:
   explicit CellTable(size_t expected_points) {
-    size_t n = 16;
-    while (n < 2 * expected_points) n <<= 1;
-    index_.assign(n, kEmpty);
-    mask_ = n - 1;
     keys.reserve(expected_points);
     points.reserve(expected_points);
+    rebuild(size_t{1} << 17);
   }
   // The number of `key`'s cell; a new cell keeps `point`, and *inserted tells which.
   uint32_t find_or_insert(uint64_t key, uint32_t point, bool* inserted) {
-    for (size_t i = static_cast<size_t>(key * 0x9E3779B97F4A7C15ull >> 17) & mask_;; i = (i + 1) & mask_) {
+    for (size_t i = slot(key);; i = (i + 1) & mask_) {
       const uint32_t c = index_[i];
       if (c == kEmpty) {
         index_[i] = static_cast<uint32_t>(keys.size());
         keys.push_back(key);
         points.push_back(point);
         *inserted = true;
-        return index_[i];
+        if (2 * keys.size() > index_.size()) rebuild(2 * index_.size());
+        return static_cast<uint32_t>(keys.size() - 1);
       }
       if (keys[c] == key) {
         *inserted = false;
@@ -51,6 +49,18 @@ class CellTable {
   std::vector<uint32_t> points;  // the point each cell keeps
 
  private:
+  size_t slot(uint64_t key) const { return static_cast<size_t>(key * 0x9E3779B97F4A7C15ull >> 17) & mask_; }
+  // An index of n slots (a power of two) over the cells so far.
+  void rebuild(size_t n) {
+    index_.assign(n, kEmpty);
+    mask_ = n - 1;
+    for (size_t c = 0; c < keys.size(); ++c) {
+      size_t i = slot(keys[c]);
+      while (index_[i] != kEmpty) i = (i + 1) & mask_;
+      index_[i] = static_cast<uint32_t>(c);
+    }
+  }
+
   static constexpr uint32_t kEmpty = ~0u;
   std::vector<uint32_t> index_;
   size_t mask_ = 0;
@@ -104,8 +114,10 @@ BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uin
 BodyPoints sample_grid(const BodyPoints& points, double size_m, bool use_z, uint32_t count, uint64_t seed) {
   if (!(size_m > 0.0)) throw std::invalid_argument("sampler: grid size must be positive");
   const double inv = 1.0 / size_m;
-  // At least 2^19 slots (2 MB): a table that grew only when a scan first had more points took its
-  // pages fresh on that scan (the intensity band passes 2^17 points now and then).
+  // Room for every point's cell from the start: arrays that grew only when a scan first had more
+  // points took their pages fresh on that scan (the intensity band passes 2^17 points now and
+  // then). The index starts at 2^17 slots (512 KB) and doubles at half load: a scan's voxels are
+  // a tenth of its points, and a small index stays in cache.
   CellTable cells(std::max<size_t>(points.size(), size_t{1} << 18));
   for (size_t i = 0; i < points.size(); ++i) {
     const uint64_t key = cell_key(points.x[i], points.y[i], use_z ? points.z[i] : 0.0, inv);

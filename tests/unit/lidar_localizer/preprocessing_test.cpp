@@ -144,6 +144,14 @@ TEST(Preprocessing, SamplersKeepOnePointOfEachCellThenDrawASeededSample) {
   }
 }
 
+// More cells than the cell index starts with (2^16 at half load): it grows, and keeps every cell.
+TEST(Preprocessing, SamplersKeepEveryCellWhenTheirIndexGrows) {
+  const RawScan scan = sweep(5000, 4);
+  const auto reference = least_rank_per_cell(scan.points, 0.05, false, 3);
+  ASSERT_GT(reference.size(), 140000u);
+  EXPECT_EQ(as_set(sample_grid_2d(scan.points, 0.05, 1000000, 3)), reference);
+}
+
 // A cell's point is any of its points, not the first the sweep put there: that one sits on the
 // side where the sweep enters every cell, and a registration to such points turns with the sweep.
 TEST(Preprocessing, ACellsPointIsNotTheFirstInFiringOrder) {
