@@ -52,13 +52,6 @@ std::array<int, 3> edge_peaks(const Distribution& d, double flat_fraction) {
   return edge;
 }
 
-uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of the pair: per-scan seeds that differ in every bit
-  uint64_t z = a + 0x9E3779B97F4A7C15ull * (b + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 // At most n of the points, an even stride through them (the samples are in spatial order: a
 // prefix would be one side of the vehicle).
 BodyPoints every_nth(const BodyPoints& in, size_t n) {
@@ -299,12 +292,12 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
 
   const BodyPoints kept = deskew_and_crop(&scan, prior.velocity_body, prior.angular_velocity_body, config_.crop,
                                          &out.preprocess, config_.scoring.threads);
-  const uint64_t s = mix(config_.sampler.seed, seed);
+  const uint64_t s = splitmix(config_.sampler.seed, seed);  // per-scan seeds that differ in every bit
   // The two samplers are independent: with a second scoring thread, the intensity one runs beside.
   BodyPoints int_points;
   auto sample_intensity = [&] {
     int_points = sample_grid_2d(road_band(kept, config_.sampler.intensity_max_range_m, config_.sampler.intensity_max_z_m),
-                                config_.sampler.intensity_grid_m, config_.sampler.intensity_points, mix(s, 1));
+                                config_.sampler.intensity_grid_m, config_.sampler.intensity_points, splitmix(s, 1));
   };
   std::thread intensity_sampler;
   if (config_.scoring.threads > 1) {

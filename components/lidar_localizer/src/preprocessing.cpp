@@ -182,12 +182,14 @@ void check_time_offsets(const RawScan& scan) {
 
 }  // namespace
 
-uint64_t sampler_rank(uint64_t seed, size_t index) {
-  uint64_t z = (seed ^ 0xD1B54A32D192ED03ull) + 0x9E3779B97F4A7C15ull * (static_cast<uint64_t>(index) + 1);
+uint64_t splitmix(uint64_t a, uint64_t b) {
+  uint64_t z = a + 0x9E3779B97F4A7C15ull * (b + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
+
+uint64_t sampler_rank(uint64_t seed, size_t index) { return splitmix(seed ^ 0xD1B54A32D192ED03ull, index); }
 
 void deskew(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity, RawScan* scan) {
   if (scan->deskewed) return;

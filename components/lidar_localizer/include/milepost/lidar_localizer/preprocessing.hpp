@@ -90,6 +90,10 @@ BodyPoints crop(const BodyPoints& points, const CropConfig& config, PreprocessSt
 BodyPoints deskew_and_crop(RawScan* scan, const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity,
                            const CropConfig& config, PreprocessStats* stats, int threads);
 
+// SplitMix64 of a + 0x9E3779B97F4A7C15 (b + 1): numbers that differ in every bit for neighbouring
+// inputs (the per-scan sampler seeds, the samplers' ranks).
+uint64_t splitmix(uint64_t a, uint64_t b);
+
 // The samplers keep, of each cell's points, the one of least rank: a seeded hash of the point's
 // index, so each is as likely. (The first in firing order would sit where the sweep enters the
 // cell, on the same side of every cell: on a spinning sensor's scan that biased the yaw.)
