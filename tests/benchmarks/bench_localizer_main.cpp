@@ -333,6 +333,7 @@ int run(int argc, char** argv) {
       total.push_back(f.times.total_ms);
       pace(f);
     });
+    if (total.empty()) throw std::runtime_error(drive + ": no scan within the ground truth's time span");
     const std::vector<double> rest(total.begin() + 1, total.end());
     std::printf("\nstart-up, a fresh process (paper configuration, %zu scans, not in the figures below): first scan %.1f ms "
                 "(its map window built on its path), then median %.1f ms, max %.1f ms\n",
