@@ -86,27 +86,63 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
     }
   }
   // Flat: judged on the spread over the grid, before the calibration below shrinks it (a uniform
-  // distribution's standard deviation is 0.58 of the half range). The calibration is of peaked
-  // distributions; a flat axis's spread, cut off by the grid, is the least its error can be, so it
-  // keeps it.
+  // distribution's standard deviation is 0.58 of the half range).
   const Eigen::Vector3d half(grid.config().longitudinal_range_m, grid.config().lateral_range_m,
                              grid.config().yaw_range_deg * M_PI / 180.0);
-  Eigen::Vector3d scale(config.covariance_scale_longitudinal, config.covariance_scale_lateral, config.covariance_scale_yaw);
+  const Eigen::Vector3d calibration(config.covariance_scale_longitudinal, config.covariance_scale_lateral,
+                                    config.covariance_scale_yaw);
+  const Eigen::Vector3d step(grid.lon_step(), grid.lat_step(), grid.yaw_step());
+  const Eigen::Vector3d flat_std(config.flat_longitudinal_std_m, config.flat_lateral_std_m,
+                                 config.flat_yaw_std_deg * M_PI / 180.0);
   for (int axis = 0; axis < 3; ++axis) {
-    if (half[axis] > 0.0 && std::sqrt(cov(axis, axis)) > config.flat_fraction * half[axis]) {
-      d.flat = true;
-      scale[axis] = std::max(1.0, scale[axis]);
-    }
+    d.spread[axis] = std::sqrt(cov(axis, axis));
+    d.flat_axis[axis] = half[axis] > 0.0 && d.spread[axis] > config.flat_fraction * half[axis];
+    d.uninformative_axis[axis] = half[axis] > 0.0 && d.spread[axis] > config.uninformative_fraction * half[axis];
+    d.flat = d.flat || d.flat_axis[axis];
+  }
+  Eigen::Vector3d scale = calibration;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (d.flat_axis[axis]) scale[axis] = std::max(1.0, scale[axis]);
   }
   const Eigen::Vector3d root = scale.cwiseSqrt();
   cov = root.asDiagonal() * cov * root.asDiagonal();
-  const Eigen::Vector3d floor = config.resolution_floor * Eigen::Vector3d(grid.lon_step(), grid.lat_step(), grid.yaw_step());
+  const Eigen::Vector3d floor = config.resolution_floor * step;
   cov.diagonal() += floor.cwiseProduct(floor);
   d.mean = mean;
+  d.estimate = mean;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!d.uninformative_axis[axis]) continue;
+    cov.row(axis).setZero();
+    cov.col(axis).setZero();
+    cov(axis, axis) = flat_std[axis] * flat_std[axis];
+    d.estimate[axis] = 0.0;
+  }
   d.covariance = cov;
   d.best = static_cast<size_t>(std::max_element(d.p.begin(), d.p.end()) - d.p.begin());
   d.peak_probability = d.p[d.best];
   d.effective_samples = 1.0 / sum_sq;
+  if (config.subgrid_peak) {
+    const auto [pk, pa, pb] = grid.indices(d.best);
+    const int at[3] = {pa, pb, pk};
+    const double offset[3] = {grid.lon_offset(pa), grid.lat_offset(pb), grid.yaw_offset(pk)};
+    for (int axis = 0; axis < 3; ++axis) {
+      if (d.flat_axis[axis] || !(d.spread[axis] < step[axis])) continue;
+      const int n = grid.steps(axis);
+      if (at[axis] == 0 || at[axis] + 1 == n) {  // at the grid's edge: no vertex to fit
+        d.estimate[axis] = offset[axis];
+        continue;
+      }
+      auto energy_at = [&](int delta) {
+        int idx[3] = {pa, pb, pk};
+        idx[axis] += delta;
+        return energy[grid.index(idx[2], idx[0], idx[1])];
+      };
+      const double em = energy_at(-1), e0 = energy_at(0), ep = energy_at(1);
+      const double curvature = em - 2.0 * e0 + ep;
+      const double shift = curvature > 0.0 ? std::clamp(0.5 * (em - ep) / curvature, -0.5, 0.5) : 0.0;
+      d.estimate[axis] = offset[axis] + shift * step[axis];
+    }
+  }
   if (!cost.empty()) {
     const auto [lo, hi] = std::minmax_element(cost.begin(), cost.end());
     d.best_cost = *lo;
@@ -223,6 +259,13 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
                                                                                    : Posterior::Source::Intensity;
     }
     set(Status::Degraded, Reason::LikelihoodsDisagree);
+    // The better fit is a guess between two confident answers: the covariance covers the other's
+    // estimate as well (the spread of the two-component mixture), so a filter that takes the pose
+    // is not locked onto the wrong one.
+    Distribution& chosen = post.source == Posterior::Source::Ndt ? post.ndt : post.intensity;
+    const Distribution& other = post.source == Posterior::Source::Ndt ? post.intensity : post.ndt;
+    const Eigen::Vector3d gap = other.estimate - chosen.estimate;
+    chosen.covariance += gap * gap.transpose();
   }
   if (post.chosen().flat) set(Status::Degraded, Reason::FlatDistribution);
   if (post.chosen().multi_modal) set(Status::Degraded, Reason::MultiModal);

@@ -86,7 +86,7 @@ TEST(Posterior, ADistributionIsThePlainSumOverTheGrid) {
   EXPECT_EQ(d.best_cost, c_min);
 }
 
-TEST(Posterior, AFlatLikelihoodIsFlatAndKeepsItsSpreadOverTheGrid) {
+TEST(Posterior, AFlatAxisSaysNothingAndReportsTheCentreWithItsFlatStd) {
   const PoseGrid g = default_grid();
   const PosteriorConfig config;
   // Flat in yaw only: peaked in longitudinal and lateral.
@@ -97,13 +97,18 @@ TEST(Posterior, AFlatLikelihoodIsFlatAndKeepsItsSpreadOverTheGrid) {
   });
   const Distribution d = distribution(g, c, T, config);
   EXPECT_TRUE(d.flat);
-  // The yaw spread is the grid's own (uniform over +-0.5 deg, endpoints included), not shrunk by
-  // the calibration; longitudinal and lateral are calibrated as usual.
+  EXPECT_TRUE(d.flat_axis[2]);
+  EXPECT_TRUE(d.uninformative_axis[2]);
+  EXPECT_FALSE(d.flat_axis[0] || d.flat_axis[1]);
+  // The yaw spread over the grid is the grid's own (uniform over +-0.5 deg, endpoints included);
+  // what the axis reports is the configured no-information std, uncorrelated, at the centre.
   double uniform = 0.0;
   for (int k = 0; k < g.n_yaw(); ++k) uniform += g.yaw_offset(k) * g.yaw_offset(k) / g.n_yaw();
-  const double floor_yaw = config.resolution_floor * g.yaw_step();
-  EXPECT_NEAR(d.covariance(2, 2), uniform + floor_yaw * floor_yaw, 1e-9 * uniform);
-  EXPECT_GT(std::sqrt(d.covariance(2, 2)), 0.28 * kDeg);
+  EXPECT_NEAR(d.spread[2], std::sqrt(uniform), 1e-9);
+  EXPECT_NEAR(std::sqrt(d.covariance(2, 2)), config.flat_yaw_std_deg * kDeg, 1e-12);
+  EXPECT_EQ(d.covariance(0, 2), 0.0);
+  EXPECT_EQ(d.covariance(1, 2), 0.0);
+  EXPECT_EQ(d.estimate.z(), 0.0);
   const Distribution peaked = distribution(g, costs(g, peak(1000, 3.0, 0.0, 0.0, 0.0, T)), T, config);
   EXPECT_FALSE(peaked.flat);
   EXPECT_NEAR(d.covariance(0, 0), peaked.covariance(0, 0), 1e-12);
@@ -113,6 +118,30 @@ TEST(Posterior, AFlatLikelihoodIsFlatAndKeepsItsSpreadOverTheGrid) {
   const Posterior post = decide(g, both, PointCounts{1000, 1000, 0, 0}, Mode::Fused, config);
   EXPECT_EQ(post.status, Status::Degraded);
   EXPECT_EQ(post.reason, Reason::FlatDistribution);
+}
+
+// A posterior sharper than the grid's step: the weighted mean snaps towards the nearest
+// hypothesis, the estimate is the parabola's vertex through the peak and its neighbours.
+TEST(Posterior, ASharpPeakBetweenHypothesesIsEstimatedBelowTheGridStep) {
+  const PoseGrid g = default_grid();
+  PosteriorConfig config;
+  const double T = 10.0;
+  // A quadratic energy with its minimum a third of a step from the nearest hypotheses, 20
+  // temperatures deep at one step: almost all the mass on one hypothesis.
+  const double lon0 = g.lon_offset(10) + g.lon_step() / 3.0, lat0 = g.lat_offset(9) - g.lat_step() / 4.0;
+  const double yaw0 = g.yaw_offset(11) + 0.4 * g.yaw_step();
+  const std::vector<double> c = costs(g, [&](double lon, double lat, double yaw) {
+    const double u = (lon - lon0) / g.lon_step(), v = (lat - lat0) / g.lat_step(), w = (yaw - yaw0) / g.yaw_step();
+    return 1000.0 + 20.0 * T * (u * u + v * v + w * w);
+  });
+  const Distribution d = distribution(g, c, T, config);
+  ASSERT_FALSE(d.flat);
+  EXPECT_NEAR(d.estimate.x(), lon0, 1e-9);
+  EXPECT_NEAR(d.estimate.y(), lat0, 1e-9);
+  EXPECT_NEAR(d.estimate.z(), yaw0, 1e-12);
+  EXPECT_GT(std::abs(d.mean.x() - lon0), 0.2 * g.lon_step()) << "the weighted mean snaps to the hypotheses";
+  config.subgrid_peak = false;
+  EXPECT_EQ(distribution(g, c, T, config).estimate, distribution(g, c, T, config).mean);
 }
 
 TEST(Posterior, TwoSeparatedPeaksAreMultiModal) {
@@ -172,6 +201,8 @@ TEST(Posterior, WhenConfidentLikelihoodsDisagreeTheBetterFitDecides) {
     EXPECT_EQ(post.reason, Reason::LikelihoodsDisagree) << reason_name(post.reason);
     EXPECT_EQ(post.source, intensity_fooled ? Posterior::Source::Ndt : Posterior::Source::Intensity);
     EXPECT_NEAR(post.chosen().mean.y(), intensity_fooled ? 0.4 : -0.4, 0.02);
+    // Its lateral std covers the other's answer 0.8 m away.
+    EXPECT_GT(std::sqrt(post.chosen().covariance(1, 1)), 0.75);
   }
 }
 

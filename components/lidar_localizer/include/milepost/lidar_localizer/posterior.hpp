@@ -47,6 +47,20 @@ struct PosteriorConfig {
   uint32_t min_intensity_points = 1000;
   double max_unmatched_fraction = 0.7;    // more points off the map at the best hypothesis: out of map
   double flat_fraction = 0.4;             // std above this fraction of the half range: flat
+  // What an uninformative axis reports: a likelihood about as flat over the window as a uniform
+  // one (spread above this fraction of the half range; uniform: 0.58) says nothing about where
+  // in (or beyond) the window the pose lies, and its spread over the grid (cut off by the window,
+  // centred on the prior) would hand the prior back to the filter as a measurement. So it reports
+  // the flat_*_std below, no correlation, and the grid's centre. A flat axis below this keeps
+  // its uncalibrated spread over the grid, the least its error can be.
+  double uninformative_fraction = 0.5;
+  double flat_longitudinal_std_m = 5.0;
+  double flat_lateral_std_m = 5.0;
+  double flat_yaw_std_deg = 5.0;
+  // The estimate on an axis whose spread is below one grid step is the vertex of the parabola
+  // through the energies of the peak and its two neighbours (sub-grid), not the weighted mean,
+  // which snaps a sharp posterior to the nearest hypotheses.
+  bool subgrid_peak = true;
   double disagreement_chi2 = 16.27;       // chi-square(3) at 0.999 between the two likelihoods' means
   double secondary_mode_ratio = 0.3;      // a separate local maximum this likely vs the peak: multi-modal
   double secondary_mode_distance = 3.0;   // in grid steps (Chebyshev), to count as separate
@@ -67,6 +81,12 @@ struct PosteriorConfig {
     s.field("min_intensity_points", &C::min_intensity_points, "fewer intensity points: LOST").range(0u, 1000000u);
     s.field("max_unmatched_fraction", &C::max_unmatched_fraction, "share of points off the map beyond which: LOST").range(0.0, 1.0);
     s.field("flat_fraction", &C::flat_fraction, "std over half range beyond which a distribution is flat").range(0.01, 1.0);
+    s.field("uninformative_fraction", &C::uninformative_fraction,
+            "std over half range beyond which an axis says nothing (reports flat_*_std)").range(0.01, 1.0);
+    s.field("flat_longitudinal_std_m", &C::flat_longitudinal_std_m, "std a flat longitudinal axis reports, m").range(0.01, 1e4);
+    s.field("flat_lateral_std_m", &C::flat_lateral_std_m, "std a flat lateral axis reports, m").range(0.01, 1e4);
+    s.field("flat_yaw_std_deg", &C::flat_yaw_std_deg, "std a flat yaw axis reports, deg").range(0.01, 180.0);
+    s.field("subgrid_peak", &C::subgrid_peak, "estimate a sharp axis at the parabola vertex through the peak, below the grid step");
     s.field("disagreement_chi2", &C::disagreement_chi2, "chi-square between the likelihoods beyond which they disagree").range(0.1, 1e4);
     s.field("secondary_mode_ratio", &C::secondary_mode_ratio, "second peak / first peak for multi-modal").range(0.0, 1.0);
     s.field("secondary_mode_distance", &C::secondary_mode_distance, "grid steps between peaks for multi-modal").range(1.0, 100.0);
@@ -77,13 +97,21 @@ struct PosteriorConfig {
 struct Distribution {
   std::vector<double> p;  // normalized, grid order
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();        // (longitudinal m, lateral m, yaw rad) offsets
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of the same, with the grid's resolution floor
+  // The reported offsets: the mean, or on an axis sharper than a grid step the sub-grid vertex at
+  // the peak (subgrid_peak), or 0 (the centre) on an uninformative axis.
+  Eigen::Vector3d estimate = Eigen::Vector3d::Zero();
+  // Of the estimate: the calibrated spread with the grid's resolution floor; on a flat axis its
+  // uncalibrated spread; on an uninformative one the flat_*_std (uncorrelated).
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d spread = Eigen::Vector3d::Zero();      // per axis std over the grid, uncalibrated
   size_t best = 0;
   double peak_probability = 0.0;
   double effective_samples = 0.0;  // 1 / sum p^2
   double best_cost = 0.0, worst_cost = 0.0;
   std::vector<float> lon_pdf, lat_pdf, yaw_pdf;
-  bool flat = false;
+  bool flat = false;                              // some axis is flat
+  bool flat_axis[3] = {false, false, false};      // longitudinal, lateral, yaw
+  bool uninformative_axis[3] = {false, false, false};  // flat as a uniform: reports flat_*_std
   bool multi_modal = false;
 };
 
@@ -115,7 +143,8 @@ struct PointCounts {
 // The decision of DESIGN.md section 4 in the chosen mode: fused multiplies the likelihoods, so a flat
 // one contributes little by itself; when both are confident and disagree, the pose comes from the
 // one that fits better (with equal fits, the one nearer the prior, the grid's centre, in its own
-// uncertainty), and the status says so.
+// uncertainty), the status says so, and its covariance grows by the outer product of the gap to
+// the other's estimate (so it covers both).
 Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCounts& counts, Mode mode,
                  const PosteriorConfig& config);
 
