@@ -279,6 +279,131 @@ const LocalMap& LidarLocalizer::window_for(const Prior& prior, LocalizationResul
   return *local_map_;
 }
 
+// One pass of the configured grid around (center, heading) at the attitude of out->optimization:
+// the costs, the decision, and the growth beyond an edge where the distribution peaks.
+struct LidarLocalizer::Pass {
+  PoseGrid grid;
+  CostVolume costs;
+};
+
+LidarLocalizer::Pass LidarLocalizer::fine_pass(const LocalMap& map, const Eigen::Vector2d& center, double heading,
+                                               const BodyPoints& ndt, const BodyPoints& intensity,
+                                               LocalizationResult* out) {
+  Pass pass{PoseGrid(config_.grid, center, heading), {}};
+  const Attitude& att = out->optimization.attitude;
+  scorer_.score(map, pass.grid, att, ndt, intensity, config_.scoring, &pass.costs);
+  out->counts.ndt = static_cast<uint32_t>(ndt.size());
+  out->counts.intensity = static_cast<uint32_t>(intensity.size());
+  // Unmatched points at the best hypothesis of the summed costs (each likelihood's own best is in
+  // its diagnostics), then the decision.
+  auto assess = [&] {
+    std::vector<double> sum(pass.costs.ndt.size());
+    for (size_t h = 0; h < sum.size(); ++h) sum[h] = pass.costs.ndt[h] + pass.costs.intensity[h];
+    const size_t best = static_cast<size_t>(std::min_element(sum.begin(), sum.end()) - sum.begin());
+    const auto [k, a, b] = pass.grid.indices(best);
+    const UnmatchedCounts u = count_unmatched(map, pass.grid, att, config_.scoring, k, a, b, ndt, intensity);
+    out->counts.ndt_unmatched = u.ndt;
+    out->counts.intensity_unmatched = u.intensity;
+    out->posterior = decide(pass.grid, pass.costs, out->counts, mode_, config_.posterior);
+  };
+  assess();
+  out->extensions = 0;
+  while (out->extensions < config_.edge_extensions) {
+    const std::array<int, 3> edge = edge_peaks(out->posterior.chosen(), config_.posterior.flat_fraction);
+    if (edge[0] < 0 && edge[1] < 0 && edge[2] < 0) break;
+    const int axis = edge[1] >= 0 ? 1 : edge[2] >= 0 ? 2 : 0;
+    // The grid grows by a fraction of its configured size beyond that edge, at the same attitude and
+    // translation axes, so the scored hypotheses keep their costs and only the new ones are scored.
+    const int configured[3] = {config_.grid.longitudinal_steps, config_.grid.lateral_steps, config_.grid.yaw_steps};
+    const int extra = std::max(1, static_cast<int>(std::lround(config_.edge_extension_fraction * configured[axis])));
+    const GridExtension ext = extend_grid(pass.grid, axis, edge[axis] == 0 ? -1 : 1, extra);
+    CostVolume added;
+    scorer_.score(map, ext.added, att, ndt, intensity, config_.scoring, &added);
+    pass.costs = merge_extension(pass.grid, pass.costs, ext, added);
+    pass.grid = ext.combined;
+    assess();
+    ++out->extensions;
+  }
+  return pass;
+}
+
+// The search that centres the fine grid: the wide passes for a poor prior (the ESKF just started
+// from GNSS), or one coarse pass over a window that covers a prior wider than the grid. Each pass's
+// peak is where the height and attitude are optimized again. Returns the first pass's distribution
+// (its modes, for the status), or nothing when no search ran.
+std::optional<Distribution> LidarLocalizer::coarse_search(const LocalMap& map, const Prior& prior,
+                                                          const Eigen::Vector2d& prior_xy, bool wide_search,
+                                                          const BodyPoints& lm_points, const BodyPoints& ndt,
+                                                          const BodyPoints& intensity, Eigen::Vector2d* center,
+                                                          double* heading, LocalizationResult* out) {
+  PoseGridConfig pass = config_.initialization_grid;
+  int levels = 2;
+  if (!wide_search) {
+    const SearchWindowConfig& w = config_.search;
+    if (!w.follow_prior) return std::nullopt;
+    pass = config_.grid;
+    auto widen = [&](double configured, double std, double widest) {
+      return std::max(configured, std::min(widest, w.sigmas * std));
+    };
+    pass.longitudinal_range_m = widen(config_.grid.longitudinal_range_m, prior.longitudinal_std_m, w.max_longitudinal_range_m);
+    pass.lateral_range_m = widen(config_.grid.lateral_range_m, prior.lateral_std_m, w.max_lateral_range_m);
+    pass.yaw_range_deg = widen(config_.grid.yaw_range_deg, prior.yaw_std_rad * 180.0 / M_PI, w.max_yaw_range_deg);
+    // A window within a fifth of the grid's gains nothing the fine grid and its edge growth miss.
+    if (pass.longitudinal_range_m < 1.2 * config_.grid.longitudinal_range_m &&
+        pass.lateral_range_m < 1.2 * config_.grid.lateral_range_m && pass.yaw_range_deg < 1.2 * config_.grid.yaw_range_deg) {
+      return std::nullopt;
+    }
+    levels = 1;
+    out->coarse_pass = true;
+  }
+  // Coarse to fine, each pass centred on the best hypothesis of the one before (a wide grid can
+  // hold several modes: the best, not the mean), with fewer points: they only find the mode.
+  const BodyPoints wide_ndt = every_nth(ndt, static_cast<size_t>(config_.initialization_ndt_points));
+  const BodyPoints wide_int = every_nth(intensity, static_cast<size_t>(config_.initialization_intensity_points));
+  std::optional<Distribution> first;
+  CostVolume costs;
+  for (int level = 0; level < levels; ++level) {
+    PoseGrid grid(pass, *center, *heading);
+    scorer_.score(map, grid, out->optimization.attitude, wide_ndt, wide_int, config_.scoring, &costs);
+    const PointCounts counts{static_cast<uint32_t>(wide_ndt.size()), static_cast<uint32_t>(wide_int.size()), 0, 0};
+    const Posterior p = decide(grid, costs, counts, mode_, config_.posterior);
+    size_t best = p.chosen().best;
+    if (wide_search && prior.position_std_m > 0.0 && prior.yaw_std_rad > 0.0) {
+      // At a start from GNSS: likelihood times the prior's Gaussian, of several modes the one the
+      // prior supports (the status says when there were several).
+      double best_score = -1.0;
+      const std::vector<double>& pr = p.chosen().p;
+      for (int kk = 0; kk < grid.n_yaw(); ++kk) {
+        for (int aa = 0; aa < grid.n_lon(); ++aa) {
+          for (int bb = 0; bb < grid.n_lat(); ++bb) {
+            const Eigen::Vector2d o = *center - prior_xy + grid.offset(aa, bb);
+            const double dyaw = *heading - prior.yaw + grid.yaw_offset(kk);
+            const double d2 = o.squaredNorm() / (prior.position_std_m * prior.position_std_m) +
+                              dyaw * dyaw / (prior.yaw_std_rad * prior.yaw_std_rad);
+            const size_t h = grid.index(kk, aa, bb);
+            const double score = pr[h] * std::exp(-0.5 * d2);
+            if (score > best_score) {
+              best_score = score;
+              best = h;
+            }
+          }
+        }
+      }
+    }
+    if (!first) first = p.chosen();
+    const auto [k, a, b] = grid.indices(best);
+    *center += grid.offset(a, b);
+    *heading += grid.yaw_offset(k);
+    const Attitude& att = out->optimization.attitude;
+    out->optimization = optimize_height_attitude(map, {center->x(), center->y(), att.z, att.roll, att.pitch, *heading},
+                                                 lm_points, config_.optimization);
+    pass.longitudinal_range_m /= 3.0;
+    pass.lateral_range_m /= 3.0;
+    pass.yaw_range_deg /= 3.0;
+  }
+  return first;
+}
+
 LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, uint64_t seed, bool wide_search) {
   const auto t0 = Clock::now();
   struct Scanning {  // the window prefetcher waits until this scan is done
@@ -336,118 +461,69 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   t = Clock::now();
   Eigen::Vector2d center = local.head<2>();
   double heading = prior.yaw;
-  CostVolume costs;
   out.wide_search = wide_search;
-  if (wide_search) {
-    // Coarse to fine: the wide grid, then one a third its size, each centred on the best
-    // hypothesis of the one before (a wide grid can hold several modes: the best, not the mean).
-    PoseGridConfig pass = config_.initialization_grid;
-    const BodyPoints wide_ndt = every_nth(use_ndt, static_cast<size_t>(config_.initialization_ndt_points));
-    const BodyPoints wide_int = every_nth(use_int, static_cast<size_t>(config_.initialization_intensity_points));
-    for (int level = 0; level < 2; ++level) {
-      PoseGrid wide(pass, center, heading);
-      scorer_.score(map, wide, out.optimization.attitude, wide_ndt, wide_int, config_.scoring, &costs);
-      PointCounts counts{static_cast<uint32_t>(wide_ndt.size()), static_cast<uint32_t>(wide_int.size()), 0, 0};
-      const Posterior p = decide(wide, costs, counts, mode_, config_.posterior);
-      size_t best = p.chosen().best;
-      if (prior.position_std_m > 0.0 && prior.yaw_std_rad > 0.0) {
-        // Likelihood times the prior's Gaussian: of several modes, the one the prior supports.
-        double best_score = -1.0;
-        const std::vector<double>& pr = p.chosen().p;
-        for (int kk = 0; kk < wide.n_yaw(); ++kk) {
-          for (int aa = 0; aa < wide.n_lon(); ++aa) {
-            for (int bb = 0; bb < wide.n_lat(); ++bb) {
-              const Eigen::Vector2d o = center - local.head<2>() + wide.offset(aa, bb);
-              const double dyaw = heading - prior.yaw + wide.yaw_offset(kk);
-              const double d2 = o.squaredNorm() / (prior.position_std_m * prior.position_std_m) +
-                                dyaw * dyaw / (prior.yaw_std_rad * prior.yaw_std_rad);
-              const size_t h = wide.index(kk, aa, bb);
-              const double score = pr[h] * std::exp(-0.5 * d2);
-              if (score > best_score) {
-                best_score = score;
-                best = h;
-              }
-            }
-          }
-        }
-      }
-      const auto [k, a, b] = wide.indices(best);
-      center += wide.offset(a, b);
-      heading += wide.yaw_offset(k);
-      LocalPose recentred{center.x(), center.y(), out.optimization.attitude.z, out.optimization.attitude.roll,
-                          out.optimization.attitude.pitch, heading};
-      out.optimization = optimize_height_attitude(map, recentred, ndt_points, config_.optimization);
-      pass.longitudinal_range_m /= 3.0;
-      pass.lateral_range_m /= 3.0;
-      pass.yaw_range_deg /= 3.0;
+  const std::optional<Distribution> coarse =
+      coarse_search(map, prior, local.head<2>(), wide_search, ndt_points, use_ndt, use_int, &center, &heading, &out);
+  Pass pass = fine_pass(map, center, heading, use_ndt, use_int, &out);
+  // Re-centred where the peak lies far from the prior: the height and attitude held for every
+  // hypothesis were optimized at the centre, and the window's edges are the centre's.
+  const Eigen::Vector3d half(config_.grid.longitudinal_range_m, config_.grid.lateral_range_m,
+                             config_.grid.yaw_range_deg * M_PI / 180.0);
+  while (out.recentres < config_.search.max_recentres) {
+    const Distribution& d = out.posterior.chosen();
+    bool far = false;
+    for (int axis = 0; axis < 3; ++axis) {
+      far = far || (!d.flat_axis[axis] && std::abs(d.estimate[axis]) > config_.search.recentre_fraction * half[axis]);
     }
+    if (!far) break;
+    center = pass.grid.center() + d.estimate.x() * pass.grid.forward() + d.estimate.y() * pass.grid.left();
+    heading = pass.grid.heading() + d.estimate.z();
+    const Attitude att = out.optimization.attitude;
+    const double z = att.z + hypothesis_slopes(pass.grid, att, config_.scoring).dot(center - pass.grid.center());
+    out.optimization = optimize_height_attitude(map, {center.x(), center.y(), z, att.roll, att.pitch, heading}, ndt_points,
+                                                config_.optimization);
+    pass = fine_pass(map, center, heading, use_ndt, use_int, &out);
+    ++out.recentres;
   }
-  PoseGrid grid(config_.grid, center, heading);
-  scorer_.score(map, grid, out.optimization.attitude, use_ndt, use_int, config_.scoring, &costs);
   out.times.sampling_ms = ms_since(t);
   out.times.sampling = scorer_.last_times();
 
   t = Clock::now();
-  out.counts.ndt = static_cast<uint32_t>(use_ndt.size());
-  out.counts.intensity = static_cast<uint32_t>(use_int.size());
-  // Unmatched points at the best hypothesis of the summed costs (each likelihood's own best is in
-  // its diagnostics), then the decision.
-  auto assess = [&] {
-    std::vector<double> sum(costs.ndt.size());
-    for (size_t h = 0; h < sum.size(); ++h) sum[h] = costs.ndt[h] + costs.intensity[h];
-    const size_t best = static_cast<size_t>(std::min_element(sum.begin(), sum.end()) - sum.begin());
-    const auto [k, a, b] = grid.indices(best);
-    const UnmatchedCounts u = count_unmatched(map, grid, out.optimization.attitude, config_.scoring, k, a, b, use_ndt, use_int);
-    out.counts.ndt_unmatched = u.ndt;
-    out.counts.intensity_unmatched = u.intensity;
-    out.posterior = decide(grid, costs, out.counts, mode_, config_.posterior);
-  };
-  assess();
-  double extension_ms = 0.0;
-  while (out.extensions < config_.edge_extensions) {
-    const std::array<int, 3> edge = edge_peaks(out.posterior.chosen(), config_.posterior.flat_fraction);
-    if (edge[0] < 0 && edge[1] < 0 && edge[2] < 0) break;
-    const auto re = Clock::now();
-    const int axis = edge[1] >= 0 ? 1 : edge[2] >= 0 ? 2 : 0;
-    // The grid grows by a fraction of its configured size beyond that edge, at the same attitude and
-    // translation axes, so the scored hypotheses keep their costs and only the new ones are scored.
-    const int configured[3] = {config_.grid.longitudinal_steps, config_.grid.lateral_steps, config_.grid.yaw_steps};
-    const int extra = std::max(1, static_cast<int>(std::lround(config_.edge_extension_fraction * configured[axis])));
-    const GridExtension ext = extend_grid(grid, axis, edge[axis] == 0 ? -1 : 1, extra);
-    CostVolume added;
-    scorer_.score(map, ext.added, out.optimization.attitude, use_ndt, use_int, config_.scoring, &added);
-    costs = merge_extension(grid, costs, ext, added);
-    grid = ext.combined;
-    assess();
-    ++out.extensions;
-    extension_ms += ms_since(re);
-  }
-  out.times.sampling_ms += extension_ms;
+  const PoseGrid& grid = pass.grid;
   const Distribution& d = out.posterior.chosen();
-  const Eigen::Vector2d xy = grid.center() + d.mean.x() * grid.forward() + d.mean.y() * grid.left();
+  const Eigen::Vector2d xy = grid.center() + d.estimate.x() * grid.forward() + d.estimate.y() * grid.left();
   // Along the attitude's plane, where the hypotheses moved on it.
   const double z = out.optimization.attitude.z +
                    hypothesis_slopes(grid, out.optimization.attitude, config_.scoring).dot(xy - grid.center());
   out.position = map.origin() + Eigen::Vector3d(xy.x(), xy.y(), z);
-  out.yaw = wrap_angle(grid.heading() + d.mean.z());
+  out.yaw = wrap_angle(grid.heading() + d.estimate.z());
   out.roll = out.optimization.attitude.roll;
   out.pitch = out.optimization.attitude.pitch;
+  Eigen::Matrix3d cov = d.covariance;
+  out.status = out.posterior.status;
+  out.reason = out.posterior.reason;
+  if (coarse && coarse->multi_modal) {
+    // The search saw several modes: the fine grid holds one of them. Its spread covers the others.
+    for (int axis = 0; axis < 3; ++axis) cov(axis, axis) = std::max(cov(axis, axis), coarse->spread[axis] * coarse->spread[axis]);
+    if (out.status == Status::Ok) {
+      out.status = Status::Degraded;
+      out.reason = Reason::MultiModal;
+    }
+  }
   // Translation offsets were along the centre's axes; the right perturbation is along the reported
-  // pose's, turned by the mean yaw offset.
-  const double c = std::cos(-d.mean.z()), sn = std::sin(-d.mean.z());
+  // pose's, turned by the yaw offset.
+  const double c = std::cos(-d.estimate.z()), sn = std::sin(-d.estimate.z());
   Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
   J.topLeftCorner<2, 2>() << c, -sn, sn, c;
-  const Eigen::Matrix3d planar = J * d.covariance * J.transpose();
+  const Eigen::Matrix3d planar = J * cov * J.transpose();
   out.covariance.setZero();
   const int idx[3] = {0, 1, 5};
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) out.covariance(idx[i], idx[j]) = planar(i, j);
   }
   out.covariance.block<3, 3>(2, 2) = out.optimization.covariance;
-  out.status = out.posterior.status;
-  out.reason = out.posterior.reason;
   out.grid.emplace(grid);
-  out.times.posterior_ms = ms_since(t) - extension_ms;
+  out.times.posterior_ms = ms_since(t);
   out.times.total_ms = ms_since(t0);
   return out;
 }

@@ -19,6 +19,8 @@ Prior to_prior(const StateSample& s) {
   p.angular_velocity_body = s.angular_velocity_body;
   p.position_std_m = s.position_std_m;
   p.yaw_std_rad = s.yaw_std_rad;
+  p.longitudinal_std_m = s.longitudinal_std_m;
+  p.lateral_std_m = s.lateral_std_m;
   return p;
 }
 
@@ -35,6 +37,13 @@ StateSample state_from_pva(const msg::Pva& p) {
   // Error state order: position, velocity, attitude (9 x 9, row-major).
   s.position_std_m = std::sqrt(std::max(0.0, p.covariance()[0] + p.covariance()[10]));
   s.yaw_std_rad = std::sqrt(std::max(0.0, p.covariance()[80]));
+  // The world-frame xy block turned onto the body's horizontal axes.
+  const double yaw = roll_pitch_yaw(s.orientation).z();
+  const Eigen::Vector2d fwd(std::cos(yaw), std::sin(yaw)), left(-fwd.y(), fwd.x());
+  Eigen::Matrix2d xy;
+  xy << p.covariance()[0], p.covariance()[1], p.covariance()[9], p.covariance()[10];
+  s.longitudinal_std_m = std::sqrt(std::max(0.0, fwd.dot(xy * fwd)));
+  s.lateral_std_m = std::sqrt(std::max(0.0, left.dot(xy * left)));
   return s;
 }
 
@@ -92,6 +101,8 @@ bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out) const {
   m.angular_velocity_body = a.angular_velocity_body + f * (b.angular_velocity_body - a.angular_velocity_body);
   m.position_std_m = b.position_std_m;  // the uncertainty of the sample after t
   m.yaw_std_rad = b.yaw_std_rad;
+  m.longitudinal_std_m = b.longitudinal_std_m;
+  m.lateral_std_m = b.lateral_std_m;
   *out = to_prior(m);
   return true;
 }

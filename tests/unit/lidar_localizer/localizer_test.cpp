@@ -106,7 +106,8 @@ TEST(LidarLocalizer, AWideSearchRecoversFromAGnssGradePrior) {
 }
 
 // A prior 0.7 m off laterally puts the truth beyond the grid's +-0.5 m: the posterior peaks on the
-// grid's edge. The grid grown beyond it reaches the truth; without that the estimate stays on the edge.
+// grid's edge. The grid grown beyond it reaches the truth; without that (and without the pass
+// re-centred on the peak) the estimate stays on the edge.
 TEST(LidarLocalizer, APeakOnTheGridsEdgeGrowsTheGrid) {
   const Scene& s = scene();
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(12.0, 1.8, 0.02 * 1.8 + 0.001 * 12.0);
@@ -114,16 +115,26 @@ TEST(LidarLocalizer, APeakOnTheGridsEdgeGrowsTheGrid) {
   Prior prior;
   prior.position = truth + Eigen::Vector3d(0.1, -0.7, 0.0);
   prior.yaw = 0.1 * M_PI / 180.0;
-  LocalizerConfig once = light_config();
+  LocalizerConfig grow = light_config();
+  grow.search.max_recentres = 0;
+  LocalizerConfig once = grow;
   once.edge_extensions = 0;
   LidarLocalizer plain(once, mapping::TileGrid(64.0), s.source());
   const LocalizationResult edge = plain.localize(raw_scan(scan), prior, 1);
   EXPECT_EQ(edge.extensions, 0);
   EXPECT_GT(std::abs((edge.position - truth).y()), 0.15) << "the grid reaches 0.5 m of the 0.7 m";
 
+  // The re-centred pass alone reaches it too.
+  LocalizerConfig recentre = once;
+  recentre.search.max_recentres = 1;
+  LidarLocalizer recentring(recentre, mapping::TileGrid(64.0), s.source());
+  const LocalizationResult again = recentring.localize(raw_scan(scan), prior, 1);
+  EXPECT_EQ(again.recentres, 1);
+  EXPECT_LT(std::abs((again.position - truth).y()), 0.05) << "lateral error";
+
   // By quarters, at most twice (the defaults): 0.7 m off needs one (the edge at 0.76 m), 0.95 m
   // off two (1.03 m).
-  LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());
+  LidarLocalizer loc(grow, mapping::TileGrid(64.0), s.source());
   const LocalizationResult r = loc.localize(raw_scan(scan), prior, 1);
   EXPECT_EQ(r.extensions, 1);
   EXPECT_EQ(r.grid->n_lat(), 25) << "a quarter of the 20 lateral hypotheses added";
@@ -139,7 +150,7 @@ TEST(LidarLocalizer, APeakOnTheGridsEdgeGrowsTheGrid) {
   EXPECT_LT(std::abs((twice.position - truth).y()), 0.05) << "lateral error";
 
   // By one half, once.
-  LocalizerConfig half = light_config();
+  LocalizerConfig half = grow;
   half.edge_extension_fraction = 0.5;
   half.edge_extensions = 1;
   LidarLocalizer by_half(half, mapping::TileGrid(64.0), s.source());
@@ -151,6 +162,40 @@ TEST(LidarLocalizer, APeakOnTheGridsEdgeGrowsTheGrid) {
   // A prior inside the grid leaves it where it is.
   prior.position = truth + Eigen::Vector3d(0.1, -0.2, 0.0);
   EXPECT_EQ(loc.localize(raw_scan(scan), prior, 1).extensions, 0);
+}
+
+// Inside its window the answer is a function of the scan and the map: the same scan localized
+// from priors up to 0.6 m along, 0.3 m across and 0.3 deg off lands on the same pose. The height,
+// roll and pitch held for every hypothesis are optimized where the peak is, not at the prior.
+TEST(LidarLocalizer, TheAnswerDoesNotDependOnThePriorInsideTheWindow) {
+  const Scene& s = scene();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(8.0, 1.8, 0.02 * 1.8 + 0.001 * 8.0);
+  const BodyPoints scan = testing::scan_at(s.points, truth, 0.0, 60.0, 200000, 9);
+  LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());
+  std::vector<LocalizationResult> results;
+  for (double lon : {-0.6, 0.0, 0.6}) {
+    for (double lat : {-0.3, 0.3}) {
+      for (double yaw_deg : {-0.3, 0.3}) {
+        Prior prior;
+        prior.position = truth + Eigen::Vector3d(lon, lat, 0.1);
+        prior.yaw = yaw_deg * M_PI / 180.0;
+        results.push_back(loc.localize(raw_scan(scan), prior, 1));
+      }
+    }
+  }
+  double spread_m = 0.0, spread_deg = 0.0, error_m = 0.0, error_deg = 0.0;
+  for (const LocalizationResult& r : results) {
+    error_m = std::max(error_m, (r.position - truth).head<2>().norm());
+    error_deg = std::max(error_deg, std::abs(r.yaw) * 180.0 / M_PI);
+    for (const LocalizationResult& q : results) {
+      spread_m = std::max(spread_m, (r.position - q.position).head<2>().norm());
+      spread_deg = std::max(spread_deg, std::abs(r.yaw - q.yaw) * 180.0 / M_PI);
+    }
+  }
+  std::printf("prior invariance: spread %.4f m %.4f deg, error %.4f m %.4f deg\n", spread_m, spread_deg, error_m, error_deg);
+  EXPECT_LT(spread_m, 0.03);
+  EXPECT_LT(spread_deg, 0.02);
+  EXPECT_LT(error_m, 0.03);
 }
 
 TEST(LidarLocalizer, OutsideTheMapIsLost) {

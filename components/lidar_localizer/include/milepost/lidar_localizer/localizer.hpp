@@ -19,6 +19,36 @@
 
 namespace milepost::lidar_localizer {
 
+// The search window follows the prior's uncertainty: a prior whose along- or across-road std
+// (the ESKF's covariance) reaches beyond the grid gets a coarse pass over a window that covers it
+// first, whose peak (of the likelihood alone) centres the normal grid; so a state that drifted
+// while the road said nothing is re-acquired once it shows structure again.
+struct SearchWindowConfig {
+  bool follow_prior = true;
+  double sigmas = 3.0;                    // the window's half range in prior standard deviations
+  double max_longitudinal_range_m = 3.0;  // the widest window
+  double max_lateral_range_m = 1.5;
+  double max_yaw_range_deg = 1.5;
+  // A peak farther from the grid's centre than this fraction of the configured half range (on an
+  // axis that is not flat) has its height and attitude optimized again there, and the grid is
+  // scored again around it: the answer then does not depend on where in the window the prior was.
+  double recentre_fraction = 0.35;
+  int max_recentres = 1;
+
+  template <typename S>
+  static void describe(S& s) {
+    using C = SearchWindowConfig;
+    s.field("follow_prior", &C::follow_prior, "widen the search window with the prior's uncertainty");
+    s.field("sigmas", &C::sigmas, "window half range in prior standard deviations").range(0.5, 10.0);
+    s.field("max_longitudinal_range_m", &C::max_longitudinal_range_m, "widest longitudinal half range, m").range(0.1, 10.0);
+    s.field("max_lateral_range_m", &C::max_lateral_range_m, "widest lateral half range, m").range(0.1, 10.0);
+    s.field("max_yaw_range_deg", &C::max_yaw_range_deg, "widest yaw half range, deg").range(0.1, 10.0);
+    s.field("recentre_fraction", &C::recentre_fraction,
+            "a peak this far from the centre (fraction of the half range) is scored again around itself").range(0.05, 2.0);
+    s.field("max_recentres", &C::max_recentres, "times the grid is scored again around its peak").range(0, 3);
+  }
+};
+
 struct LocalizerConfig {
   std::string mode = "fused";  // fused | ndt-only | intensity-only
   CropConfig crop;
@@ -40,6 +70,7 @@ struct LocalizerConfig {
   // quarter suffices (most growths) it adds 2000 hypotheses instead of 4000.
   int edge_extensions = 2;
   double edge_extension_fraction = 0.25;
+  SearchWindowConfig search;
   ScoringConfig scoring;
   PosteriorConfig posterior;
   LocalMapConfig local_map;
@@ -60,6 +91,9 @@ struct Prior {
   // homogeneous highway the longitudinal likelihood has several modes metres apart.
   double position_std_m = 0.0;
   double yaw_std_rad = 0.0;
+  // The same along the body's x and y axes (0: unknown): the search window widens with them.
+  double longitudinal_std_m = 0.0;
+  double lateral_std_m = 0.0;
 };
 
 struct StageTimes {
@@ -83,7 +117,9 @@ struct LocalizationResult {
   StageTimes times;
   uint32_t input_points = 0;
   bool wide_search = false;
+  bool coarse_pass = false;  // the window followed a prior wider than the grid (SearchWindowConfig)
   int extensions = 0;  // grid extensions for an edge peak (edge_extensions)
+  int recentres = 0;   // passes scored again around their peak (SearchWindowConfig::recentre_fraction)
   // How this scan got its map window: the one in use, the prefetched one (ready, or finished while
   // the scan waited), or one built on the scan's path.
   enum class Window { Kept, Prefetched, PrefetchWaited, Built } window = Window::Kept;
@@ -117,6 +153,15 @@ class LidarLocalizer {
   std::vector<std::shared_ptr<const mapping::Tile>> window_tiles(const mapping::TileIndex& center,
                                                                  const std::function<void()>& pause = {}) const;
   bool height_fits(const LocalMap& map, double z) const;
+  // The steps of localize(): one pass of the configured grid around a pose with its edge growth,
+  // and the wide or prior-following coarse search that centres it.
+  struct Pass;
+  Pass fine_pass(const LocalMap& map, const Eigen::Vector2d& center, double heading, const BodyPoints& ndt,
+                 const BodyPoints& intensity, LocalizationResult* out);
+  std::optional<Distribution> coarse_search(const LocalMap& map, const Prior& prior, const Eigen::Vector2d& prior_xy,
+                                            bool wide_search, const BodyPoints& lm_points, const BodyPoints& ndt,
+                                            const BodyPoints& intensity, Eigen::Vector2d* center, double* heading,
+                                            LocalizationResult* out);
   const LocalMap& window_for(const Prior& prior, LocalizationResult::Window* how);
 
   LocalizerConfig config_;
@@ -162,6 +207,7 @@ void LocalizerConfig::describe(S& s) {
   s.field("edge_extension_fraction", &LocalizerConfig::edge_extension_fraction,
           "each growth, as a fraction of the grid's configured steps on that axis")
       .range(0.05, 2.0);
+  s.section("search", &LocalizerConfig::search, "the search window: following the prior's uncertainty, re-centring");
   s.section("scoring", &LocalizerConfig::scoring, "likelihood costs");
   s.section("posterior", &LocalizerConfig::posterior, "probabilities, covariance and status");
   s.section("local_map", &LocalizerConfig::local_map, "the map window around the vehicle");

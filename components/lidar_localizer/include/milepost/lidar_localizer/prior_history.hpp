@@ -21,6 +21,9 @@ struct StateSample {
   Eigen::Vector3d angular_velocity_body = Eigen::Vector3d::Zero();
   double position_std_m = 0.0;  // horizontal, from the source's covariance (0: unknown)
   double yaw_std_rad = 0.0;
+  // The horizontal position std along the body's x and y axes at the sample's heading (0: unknown).
+  double longitudinal_std_m = 0.0;
+  double lateral_std_m = 0.0;
 };
 
 // The ESKF's published state (its position and yaw std from the 9 x 9 error covariance), and a
