@@ -218,7 +218,9 @@ void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
   if (first) {
     m.gated = counters_.lidar_accepted >= static_cast<uint64_t>(std::max(0, config_.lidar.ungated_updates_after_start));
     const int k = config_.lidar.recover_after_rejections;
-    if (*m.gated && k > 0 && static_cast<int>(rejected_innovations_.size()) >= k) {
+    // A run of rejected poses is taken as the filter's error only when each was confident: a flat or
+    // multi-modal localizer agreeing with itself is no evidence against the INS.
+    if (*m.gated && m.confident && k > 0 && static_cast<int>(rejected_innovations_.size()) >= k) {
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
       for (const auto& d : rejected_innovations_) mean += d / static_cast<double>(rejected_innovations_.size());
       double spread = 0.0;
@@ -249,6 +251,8 @@ void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
   if (first) {
     if (r.accepted) {
       rejected_innovations_.clear();
+    } else if (!m.confident) {
+      rejected_innovations_.clear();  // the run of confident disagreement is broken
     } else {
       rejected_innovations_.push_back(r.innovation.head<3>());
       while (static_cast<int>(rejected_innovations_.size()) > std::max(1, config_.lidar.recover_after_rejections)) {
@@ -326,15 +330,16 @@ bool Eskf::on_lidar_pose(const msg::LidarPose& pose) {
     ++counters_.lidar_rejected_invalid;
     return false;
   }
-  return on_pose(from_msg_time(pose.header().stamp()), p, R, *cov);
+  return on_pose(from_msg_time(pose.header().stamp()), p, R, *cov, pose.status() == msg::STATUS_OK);
 }
 
-bool Eskf::on_pose(TimeNs t, const Vector3d& p, const Matrix3d& R, const Matrix6d& cov) {
+bool Eskf::on_pose(TimeNs t, const Vector3d& p, const Matrix3d& R, const Matrix6d& cov, bool confident) {
   PoseMeasurement m;
   m.t = t;
   m.p = p;
   m.R = R;
   m.cov = cov;
+  m.confident = confident;
   if (config_.lidar.apply_delay_s > 0.0) {
     if (!last_imu_t_ || t + from_seconds(config_.lidar.apply_delay_s) > *last_imu_t_) {
       auto at = std::upper_bound(held_.begin(), held_.end(), t, [](TimeNs s, const PoseMeasurement& h) { return s < h.t; });
@@ -505,7 +510,7 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
   std::deque<PoseMeasurement> ahead;
   ahead.swap(start_poses_);
   for (const PoseMeasurement& m : ahead) {
-    if (m.t > t) on_pose(m.t, m.p, m.R, m.cov);
+    if (m.t > t) on_pose(m.t, m.p, m.R, m.cov, m.confident);
   }
   return true;
 }

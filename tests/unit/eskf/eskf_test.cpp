@@ -192,6 +192,29 @@ TEST(Eskf, AgreeingRejectionsInARowRecoverAnOverconfidentFilter) {
   EXPECT_GT(error_off, 0.5);
 }
 
+// The same run of agreeing rejections from poses the localizer marked DEGRADED (flat or
+// multi-modal) is no evidence against the INS: no recovery, the filter keeps its own counsel.
+TEST(Eskf, DegradedPosesThatDisagreeDoNotTriggerTheRecovery) {
+  const sim::DriveLog log = drive(8.0);
+  const sim::ImuSpec imu;
+  Stream s = make_stream(log, imu, 9, 0.02, 0.04);
+  for (Event& e : s.events) {
+    if (!e.is_imu) e.pose.status(msg::STATUS_DEGRADED);
+  }
+  EskfConfig c = config_for(imu);
+  c.lidar.ungated_updates_after_start = 0;
+  c.lidar.recover_after_rejections = 5;
+  Eskf f(c);
+  NominalState x = truth_state(sim::interpolate(log.truth, s.imu.front().t));
+  x.p.x() += 1.0;
+  f.start(s.imu.front().t, x, ErrorCovariance::Identity() * 1e-6, s.imu.front().angular_velocity,
+          s.imu.front().specific_force);
+  for (const Event& e : s.events) feed(f, e);
+  EXPECT_EQ(f.counters().lidar_recoveries, 0u);
+  EXPECT_EQ(f.counters().lidar_accepted, 0u);
+  EXPECT_GT(f.counters().lidar_rejected_gate, 50u);
+}
+
 TEST(Eskf, PoseOlderThanTheHistoryIsRejectedAndCounted) {
   const sim::DriveLog log = drive(4.0);
   const sim::ImuSpec imu;

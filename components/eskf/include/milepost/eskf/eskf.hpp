@@ -82,9 +82,12 @@ class Eskf {
   bool on_lidar_pose(const msg::LidarPose& pose);
   bool on_gnss(const msg::GnssFix& fix);
 
-  // The same without messages. `cov` is over [dp world, dtheta right] (6x6).
+  // The same without messages. `cov` is over [dp world, dtheta right] (6x6). `confident`: the
+  // localizer called the pose OK (unimodal, not flat); only such poses can make the filter take a
+  // run of disagreeing poses as the truth (LidarUpdateConfig::recover_after_rejections).
   bool on_imu(TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
-  bool on_pose(TimeNs t, const Eigen::Vector3d& p, const Eigen::Matrix3d& R, const Matrix6d& cov);
+  bool on_pose(TimeNs t, const Eigen::Vector3d& p, const Eigen::Matrix3d& R, const Matrix6d& cov,
+               bool confident = true);
 
   // The state at the newest IMU sample; false before the start.
   bool output(msg::Pva* out) const;
@@ -122,6 +125,7 @@ class Eskf {
     Eigen::Vector3d p;
     Eigen::Matrix3d R;
     Matrix6d cov;
+    bool confident = true;      // status OK at the localizer
     Outcome outcome = Outcome::Pending;
     std::optional<bool> gated;  // decided when first applied, kept when the history replays it
     bool recovery = false;      // the first pose after agreeing rejections: widens the covariance
