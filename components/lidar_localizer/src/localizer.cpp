@@ -52,6 +52,14 @@ std::array<int, 3> edge_peaks(const Distribution& d, double flat_fraction) {
   return edge;
 }
 
+// The pose at offsets (longitudinal, lateral, yaw) from the grid's centre, along the grid's axes;
+// its height along the attitude's plane, where the hypotheses moved on it.
+LocalPose pose_at(const PoseGrid& grid, const Attitude& att, const ScoringConfig& scoring, const Eigen::Vector3d& offsets) {
+  const Eigen::Vector2d xy = grid.center() + offsets.x() * grid.forward() + offsets.y() * grid.left();
+  const double z = att.z + hypothesis_slopes(grid, att, scoring).dot(xy - grid.center());
+  return {xy.x(), xy.y(), z, att.roll, att.pitch, grid.heading() + offsets.z()};
+}
+
 // At most n of the points, an even stride through them (the samples are in spatial order: a
 // prefix would be one side of the vehicle).
 BodyPoints every_nth(const BodyPoints& in, size_t n) {
@@ -476,12 +484,10 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
       far = far || (!d.flat_axis[axis] && std::abs(d.estimate[axis]) > config_.search.recentre_fraction * half[axis]);
     }
     if (!far) break;
-    center = pass.grid.center() + d.estimate.x() * pass.grid.forward() + d.estimate.y() * pass.grid.left();
-    heading = pass.grid.heading() + d.estimate.z();
-    const Attitude att = out.optimization.attitude;
-    const double z = att.z + hypothesis_slopes(pass.grid, att, config_.scoring).dot(center - pass.grid.center());
-    out.optimization = optimize_height_attitude(map, {center.x(), center.y(), z, att.roll, att.pitch, heading}, ndt_points,
-                                                config_.optimization);
+    const LocalPose peak = pose_at(pass.grid, out.optimization.attitude, config_.scoring, d.estimate);
+    center = {peak.x, peak.y};
+    heading = peak.yaw;
+    out.optimization = optimize_height_attitude(map, peak, ndt_points, config_.optimization);
     pass = fine_pass(map, center, heading, use_ndt, use_int, &out);
     ++out.recentres;
   }
@@ -491,14 +497,11 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   t = Clock::now();
   const PoseGrid& grid = pass.grid;
   const Distribution& d = out.posterior.chosen();
-  const Eigen::Vector2d xy = grid.center() + d.estimate.x() * grid.forward() + d.estimate.y() * grid.left();
-  // Along the attitude's plane, where the hypotheses moved on it.
-  const double z = out.optimization.attitude.z +
-                   hypothesis_slopes(grid, out.optimization.attitude, config_.scoring).dot(xy - grid.center());
-  out.position = map.origin() + Eigen::Vector3d(xy.x(), xy.y(), z);
-  out.yaw = wrap_angle(grid.heading() + d.estimate.z());
-  out.roll = out.optimization.attitude.roll;
-  out.pitch = out.optimization.attitude.pitch;
+  const LocalPose pose = pose_at(grid, out.optimization.attitude, config_.scoring, d.estimate);
+  out.position = map.origin() + Eigen::Vector3d(pose.x, pose.y, pose.z);
+  out.yaw = wrap_angle(pose.yaw);
+  out.roll = pose.roll;
+  out.pitch = pose.pitch;
   Eigen::Matrix3d cov = d.covariance;
   out.status = out.posterior.status;
   out.reason = out.posterior.reason;
