@@ -28,26 +28,17 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Per axis (longitudinal, lateral, yaw): the index of the outermost hypothesis where the marginal
-// peaks, when it is not flat on that axis (its spread at most `flat_fraction` of the half range, as
-// Distribution::flat judges the whole); otherwise -1. Such a mode may lie beyond the grid.
-std::array<int, 3> edge_peaks(const Distribution& d, double flat_fraction) {
+// peaks, when the distribution is not flat on that axis (Distribution::flat_axis); otherwise -1.
+// Such a mode may lie beyond the grid.
+std::array<int, 3> edge_peaks(const Distribution& d) {
   std::array<int, 3> edge{-1, -1, -1};
   const std::vector<float>* pdfs[3] = {&d.lon_pdf, &d.lat_pdf, &d.yaw_pdf};
   for (int axis = 0; axis < 3; ++axis) {
     const std::vector<float>& pdf = *pdfs[axis];
     const size_t n = pdf.size();
-    if (n < 2) continue;
+    if (n < 2 || d.flat_axis[axis]) continue;
     const size_t peak = static_cast<size_t>(std::max_element(pdf.begin(), pdf.end()) - pdf.begin());
-    if (peak != 0 && peak + 1 != n) continue;
-    double sum = 0.0, mean = 0.0, sq = 0.0;
-    for (size_t i = 0; i < n; ++i) {
-      sum += pdf[i];
-      mean += pdf[i] * static_cast<double>(i);
-    }
-    if (!(sum > 0.0)) continue;
-    mean /= sum;
-    for (size_t i = 0; i < n; ++i) sq += pdf[i] * (static_cast<double>(i) - mean) * (static_cast<double>(i) - mean);
-    if (std::sqrt(sq / sum) <= flat_fraction * 0.5 * static_cast<double>(n - 1)) edge[axis] = static_cast<int>(peak);
+    if (peak == 0 || peak + 1 == n) edge[axis] = static_cast<int>(peak);
   }
   return edge;
 }
@@ -317,7 +308,7 @@ LidarLocalizer::Pass LidarLocalizer::fine_pass(const LocalMap& map, const Eigen:
   assess();
   out->extensions = 0;
   while (out->extensions < config_.edge_extensions) {
-    const std::array<int, 3> edge = edge_peaks(out->posterior.chosen(), config_.posterior.flat_fraction);
+    const std::array<int, 3> edge = edge_peaks(out->posterior.chosen());
     if (edge[0] < 0 && edge[1] < 0 && edge[2] < 0) break;
     const int axis = edge[1] >= 0 ? 1 : edge[2] >= 0 ? 2 : 0;
     // The grid grows by a fraction of its configured size beyond that edge, at the same attitude and
