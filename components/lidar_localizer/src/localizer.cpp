@@ -305,7 +305,10 @@ LidarLocalizer::Pass LidarLocalizer::fine_pass(const LocalMap& map, const Eigen:
     out->counts.intensity_unmatched = u.intensity;
     out->posterior = decide(pass.grid, pass.costs, out->counts, mode_, config_.posterior);
   };
+  const auto decided = Clock::now();
   assess();
+  // The first decision is the posterior stage's (StageTimes); an edge growth's is the sampling's.
+  out->times.posterior_ms += ms_since(decided);
   out->extensions = 0;
   while (out->extensions < config_.edge_extensions) {
     const std::array<int, 3> edge = edge_peaks(out->posterior.chosen());
@@ -482,7 +485,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
     pass = fine_pass(map, center, heading, use_ndt, use_int, &out);
     ++out.recentres;
   }
-  out.times.sampling_ms = ms_since(t);
+  out.times.sampling_ms = ms_since(t) - out.times.posterior_ms;
   out.times.sampling = scorer_.last_times();
 
   t = Clock::now();
@@ -517,7 +520,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   }
   out.covariance.block<3, 3>(2, 2) = out.optimization.covariance;
   out.grid.emplace(grid);
-  out.times.posterior_ms = ms_since(t);
+  out.times.posterior_ms += ms_since(t);
   out.times.total_ms = ms_since(t0);
   return out;
 }
