@@ -89,8 +89,7 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
   // distribution's standard deviation is 0.58 of the half range).
   const Eigen::Vector3d half(grid.config().longitudinal_range_m, grid.config().lateral_range_m,
                              grid.config().yaw_range_deg * M_PI / 180.0);
-  const Eigen::Vector3d calibration(config.covariance_scale_longitudinal, config.covariance_scale_lateral,
-                                    config.covariance_scale_yaw);
+  Eigen::Vector3d scale(config.covariance_scale_longitudinal, config.covariance_scale_lateral, config.covariance_scale_yaw);
   const Eigen::Vector3d step(grid.lon_step(), grid.lat_step(), grid.yaw_step());
   const Eigen::Vector3d flat_std(config.flat_longitudinal_std_m, config.flat_lateral_std_m,
                                  config.flat_yaw_std_deg * M_PI / 180.0);
@@ -99,10 +98,7 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
     d.flat_axis[axis] = half[axis] > 0.0 && d.spread[axis] > config.flat_fraction * half[axis];
     d.uninformative_axis[axis] = half[axis] > 0.0 && d.spread[axis] > config.uninformative_fraction * half[axis];
     d.flat = d.flat || d.flat_axis[axis];
-  }
-  Eigen::Vector3d scale = calibration;
-  for (int axis = 0; axis < 3; ++axis) {
-    if (d.flat_axis[axis]) scale[axis] = std::max(1.0, scale[axis]);
+    if (d.flat_axis[axis]) scale[axis] = std::max(1.0, scale[axis]);  // the calibration is of peaked axes
   }
   const Eigen::Vector3d root = scale.cwiseSqrt();
   cov = root.asDiagonal() * cov * root.asDiagonal();
