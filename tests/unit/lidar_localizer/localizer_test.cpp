@@ -198,6 +198,27 @@ TEST(LidarLocalizer, TheAnswerDoesNotDependOnThePriorInsideTheWindow) {
   EXPECT_LT(error_m, 0.03);
 }
 
+// A prior whose along-road std reaches beyond the grid (a state that dead-reckoned over a
+// stretch without structure) gets a coarse pass over a window that covers it: 2 m off with a
+// 0.7 m std, the pose is re-acquired. A prior that says it is good gets the normal pass only.
+TEST(LidarLocalizer, ThePriorsUncertaintyWidensTheSearchWindow) {
+  const Scene& s = scene();
+  const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(-10.0, 1.8, 0.02 * 1.8 - 0.001 * 10.0);
+  const BodyPoints scan = testing::scan_at(s.points, truth, 0.0, 60.0, 200000, 12);
+  LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());
+  Prior prior;
+  prior.position = truth + Eigen::Vector3d(2.0, 0.0, 0.0);
+  prior.longitudinal_std_m = 0.7;
+  prior.lateral_std_m = 0.05;
+  const LocalizationResult r = loc.localize(raw_scan(scan), prior, 1);
+  EXPECT_TRUE(r.coarse_pass);
+  EXPECT_LT((r.position - truth).head<2>().norm(), 0.05);
+  Prior sure = prior;
+  sure.position = truth + Eigen::Vector3d(0.1, 0.0, 0.0);
+  sure.longitudinal_std_m = 0.1;
+  EXPECT_FALSE(loc.localize(raw_scan(scan), sure, 1).coarse_pass);
+}
+
 TEST(LidarLocalizer, OutsideTheMapIsLost) {
   const Scene& s = scene();
   const BodyPoints scan = testing::scan_at(s.points, kUtm, 0.0, 60.0, 50000, 4);
