@@ -4,6 +4,7 @@
 // Autoware's defaults, the matcher the paper compares against.
 #include "milepost/common/angles.hpp"
 #include "milepost/common/cli.hpp"
+#include "milepost/common/config.hpp"
 #include "milepost/common/memory.hpp"
 #include "milepost/common/text.hpp"
 #include "milepost/common/time.hpp"
@@ -283,8 +284,12 @@ int run(int argc, char** argv) {
               "0: back to back",
               "10")
       .flag("skip-reference", "do not run the brute-force reference (it takes tens of seconds)")
-      .flag("skip-pcl", "do not run PCL's NDT");
+      .flag("skip-pcl", "do not run PCL's NDT")
+      .option("set", "KEY=VALUE",
+              "override one localizer config key (as under lidar_localizer.localizer), in every configuration and the warm-up",
+              std::nullopt, true);
   if (!args.parse(argc, argv)) return 0;
+  const LocalizerConfig base = config::load<LocalizerConfig>("", args.get_all("set"));
   keep_large_blocks_in_heap();  // the nodes' allocation policy (Node does this), so the figures are theirs
   const long long scans_arg = args.get_int("scans");
   if (scans_arg < 1) throw cli::UsageError("--scans: must be at least 1");
@@ -329,7 +334,7 @@ int run(int argc, char** argv) {
     opt.max_scans = static_cast<size_t>(warmup_arg);
     std::vector<double> total;
     auto pace = pacer();
-    evaluate_drive(drive, map, LocalizerConfig{}, opt, [&](const FrameError& f, const LocalizationResult&) {
+    evaluate_drive(drive, map, base, opt, [&](const FrameError& f, const LocalizationResult&) {
       total.push_back(f.times.total_ms);
       pace(f);
     });
@@ -345,7 +350,7 @@ int run(int argc, char** argv) {
     std::string name;
     LocalizerConfig config;
   };
-  std::vector<Variant> variants(3);
+  std::vector<Variant> variants(3, Variant{"", base});
   variants[0].name = "paper: 20x20x20 hypotheses, 5000 NDT + 30000 intensity points";
   variants[1].name = "paper, one pass (edge_extensions 0: the grid never grows beyond an edge peak)";
   variants[1].config.edge_extensions = 0;
@@ -360,13 +365,15 @@ int run(int argc, char** argv) {
     DriveEvaluationOptions opt;
     opt.max_scans = scans;
     size_t windows[4] = {0, 0, 0, 0};
-    size_t grown = 0;
+    size_t grown = 0, recentred = 0, coarse = 0;
     std::vector<double> ndt_used, intensity_used;
     auto pace = pacer();
     const auto frames = evaluate_drive(drive, map, var.config, opt, [&](const FrameError& f, const LocalizationResult& r) {
       pace(f);
       ++windows[static_cast<int>(r.window)];
       grown += r.extensions > 0 ? 1 : 0;
+      recentred += r.recentres > 0 ? 1 : 0;
+      coarse += r.coarse_pass ? 1 : 0;
       ndt_used.push_back(r.counts.ndt);
       intensity_used.push_back(r.counts.intensity);
       rows[0].v.push_back(f.times.preprocess_ms);
@@ -389,6 +396,7 @@ int run(int argc, char** argv) {
     std::printf("  map windows: %zu prefetched (%zu of them waited for), %zu built on the scan's path (the first scan's included)\n",
                 windows[1] + windows[2], windows[2], windows[3]);
     std::printf("  grid grown beyond an edge peak (the added hypotheses scored, in the times above): %zu scans\n", grown);
+    std::printf("  re-centred on a peak far from the prior: %zu scans; coarse pass for a wide prior: %zu scans\n", recentred, coarse);
   }
   std::cout << "\ntarget (paper configuration): total median <= 46 ms, p99 <= 60 ms" << std::endl;
 

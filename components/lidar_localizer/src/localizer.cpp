@@ -285,10 +285,10 @@ struct LidarLocalizer::Pass {
   CostVolume costs;
 };
 
-LidarLocalizer::Pass LidarLocalizer::fine_pass(const LocalMap& map, const Eigen::Vector2d& center, double heading,
-                                               const BodyPoints& ndt, const BodyPoints& intensity,
-                                               LocalizationResult* out) {
-  Pass pass{PoseGrid(config_.grid, center, heading), {}};
+LidarLocalizer::Pass LidarLocalizer::fine_pass(const LocalMap& map, const PoseGridConfig& window,
+                                               const Eigen::Vector2d& center, double heading, const BodyPoints& ndt,
+                                               const BodyPoints& intensity, LocalizationResult* out) {
+  Pass pass{PoseGrid(window, center, heading), {}};
   const Attitude& att = out->optimization.attitude;
   scorer_.score(map, pass.grid, att, ndt, intensity, config_.scoring, &pass.costs);
   out->counts.ndt = static_cast<uint32_t>(ndt.size());
@@ -327,6 +327,27 @@ LidarLocalizer::Pass LidarLocalizer::fine_pass(const LocalMap& map, const Eigen:
     ++out->extensions;
   }
   return pass;
+}
+
+// Around a known peak: the grid's step, and on each axis whose spread the window holds
+// `recentre_sigmas` times over, `recentre_window_fraction` of its hypotheses.
+PoseGridConfig LidarLocalizer::recentred_window(const Distribution& peak) const {
+  const SearchWindowConfig& w = config_.search;
+  PoseGridConfig window = config_.grid;
+  int* steps[3] = {&window.longitudinal_steps, &window.lateral_steps, &window.yaw_steps};
+  double* range[3] = {&window.longitudinal_range_m, &window.lateral_range_m, &window.yaw_range_deg};
+  const double to_grid_unit[3] = {1.0, 1.0, 180.0 / M_PI};
+  for (int axis = 0; axis < 3; ++axis) {
+    const int n = *steps[axis];
+    const int m = std::max(3, static_cast<int>(std::lround(w.recentre_window_fraction * n)));
+    if (n < 2 || m >= n || peak.flat_axis[axis]) continue;
+    const double step = 2.0 * *range[axis] / (n - 1);
+    const double narrowed = step * (m - 1) / 2.0;
+    if (w.recentre_sigmas * peak.spread[axis] * to_grid_unit[axis] > narrowed) continue;
+    *steps[axis] = m;
+    *range[axis] = narrowed;
+  }
+  return window;
 }
 
 // The search that centres the fine grid: the wide passes for a poor prior (the ESKF just started
@@ -466,7 +487,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   out.wide_search = wide_search;
   const std::optional<Distribution> coarse =
       coarse_search(map, prior, local.head<2>(), wide_search, ndt_points, use_ndt, use_int, &center, &heading, &out);
-  Pass pass = fine_pass(map, center, heading, use_ndt, use_int, &out);
+  Pass pass = fine_pass(map, config_.grid, center, heading, use_ndt, use_int, &out);
   // Re-centred where the peak lies far from the prior: the height and attitude held for every
   // hypothesis were optimized at the centre, and the window's edges are the centre's.
   const Eigen::Vector3d half(config_.grid.longitudinal_range_m, config_.grid.lateral_range_m,
@@ -481,8 +502,9 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
     const LocalPose peak = pose_at(pass.grid, out.optimization.attitude, config_.scoring, d.estimate);
     center = {peak.x, peak.y};
     heading = peak.yaw;
+    const PoseGridConfig window = recentred_window(d);
     out.optimization = optimize_height_attitude(map, peak, ndt_points, config_.optimization);
-    pass = fine_pass(map, center, heading, use_ndt, use_int, &out);
+    pass = fine_pass(map, window, center, heading, use_ndt, use_int, &out);
     ++out.recentres;
   }
   out.times.sampling_ms = ms_since(t) - out.times.posterior_ms;

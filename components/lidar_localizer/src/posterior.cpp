@@ -50,6 +50,32 @@ const char* reason_name(Reason r) {
 
 namespace {
 
+// The mean over the box of hypotheses within `half[axis]` steps of the best one (clipped to the grid).
+Eigen::Vector3d box_mean(const PoseGrid& grid, const std::vector<double>& p, size_t best, const int half[3],
+                         Eigen::Vector3d* std_dev) {
+  const auto [bk, ba, bb] = grid.indices(best);
+  const int lo[3] = {std::max(0, ba - half[0]), std::max(0, bb - half[1]), std::max(0, bk - half[2])};
+  const int hi[3] = {std::min(grid.n_lon() - 1, ba + half[0]), std::min(grid.n_lat() - 1, bb + half[1]),
+                     std::min(grid.n_yaw() - 1, bk + half[2])};
+  double w = 0.0;
+  Eigen::Vector3d m = Eigen::Vector3d::Zero(), m2 = Eigen::Vector3d::Zero();
+  for (int k = lo[2]; k <= hi[2]; ++k) {
+    for (int a = lo[0]; a <= hi[0]; ++a) {
+      for (int b = lo[1]; b <= hi[1]; ++b) {
+        const double q = p[grid.index(k, a, b)];
+        const Eigen::Vector3d o(grid.lon_offset(a), grid.lat_offset(b), grid.yaw_offset(k));
+        w += q;
+        m += q * o;
+        m2 += q * o.cwiseProduct(o);
+      }
+    }
+  }
+  if (!(w > 0.0)) return Eigen::Vector3d::Zero();
+  m /= w;
+  *std_dev = (m2 / w - m.cwiseProduct(m)).cwiseMax(0.0).cwiseSqrt();
+  return m;
+}
+
 Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy, const std::vector<double>& cost,
                          const PosteriorConfig& config) {
   Distribution d;
@@ -106,6 +132,20 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
   cov.diagonal() += floor.cwiseProduct(floor);
   d.mean = mean;
   d.estimate = mean;
+  d.best = static_cast<size_t>(std::max_element(d.p.begin(), d.p.end()) - d.p.begin());
+  if (config.peak_window_sigmas > 0.0) {
+    int half[3] = {3, 3, 3};
+    Eigen::Vector3d local_std = Eigen::Vector3d::Zero();
+    Eigen::Vector3d local = box_mean(grid, d.p, d.best, half, &local_std);
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!(step[axis] > 0.0)) continue;
+      half[axis] = std::max(3, static_cast<int>(std::ceil(config.peak_window_sigmas * local_std[axis] / step[axis])));
+    }
+    local = box_mean(grid, d.p, d.best, half, &local_std);
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!d.flat_axis[axis]) d.estimate[axis] = local[axis];
+    }
+  }
   for (int axis = 0; axis < 3; ++axis) {
     if (!d.uninformative_axis[axis]) continue;
     cov.row(axis).setZero();
@@ -114,7 +154,6 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
     d.estimate[axis] = 0.0;
   }
   d.covariance = cov;
-  d.best = static_cast<size_t>(std::max_element(d.p.begin(), d.p.end()) - d.p.begin());
   d.peak_probability = d.p[d.best];
   d.effective_samples = 1.0 / sum_sq;
   if (config.subgrid_peak) {

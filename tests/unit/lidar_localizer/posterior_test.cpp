@@ -141,7 +141,31 @@ TEST(Posterior, ASharpPeakBetweenHypothesesIsEstimatedBelowTheGridStep) {
   EXPECT_NEAR(d.estimate.z(), yaw0, 1e-12);
   EXPECT_GT(std::abs(d.mean.x() - lon0), 0.2 * g.lon_step()) << "the weighted mean snaps to the hypotheses";
   config.subgrid_peak = false;
-  EXPECT_EQ(distribution(g, c, T, config).estimate, distribution(g, c, T, config).mean);
+  const Distribution snapped = distribution(g, c, T, config);
+  EXPECT_LT((snapped.estimate - snapped.mean).norm(), 1e-12) << "without a floor the peak's neighbourhood holds all the mass";
+}
+
+// A bounded likelihood has a floor: hypotheses every point fits about as badly. Its mass, spread
+// over the whole grid and so centred on the grid's centre (the prior), pulls the weighted mean
+// back toward the prior; the estimate is the mean over the peak's neighbourhood.
+TEST(Posterior, TheFloorOfABoundedLikelihoodDoesNotPullTheEstimateToTheCentre) {
+  const PoseGrid g = default_grid();
+  PosteriorConfig config;
+  config.subgrid_peak = false;  // the peak spans a few hypotheses: its mean, not a vertex
+  const double T = 10.0;
+  const double lon0 = 0.6, lat0 = -0.25, yaw0 = 0.2 * M_PI / 180.0;
+  const std::vector<double> c = costs(g, [&](double lon, double lat, double yaw) {
+    const double u = (lon - lon0) / g.lon_step(), v = (lat - lat0) / g.lat_step(), w = (yaw - yaw0) / g.yaw_step();
+    return 1000.0 + T * std::min(0.5 * (u * u + v * v + w * w), 8.0);
+  });
+  const Distribution d = distribution(g, c, T, config);
+  ASSERT_FALSE(d.flat_axis[0] || d.flat_axis[1] || d.flat_axis[2]);
+  EXPECT_NEAR(d.estimate.x(), lon0, 0.05 * g.lon_step());
+  EXPECT_NEAR(d.estimate.y(), lat0, 0.05 * g.lat_step());
+  EXPECT_NEAR(d.estimate.z(), yaw0, 0.05 * g.yaw_step());
+  EXPECT_GT(std::abs(d.mean.x() - lon0), 0.5 * g.lon_step()) << "the mean over the whole grid leans on its centre";
+  config.peak_window_sigmas = 0.0;
+  EXPECT_LT((distribution(g, c, T, config).estimate - d.mean).norm(), 1e-12);
 }
 
 TEST(Posterior, TwoSeparatedPeaksAreMultiModal) {

@@ -34,6 +34,11 @@ struct SearchWindowConfig {
   // scored again around it: the answer then does not depend on where in the window the prior was.
   double recentre_fraction = 0.35;
   int max_recentres = 1;
+  // The re-centred grid keeps the grid's step and, on an axis where the peak's spread times
+  // `recentre_sigmas` fits in it, this fraction of its hypotheses (a flat or wide axis keeps them
+  // all): the peak is known by then, only its neighbourhood is scored again.
+  double recentre_window_fraction = 0.5;
+  double recentre_sigmas = 3.0;
 
   template <typename S>
   static void describe(S& s) {
@@ -46,6 +51,10 @@ struct SearchWindowConfig {
     s.field("recentre_fraction", &C::recentre_fraction,
             "a peak this far from the centre (fraction of the half range) is scored again around itself").range(0.05, 2.0);
     s.field("max_recentres", &C::max_recentres, "times the grid is scored again around its peak").range(0, 3);
+    s.field("recentre_window_fraction", &C::recentre_window_fraction,
+            "hypotheses per axis of the re-centred grid, as a fraction of the grid's (same step)").range(0.1, 1.0);
+    s.field("recentre_sigmas", &C::recentre_sigmas,
+            "an axis is narrowed when the peak's spread times this fits in the narrowed half range").range(1.0, 10.0);
   }
 };
 
@@ -156,8 +165,9 @@ class LidarLocalizer {
   // The steps of localize(): one pass of the configured grid around a pose with its edge growth,
   // and the wide or prior-following coarse search that centres it.
   struct Pass;
-  Pass fine_pass(const LocalMap& map, const Eigen::Vector2d& center, double heading, const BodyPoints& ndt,
-                 const BodyPoints& intensity, LocalizationResult* out);
+  Pass fine_pass(const LocalMap& map, const PoseGridConfig& window, const Eigen::Vector2d& center, double heading,
+                 const BodyPoints& ndt, const BodyPoints& intensity, LocalizationResult* out);
+  PoseGridConfig recentred_window(const Distribution& peak) const;
   std::optional<Distribution> coarse_search(const LocalMap& map, const Prior& prior, const Eigen::Vector2d& prior_xy,
                                             bool wide_search, const BodyPoints& lm_points, const BodyPoints& ndt,
                                             const BodyPoints& intensity, Eigen::Vector2d* center, double* heading,

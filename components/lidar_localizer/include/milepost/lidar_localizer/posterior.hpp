@@ -61,6 +61,11 @@ struct PosteriorConfig {
   // through the energies of the peak and its two neighbours (sub-grid), not the weighted mean,
   // which snaps a sharp posterior to the nearest hypotheses.
   bool subgrid_peak = true;
+  // The estimate on a peaked axis is the mean over the peak's neighbourhood: a box around the best
+  // hypothesis of this many of its local standard deviations (at least 3 steps) per axis. Over the
+  // whole grid, the floor of a bounded likelihood (hypotheses every point fits about as badly),
+  // centred on the grid's centre, would pull the mean back toward the prior. 0: the whole grid.
+  double peak_window_sigmas = 4.0;
   double disagreement_chi2 = 16.27;       // chi-square(3) at 0.999 between the two likelihoods' means
   double secondary_mode_ratio = 0.3;      // a separate local maximum this likely vs the peak: multi-modal
   double secondary_mode_distance = 3.0;   // in grid steps (Chebyshev), to count as separate
@@ -87,6 +92,8 @@ struct PosteriorConfig {
     s.field("flat_lateral_std_m", &C::flat_lateral_std_m, "std a flat lateral axis reports, m").range(0.01, 1e4);
     s.field("flat_yaw_std_deg", &C::flat_yaw_std_deg, "std a flat yaw axis reports, deg").range(0.01, 180.0);
     s.field("subgrid_peak", &C::subgrid_peak, "estimate a sharp axis at the parabola vertex through the peak, below the grid step");
+    s.field("peak_window_sigmas", &C::peak_window_sigmas,
+            "the estimate is the mean within this many local stds of the peak (0: over the whole grid)").range(0.0, 100.0);
     s.field("disagreement_chi2", &C::disagreement_chi2, "chi-square between the likelihoods beyond which they disagree").range(0.1, 1e4);
     s.field("secondary_mode_ratio", &C::secondary_mode_ratio, "second peak / first peak for multi-modal").range(0.0, 1.0);
     s.field("secondary_mode_distance", &C::secondary_mode_distance, "grid steps between peaks for multi-modal").range(1.0, 100.0);
