@@ -53,6 +53,21 @@ void nees_of(const Eigen::Vector3d& error, const Eigen::Matrix3d& cov, double& n
   dof = n;
 }
 
+// The reported std along the truth's body axes (longitudinal, lateral, yaw); 0 where none.
+Eigen::Vector3d body_sigmas(const TruthSample& truth, const EstimateSample& est) {
+  const Eigen::Matrix3d& c = est.covariance;
+  auto root = [](double v) { return std::isfinite(v) && v > 0.0 ? std::sqrt(v) : 0.0; };
+  if (!c.allFinite()) return Eigen::Vector3d::Zero();
+  Eigen::Matrix2d xy = c.topLeftCorner<2, 2>();
+  if (est.frame != CovarianceFrame::BodyRightPerturbation) {
+    const double yaw = yaw_of(truth.orientation);
+    Eigen::Matrix2d r;
+    r << std::cos(yaw), -std::sin(yaw), std::sin(yaw), std::cos(yaw);
+    xy = r.transpose() * xy * r;
+  }
+  return {root(xy(0, 0)), root(xy(1, 1)), root(c(2, 2))};
+}
+
 void accumulate(AxisMetrics& m, double value, bool failed) {
   m.rmse += value * value;
   m.mean += value;
@@ -115,7 +130,19 @@ FrameError frame_error(const TruthSample& truth, const EstimateSample& estimate,
   f.fails_longitudinal = std::fabs(f.longitudinal_m) > thresholds.longitudinal_m;
   f.fails_yaw = std::fabs(f.yaw_rad) * kDegPerRad > thresholds.yaw_deg;
   nees_of(covariance_error(truth, estimate), estimate.covariance, f.nees, f.nees_dof);
+  const Eigen::Vector3d sigma = body_sigmas(truth, estimate);
+  f.sigma_longitudinal_m = sigma.x();
+  f.sigma_lateral_m = sigma.y();
+  f.sigma_yaw_rad = sigma.z();
   return f;
+}
+
+bool FrameError::flagged() const {
+  if (status != Status::Ok) return true;
+  if (!fails()) return false;
+  auto covers = [](bool fails_axis, double error, double sigma) { return !fails_axis || std::fabs(error) <= 3.0 * sigma; };
+  return covers(fails_longitudinal, longitudinal_m, sigma_longitudinal_m) && covers(fails_lateral, lateral_m, sigma_lateral_m) &&
+         covers(fails_yaw, yaw_rad, sigma_yaw_rad);
 }
 
 ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateSample> estimates,
@@ -162,7 +189,14 @@ ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateS
     accumulate(m.longitudinal, f.longitudinal_m, f.fails_longitudinal);
     accumulate(m.vertical, f.vertical_m, false);
     accumulate(m.yaw, f.yaw_rad * kDegPerRad, f.fails_yaw);
-    if (f.fails()) ++m.failed_frames;
+    if (f.fails()) {
+      ++m.failed_frames;
+      ++m.integrity.failed;
+      if (f.flagged()) ++m.integrity.failed_flagged;
+    } else {
+      ++m.integrity.good;
+      if (f.flagged()) ++m.integrity.good_flagged;
+    }
     switch (f.status) {
       case Status::Ok:
         ++m.status.ok;

@@ -169,6 +169,9 @@ std::string clip_table(const ClipReport& clip, const EvaluationConfig& config) {
   } else {
     o << row("NEES", "-", "", "(no covariance reported)");
   }
+  o << row("failed frames flagged (%)",
+           m.integrity.failed ? fixed(100.0 * m.integrity.failed_flagged_share(), 1) : std::string("-"), ">= 99", "");
+  o << row("good frames flagged (%)", fixed(100.0 * m.integrity.good_flagged_share(), 1), "<= 5", "");
   o << row("availability (% OK)", fixed(100.0 * m.availability, 2), "", "");
   o << row("status OK / DEGRADED / LOST",
            std::to_string(m.status.ok) + " / " + std::to_string(m.status.degraded) + " / " +
@@ -253,6 +256,14 @@ std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig
     j.key("normalized_mean").value(m.nees.frames > 0 ? m.nees.normalized_mean : none);
     j.key("confidence").value(m.nees.confidence);
     j.key("within_bound_share").value(m.nees.frames > 0 ? m.nees.within_bound_share : none);
+    j.close('}');
+    j.key("integrity").open('{');
+    j.key("failed_frames").value(m.integrity.failed);
+    j.key("failed_flagged").value(m.integrity.failed_flagged);
+    j.key("good_frames").value(m.integrity.good);
+    j.key("good_flagged").value(m.integrity.good_flagged);
+    j.key("failed_flagged_share").value(m.integrity.failed ? m.integrity.failed_flagged_share() : none);
+    j.key("good_flagged_share").value(m.integrity.good_flagged_share());
     j.close('}');
     j.key("availability").value(m.availability);
     j.key("status").open('{');

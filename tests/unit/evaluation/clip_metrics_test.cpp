@@ -58,6 +58,59 @@ TEST(FrameErrors, BodyFrameOffsetsOnACurveGiveExactLateralAndLongitudinal) {
   expect_exact_offsets(road);
 }
 
+// Integrity: a failed frame is flagged by its status or by a 3-sigma (along the truth's body
+// axes, whatever frame the covariance is in) that covers the error on every failing axis; a good
+// frame only by its status.
+TEST(FrameErrors, AFailedFrameIsFlaggedByItsStatusOrByA3SigmaThatCoversItsError) {
+  Road road;
+  road.heading = 1.1;  // the world covariance has to be turned onto the body axes
+  const TruthSample t = road.sample(3.0);
+  EstimateSample e = offset_estimate(t, 0.8, 0.05, 0.0);
+  e.frame = CovarianceFrame::WorldPositionRightAttitude;
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(yaw_of(t.orientation)).toRotationMatrix();
+  auto world_cov = [&](double lon_std, double lat_std) {
+    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    c.topLeftCorner<2, 2>() = r * Eigen::Vector2d(lon_std * lon_std, lat_std * lat_std).asDiagonal() * r.transpose();
+    c(2, 2) = 1e-6;
+    return c;
+  };
+  e.covariance = world_cov(0.3, 0.02);  // 3 sigma = 0.9 m along the road
+  FrameError f = frame_error(t, e, {});
+  ASSERT_TRUE(f.fails_longitudinal);
+  EXPECT_NEAR(f.sigma_longitudinal_m, 0.3, 1e-9);
+  EXPECT_NEAR(f.sigma_lateral_m, 0.02, 1e-9);
+  EXPECT_TRUE(f.flagged());
+  e.covariance = world_cov(0.02, 0.3);  // the same variance across the road covers nothing
+  f = frame_error(t, e, {});
+  EXPECT_FALSE(f.flagged());
+  e.status = Status::Degraded;
+  EXPECT_TRUE(frame_error(t, e, {}).flagged());
+  EstimateSample good = offset_estimate(t, 0.1, 0.05, 0.0);
+  good.covariance = world_cov(0.02, 0.02);
+  EXPECT_FALSE(frame_error(t, good, {}).flagged());
+  good.status = Status::Lost;
+  EXPECT_TRUE(frame_error(t, good, {}).flagged());
+}
+
+// The clip counts them: failed frames flagged, good frames flagged (false alarms).
+TEST(ClipMetrics, IntegrityCountsFlaggedFailedAndGoodFrames) {
+  const Road road;
+  const TruthTrajectory truth(road.samples(10.0));
+  std::vector<EstimateSample> est = offsets_along(road, 9.9, 10.0, 0.0, 0.0, 0.0);  // 100 frames
+  for (size_t i = 0; i < est.size(); ++i) {
+    if (i < 10) est[i] = offset_estimate(road.sample(i / 10.0), 0.0, 0.5, 0.0);  // fail laterally
+    if (i < 4) est[i].status = Status::Degraded;  // 4 of the 10 flagged
+    if (i >= 90) est[i].status = Status::Degraded;  // 10 good frames flagged
+  }
+  const IntegrityMetrics m = evaluate_clip(truth, est, {}).metrics.integrity;
+  EXPECT_EQ(m.failed, 10u);
+  EXPECT_EQ(m.failed_flagged, 4u);
+  EXPECT_EQ(m.good, 90u);
+  EXPECT_EQ(m.good_flagged, 10u);
+  EXPECT_NEAR(m.failed_flagged_share(), 0.4, 1e-12);
+  EXPECT_NEAR(m.good_flagged_share(), 10.0 / 90.0, 1e-12);
+}
+
 TEST(FrameErrors, VerticalIsAlongTheTruthsUpAxisAndFailsNothing) {
   Road road;
   const TruthSample t = road.sample(1.0);

@@ -63,8 +63,15 @@ struct FrameError {
   // NEES over the reported dimensions of x / y / yaw; dof 0 when none or not positive definite.
   double nees = 0.0;
   int nees_dof = 0;
+  // The reported standard deviations along the truth's body axes (0 where none is reported).
+  double sigma_longitudinal_m = 0.0;
+  double sigma_lateral_m = 0.0;
+  double sigma_yaw_rad = 0.0;
 
   bool fails() const { return fails_lateral || fails_longitudinal || fails_yaw; }
+  // Integrity: the estimate said it might be wrong, by its status (DEGRADED or LOST) or by a
+  // 3-sigma that covers its error on every axis over its threshold.
+  bool flagged() const;
 };
 
 // The error of one estimate against the truth at the same stamp.
@@ -93,6 +100,15 @@ struct StatusCounts {
   uint64_t lost = 0;
 };
 
+// The share of failed frames the estimate flagged (FrameError::flagged; target >= 99 %) and of good
+// frames it flagged by its status (false alarms; target <= 5 %).
+struct IntegrityMetrics {
+  uint64_t failed = 0, failed_flagged = 0;
+  uint64_t good = 0, good_flagged = 0;
+  double failed_flagged_share() const { return failed ? static_cast<double>(failed_flagged) / failed : 1.0; }
+  double good_flagged_share() const { return good ? static_cast<double>(good_flagged) / good : 0.0; }
+};
+
 struct ClipMetrics {
   uint64_t estimates = 0;       // estimate messages read
   uint64_t frames = 0;          // evaluated
@@ -105,6 +121,7 @@ struct ClipMetrics {
   AxisMetrics lateral, longitudinal, vertical;  // m
   AxisMetrics yaw;                              // deg
   NeesMetrics nees;
+  IntegrityMetrics integrity;
   StatusCounts status;        // over the evaluated frames
   double availability = 0.0;  // share of frames with status OK
   double distance_m = 0.0;    // truth odometer from the first to the last frame
