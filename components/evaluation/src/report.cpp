@@ -6,8 +6,13 @@
 #include <cstdio>
 #include <sstream>
 
+#include "metrics_json.hpp"
+#include "milepost/common/json_writer.hpp"
+
 namespace milepost::evaluation {
 namespace {
+
+using Json = text::JsonWriter;
 
 std::string fixed(double v, int digits) {
   if (!std::isfinite(v)) return "-";
@@ -30,80 +35,6 @@ std::string row(const std::string& metric, const std::string& value, const std::
 }
 
 const char* verdict(bool pass) { return pass ? "pass" : "FAIL"; }
-
-// JSON with fixed key order; numbers at full precision, non-finite as null.
-class Json {
- public:
-  Json& key(const std::string& k) {
-    comma();
-    out_ << '"' << escape(k) << "\":";
-    fresh_ = true;
-    return *this;
-  }
-  Json& value(double v) {
-    comma();
-    if (std::isfinite(v)) {
-      // shortest text that reads back to the same double
-      char buf[40];
-      const auto r = std::to_chars(buf, buf + sizeof(buf), v);
-      out_ << std::string(buf, r.ptr);
-    } else {
-      out_ << "null";
-    }
-    return *this;
-  }
-  Json& value(uint64_t v) {
-    comma();
-    out_ << v;
-    return *this;
-  }
-  Json& value(bool v) {
-    comma();
-    out_ << (v ? "true" : "false");
-    return *this;
-  }
-  Json& value(const std::string& v) {
-    comma();
-    out_ << '"' << escape(v) << '"';
-    return *this;
-  }
-  Json& open(char bracket) {
-    comma();
-    out_ << bracket;
-    fresh_ = true;
-    return *this;
-  }
-  Json& close(char bracket) {
-    out_ << bracket;
-    fresh_ = false;
-    return *this;
-  }
-  std::string str() const { return out_.str() + "\n"; }
-
- private:
-  void comma() {
-    if (!fresh_) out_ << ',';
-    fresh_ = false;
-  }
-  static std::string escape(const std::string& s) {
-    std::string o;
-    for (char c : s) {
-      if (c == '"' || c == '\\') {
-        o += '\\';
-        o += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        char buf[8];
-        std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-        o += buf;
-      } else {
-        o += c;
-      }
-    }
-    return o;
-  }
-  std::ostringstream out_;
-  bool fresh_ = true;
-};
 
 void axis_json(Json& j, const char* name, const AxisMetrics& a, const char* unit) {
   j.key(name).open('{');
@@ -214,6 +145,113 @@ std::string summary_table(const std::vector<ClipReport>& clips, const Evaluation
   return o.str();
 }
 
+void write_metrics(text::JsonWriter& j, const ClipMetrics& m) {
+  j.key("estimates").value(m.estimates);
+  j.key("frames").value(m.frames);
+  j.key("outside_truth").value(m.outside_truth);
+  j.key("in_truth_gap").value(m.in_truth_gap);
+  j.key("rejected").value(m.rejected);
+  j.key("before_first_ok").value(m.before_first_ok);
+  j.key("failed_frames").value(m.failed_frames);
+  j.key("fail_percent").value(m.fail_percent);
+  axis_json(j, "lateral", m.lateral, "m");
+  axis_json(j, "longitudinal", m.longitudinal, "m");
+  axis_json(j, "vertical", m.vertical, "m");
+  axis_json(j, "yaw", m.yaw, "deg");
+  j.key("nees").open('{');
+  j.key("frames").value(m.nees.frames);
+  j.key("skipped").value(m.nees.skipped);
+  const double none = std::nan("");
+  j.key("mean").value(m.nees.frames > 0 ? m.nees.mean : none);
+  j.key("expected").value(m.nees.frames > 0 ? m.nees.expected : none);
+  j.key("normalized_mean").value(m.nees.frames > 0 ? m.nees.normalized_mean : none);
+  j.key("confidence").value(m.nees.confidence);
+  j.key("within_bound_share").value(m.nees.frames > 0 ? m.nees.within_bound_share : none);
+  j.close('}');
+  j.key("integrity").open('{');
+  j.key("failed_frames").value(m.integrity.failed);
+  j.key("failed_flagged").value(m.integrity.failed_flagged);
+  j.key("good_frames").value(m.integrity.good);
+  j.key("good_flagged").value(m.integrity.good_flagged);
+  j.key("failed_flagged_share").value(m.integrity.failed ? m.integrity.failed_flagged_share() : none);
+  j.key("good_flagged_share").value(m.integrity.good_flagged_share());
+  j.close('}');
+  j.key("availability").value(m.availability);
+  j.key("status").open('{');
+  j.key("ok").value(m.status.ok);
+  j.key("degraded").value(m.status.degraded);
+  j.key("lost").value(m.status.lost);
+  j.close('}');
+  j.key("distance_m").value(m.distance_m);
+  j.key("duration_s").value(m.duration_s);
+}
+
+namespace {
+
+double number(const YAML::Node& n, const std::string& key, const std::string& where) {
+  const YAML::Node v = n[key];
+  if (!v) throw InputError(where + ": no '" + key + "'");
+  if (v.IsNull()) return std::nan("");
+  return v.as<double>();
+}
+
+uint64_t count(const YAML::Node& n, const std::string& key, const std::string& where) {
+  const YAML::Node v = n[key];
+  if (!v || v.IsNull()) throw InputError(where + ": no '" + key + "'");
+  return v.as<uint64_t>();
+}
+
+AxisMetrics read_axis(const YAML::Node& n, const std::string& name, const std::string& unit, const std::string& where) {
+  const YAML::Node a = n[name];
+  if (!a) throw InputError(where + ": no '" + name + "'");
+  const std::string w = where + "." + name;
+  return {number(a, "rmse_" + unit, w), number(a, "max_abs_" + unit, w), number(a, "mean_" + unit, w),
+          count(a, "failed_frames", w)};
+}
+
+}  // namespace
+
+ClipMetrics read_metrics(const YAML::Node& n, const std::string& where) {
+  ClipMetrics m;
+  m.estimates = count(n, "estimates", where);
+  m.frames = count(n, "frames", where);
+  m.outside_truth = count(n, "outside_truth", where);
+  m.in_truth_gap = count(n, "in_truth_gap", where);
+  m.rejected = count(n, "rejected", where);
+  m.before_first_ok = count(n, "before_first_ok", where);
+  m.failed_frames = count(n, "failed_frames", where);
+  m.fail_percent = number(n, "fail_percent", where);
+  m.lateral = read_axis(n, "lateral", "m", where);
+  m.longitudinal = read_axis(n, "longitudinal", "m", where);
+  m.vertical = read_axis(n, "vertical", "m", where);
+  m.yaw = read_axis(n, "yaw", "deg", where);
+  const YAML::Node nees = n["nees"];
+  if (!nees) throw InputError(where + ": no 'nees'");
+  m.nees.frames = count(nees, "frames", where + ".nees");
+  m.nees.skipped = count(nees, "skipped", where + ".nees");
+  m.nees.mean = number(nees, "mean", where + ".nees");
+  m.nees.expected = number(nees, "expected", where + ".nees");
+  m.nees.normalized_mean = number(nees, "normalized_mean", where + ".nees");
+  m.nees.confidence = number(nees, "confidence", where + ".nees");
+  m.nees.within_bound_share = number(nees, "within_bound_share", where + ".nees");
+  const YAML::Node in = n["integrity"];
+  if (!in) throw InputError(where + ": no 'integrity'");
+  m.integrity.failed = count(in, "failed_frames", where + ".integrity");
+  m.integrity.failed_flagged = count(in, "failed_flagged", where + ".integrity");
+  m.integrity.good = count(in, "good_frames", where + ".integrity");
+  m.integrity.good_flagged = count(in, "good_flagged", where + ".integrity");
+  m.availability = number(n, "availability", where);
+  const YAML::Node st = n["status"];
+  if (!st) throw InputError(where + ": no 'status'");
+  m.status.ok = count(st, "ok", where + ".status");
+  m.status.degraded = count(st, "degraded", where + ".status");
+  m.status.lost = count(st, "lost", where + ".status");
+  m.distance_m = number(n, "distance_m", where);
+  m.duration_s = number(n, "duration_s", where);
+  m.passed = m.failed_frames == 0;
+  return m;
+}
+
 std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig& config) {
   Json j;
   j.open('{');
@@ -235,44 +273,7 @@ std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig
     j.key("estimate_file").value(c.estimate_file);
     j.key("estimate_topic").value(c.estimate_topic);
     j.key("estimate_type").value(type_name(c.estimate_type));
-    j.key("estimates").value(m.estimates);
-    j.key("frames").value(m.frames);
-    j.key("outside_truth").value(m.outside_truth);
-    j.key("in_truth_gap").value(m.in_truth_gap);
-    j.key("rejected").value(m.rejected);
-    j.key("before_first_ok").value(m.before_first_ok);
-    j.key("failed_frames").value(m.failed_frames);
-    j.key("fail_percent").value(m.fail_percent);
-    axis_json(j, "lateral", m.lateral, "m");
-    axis_json(j, "longitudinal", m.longitudinal, "m");
-    axis_json(j, "vertical", m.vertical, "m");
-    axis_json(j, "yaw", m.yaw, "deg");
-    j.key("nees").open('{');
-    j.key("frames").value(m.nees.frames);
-    j.key("skipped").value(m.nees.skipped);
-    const double none = std::nan("");
-    j.key("mean").value(m.nees.frames > 0 ? m.nees.mean : none);
-    j.key("expected").value(m.nees.frames > 0 ? m.nees.expected : none);
-    j.key("normalized_mean").value(m.nees.frames > 0 ? m.nees.normalized_mean : none);
-    j.key("confidence").value(m.nees.confidence);
-    j.key("within_bound_share").value(m.nees.frames > 0 ? m.nees.within_bound_share : none);
-    j.close('}');
-    j.key("integrity").open('{');
-    j.key("failed_frames").value(m.integrity.failed);
-    j.key("failed_flagged").value(m.integrity.failed_flagged);
-    j.key("good_frames").value(m.integrity.good);
-    j.key("good_flagged").value(m.integrity.good_flagged);
-    j.key("failed_flagged_share").value(m.integrity.failed ? m.integrity.failed_flagged_share() : none);
-    j.key("good_flagged_share").value(m.integrity.good_flagged_share());
-    j.close('}');
-    j.key("availability").value(m.availability);
-    j.key("status").open('{');
-    j.key("ok").value(m.status.ok);
-    j.key("degraded").value(m.status.degraded);
-    j.key("lost").value(m.status.lost);
-    j.close('}');
-    j.key("distance_m").value(m.distance_m);
-    j.key("duration_s").value(m.duration_s);
+    write_metrics(j, m);
     j.close('}');
   }
   j.close(']');
