@@ -15,7 +15,7 @@ namespace {
 
 constexpr int kWidth = 1400;
 constexpr int kPanelHeight = 250;
-constexpr int kLeft = 90, kRight = 30, kTop = 50, kGap = 45, kBottom = 50;
+constexpr int kLeft = 90, kRight = 30, kTop = 72, kGap = 45, kBottom = 50;
 const cv::Scalar kBlack(0, 0, 0), kGrid(225, 225, 225), kCurve(180, 90, 20), kThreshold(40, 40, 220),
     kFail(0, 0, 255), kText(40, 40, 40);
 
@@ -96,7 +96,8 @@ void write_error_plot(const ClipReport& clip, const EvaluationConfig& config, co
     const int bottom = top + kPanelHeight;
     double max_abs = 0.0;
     for (double v : panel.values) max_abs = std::max(max_abs, std::fabs(v));
-    // Thresholds always in view; errors beyond three times a threshold are drawn at the edge.
+    // Thresholds always in view; errors beyond three times a threshold are drawn at the edge, marked
+    // with a triangle, and counted with their largest value in the panel's corner.
     const double range = std::max(1.5 * panel.threshold, std::min(1.1 * max_abs, 3.0 * panel.threshold));
     auto to_px = [&](double x, double y) {
       const double yc = std::clamp(y, -range, range);
@@ -122,7 +123,16 @@ void write_error_plot(const ClipReport& clip, const EvaluationConfig& config, co
     curve.reserve(panel.values.size());
     for (size_t i = 0; i < panel.values.size(); ++i) curve.push_back(to_px(xs[i], panel.values[i]));
     cv::polylines(img, curve, false, kCurve, 1, cv::LINE_AA);
+    size_t beyond = 0;
     for (size_t i = 0; i < curve.size(); ++i) {
+      if (std::fabs(panel.values[i]) > range) {
+        ++beyond;
+        const int dir = panel.values[i] > 0.0 ? 1 : -1;  // the tip points off the axis
+        const cv::Point tip = curve[i], l(tip.x - 4, tip.y + dir * 7), r(tip.x + 4, tip.y + dir * 7);
+        const std::vector<cv::Point> tri = {tip, l, r};
+        cv::fillConvexPoly(img, tri, kFail, cv::LINE_AA);
+        continue;
+      }
       if (panel.fails[i]) cv::circle(img, curve[i], 3, kFail, cv::FILLED, cv::LINE_AA);
       // Frames failing on any axis: a tick under every panel.
       if (frames[i].fails()) cv::line(img, {curve[i].x, bottom - 6}, {curve[i].x, bottom}, kFail, 1);
@@ -130,6 +140,31 @@ void write_error_plot(const ClipReport& clip, const EvaluationConfig& config, co
     cv::rectangle(img, {kLeft, top}, {kLeft + plot_w, bottom}, kBlack, 1);
     put(img, panel.label, {kLeft + 8, top + 18}, 0.5, kBlack);
     put(img, "threshold +-" + label(panel.threshold, 0.01), {kLeft + plot_w - 160, top + 18}, 0.45, kThreshold);
+    if (beyond > 0) {
+      put(img, std::to_string(beyond) + " frames beyond +-" + label(range, y_step / 10.0) + " (max |error| " +
+                   label(max_abs, y_step / 10.0) + ")",
+          {kLeft + 200, top + 18}, 0.45, kFail);
+    }
+  }
+  // Legend.
+  {
+    const int y = kTop - 16;
+    int x = kLeft;
+    cv::line(img, {x, y - 4}, {x + 24, y - 4}, kCurve, 2, cv::LINE_AA);
+    put(img, "error", {x + 30, y}, 0.42);
+    x += 90;
+    cv::circle(img, {x + 6, y - 4}, 3, kFail, cv::FILLED, cv::LINE_AA);
+    put(img, "frame over its threshold", {x + 16, y}, 0.42);
+    x += 210;
+    const std::vector<cv::Point> tri = {{x + 6, y - 10}, {x + 2, y - 3}, {x + 10, y - 3}};
+    cv::fillConvexPoly(img, tri, kFail, cv::LINE_AA);
+    put(img, "beyond the axis", {x + 16, y}, 0.42);
+    x += 150;
+    dashed_line(img, {x, y - 4}, {x + 24, y - 4}, kThreshold);
+    put(img, "threshold", {x + 30, y}, 0.42);
+    x += 110;
+    cv::line(img, {x, y - 8}, {x, y}, kFail, 1);
+    put(img, "frame failing on any axis", {x + 8, y}, 0.42);
   }
   put(img, by_distance ? "distance driven (m)" : "time (s)", {kLeft + plot_w / 2 - 60, height - 12}, 0.5, kBlack);
   if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
