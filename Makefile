@@ -3,7 +3,7 @@ BUILD_DIR := build
 PRESET    := default
 DEPS      := docker/install-deps.sh
 
-.PHONY: all deps configure build test demo bench clean help
+.PHONY: all deps configure build test demo bench benchmark clean help
 
 all: build
 
@@ -12,6 +12,7 @@ help:
 	@echo "make test    build and run every test (ctest)"
 	@echo "make demo    build, simulate a short clip pair with its pictures, replay it through the demo graph"
 	@echo "make bench   build and run the benchmarks"
+	@echo "make benchmark  build and run the catalog benchmark's default set (every category, 1000 m, seeds 1-2)"
 	@echo "make clean   remove $(BUILD_DIR)/"
 
 deps:
@@ -55,6 +56,18 @@ bench: build
 	$(BUILD_DIR)/bin/milepost-bench-control-ekf
 	$(BUILD_DIR)/bin/milepost-bench-localizer
 	$(BUILD_DIR)/bin/milepost-bench-e2e
+
+# The catalog benchmark's default set: one scenario per category, two seeds, 1000 m (about 15 min
+# on 2 cores; clips and maps cached in $(BUILD_DIR)/benchmark/cache). The whole catalog:
+#   $(BUILD_DIR)/bin/milepost-benchmark --scenarios '*' --seeds 1-2
+BENCHMARK_SCENARIOS := highway_3,urban_2,repavement_shift_markings_1,terrain_mow_4,occlusion_3
+BENCHMARK_SEEDS     := 1-2
+BENCHMARK_JOBS      := 2
+
+benchmark: build
+	-$(BUILD_DIR)/bin/milepost-benchmark run --scenarios $(BENCHMARK_SCENARIOS) --seeds $(BENCHMARK_SEEDS) \
+	  --length-m 1000 --jobs $(BENCHMARK_JOBS) --work $(BUILD_DIR)/benchmark/cache --out $(BUILD_DIR)/benchmark/report
+	@echo "report: $(BUILD_DIR)/benchmark/report/report.md (JSON beside it, plots in plots/)"
 
 clean:
 	rm -rf $(BUILD_DIR) $(BUILD_DIR).configure.log

@@ -8,19 +8,26 @@ add_library(milepost_evaluation STATIC
   src/estimate.cpp
   src/clip_metrics.cpp
   src/recording_input.cpp
-  src/report.cpp)
+  src/report.cpp
+  src/benchmark.cpp)
 target_include_directories(milepost_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(milepost_evaluation
   PUBLIC Eigen3::Eigen milepost_common milepost_msgs
   PRIVATE milepost_mcap yaml-cpp)
 milepost_warnings(milepost_evaluation)
 
+# The error plot of a clip (OpenCV), for milepost-eval and milepost-benchmark.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(milepost_error_plot STATIC tools/error_plot.cpp)
+target_include_directories(milepost_error_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+target_include_directories(milepost_error_plot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(milepost_error_plot PUBLIC milepost_evaluation PRIVATE ${OpenCV_LIBS})
+milepost_warnings(milepost_error_plot)
+
 # milepost-eval: one clip (or several) as a table, JSON and an error plot; exit 0 pass, 1 fail,
 # 2 bad input.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-add_executable(milepost-eval tools/eval_main.cpp tools/error_plot.cpp)
-target_link_libraries(milepost-eval PRIVATE milepost_evaluation milepost_common ${OpenCV_LIBS})
-target_include_directories(milepost-eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_executable(milepost-eval tools/eval_main.cpp)
+target_link_libraries(milepost-eval PRIVATE milepost_error_plot milepost_evaluation milepost_common)
 milepost_warnings(milepost-eval)
 
 # milepost-offline: the localizer, ESKF and Control EKF as libraries in one process over a recording.
@@ -33,3 +40,9 @@ milepost_warnings(milepost_offline)
 add_executable(milepost-offline tools/offline_main.cpp)
 target_link_libraries(milepost-offline PRIVATE milepost_offline milepost_common)
 milepost_warnings(milepost-offline)
+
+# milepost-benchmark: catalog scenarios end to end (clip, map, pipeline, evaluation) with a report.
+add_executable(milepost-benchmark tools/benchmark_main.cpp)
+target_link_libraries(milepost-benchmark PRIVATE milepost_offline milepost_error_plot milepost_evaluation milepost_sim_clip
+  milepost_mapping milepost_sim_version_header milepost_common)
+milepost_warnings(milepost-benchmark)
