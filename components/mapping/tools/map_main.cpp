@@ -345,6 +345,52 @@ int cmd_render(const std::vector<std::string>& argv) {
   } else {
     cv::hconcat(std::vector<cv::Mat>{intensity, separator, elevation}, picture);
   }
+  // Below the layers: a title, a scale bar and one colour bar per layer, with their ranges.
+  {
+    const int fw = std::max(picture.cols, 900), fh = 110;
+    cv::Mat footer(fh, fw, CV_8UC3, cv::Scalar(255, 255, 255));
+    const cv::Scalar ink(0, 0, 0);
+    auto put = [&](const std::string& t, int x, int y) {
+      cv::putText(footer, t, {x, y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+    };
+    put(fs::path(dir).filename().string() + ": intensity layer " + std::string(w >= h ? "(top)" : "(left)") +
+            ", elevation layer " + (w >= h ? "(bottom)" : "(right)") + ", north up, " + fixed(res, 3) + " m per pixel",
+        10, 20);
+    // Scale bar: the longest 1-2-5 length within a quarter of the picture.
+    double bar_m = 1.0;
+    for (double step : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0, 2000.0, 5000.0}) {
+      if (step / res <= 0.25 * picture.cols) bar_m = step;
+    }
+    const int bar_px = static_cast<int>(std::lround(bar_m / res));
+    cv::rectangle(footer, {10, 45}, {10 + bar_px, 53}, ink, cv::FILLED);
+    put(fixed(bar_m, 0) + " m", 10, 75);
+    auto colour_bar = [&](int x, const std::string& name, const std::string& lo, const std::string& hi, bool turbo) {
+      cv::Mat ramp(1, 256, CV_8U);
+      for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(0, i) = static_cast<uint8_t>(i);
+      cv::Mat colours;
+      if (turbo) {
+        cv::applyColorMap(ramp, colours, cv::COLORMAP_TURBO);
+      } else {
+        cv::cvtColor(ramp, colours, cv::COLOR_GRAY2BGR);
+      }
+      cv::Mat scaled;
+      cv::resize(colours, scaled, {256, 14}, 0, 0, cv::INTER_NEAREST);
+      scaled.copyTo(footer(cv::Rect(x, 42, 256, 14)));
+      cv::rectangle(footer, {x, 42}, {x + 255, 55}, ink, 1);
+      put(lo, x, 75);
+      put(hi, x + 256 - 8 * static_cast<int>(hi.size()), 75);
+      put(name, x, 97);
+    };
+    const int x0 = std::max(160, bar_px + 40);
+    colour_bar(x0, "intensity: cell mean (sqrt stretch)", "0", fixed(i_top, 1), false);
+    colour_bar(x0 + 320, "elevation, m (black: no data)", fixed(z_lo, 1), fixed(z_hi, 1), true);
+    if (picture.cols < fw) {
+      cv::Mat padded(picture.rows, fw, CV_8UC3, cv::Scalar(0, 0, 0));
+      picture.copyTo(padded(cv::Rect(0, 0, picture.cols, picture.rows)));
+      picture = padded;
+    }
+    cv::vconcat(std::vector<cv::Mat>{picture, footer}, picture);
+  }
   if (!cv::imwrite(out, picture)) throw std::runtime_error("cannot write " + out);
   std::cout << "wrote " << out << ": " << picture.cols << " x " << picture.rows << " px at " << fixed(res, 3)
             << " m; intensity 0.." << fixed(i_top, 1) << ", elevation " << fixed(z_lo, 2) << " .. " << fixed(z_hi, 2)
