@@ -1,5 +1,6 @@
 #include "milepost/evaluation/offline_pipeline.hpp"
 
+#include "milepost/common/config.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
 #include "milepost/control_ekf/truck_model.hpp"
@@ -18,6 +19,25 @@
 namespace milepost::evaluation {
 
 using namespace lidar_localizer;
+
+OfflineInputs load_offline_configs(const std::string& localizer_config, const std::string& eskf_config,
+                                   const std::string& control_ekf_config, const std::vector<std::string>& overrides) {
+  std::map<std::string, std::vector<std::string>> sets{{"lidar_localizer", {}}, {"eskf", {}}, {"control_ekf", {}}};
+  for (const std::string& s : overrides) {
+    const auto dot = s.find('.');
+    const auto it = dot == std::string::npos ? sets.end() : sets.find(s.substr(0, dot));
+    if (it == sets.end()) {
+      throw std::invalid_argument(s + ": must be COMPONENT.KEY=VALUE, COMPONENT one of lidar_localizer, eskf, control_ekf");
+    }
+    it->second.push_back(s.substr(dot + 1));
+  }
+  OfflineInputs in;
+  in.localizer = config::load<lidar_localizer::LidarLocalizerNodeConfig>(localizer_config, sets["lidar_localizer"]);
+  in.eskf = config::load<eskf::EskfConfig>(eskf_config, sets["eskf"]);
+  in.control_ekf = config::load<control_ekf::ControlEkfNodeConfig>(control_ekf_config, sets["control_ekf"]);
+  in.control_ekf_model = control_ekf::resolve_model_path(in.control_ekf.model_file, control_ekf_config);
+  return in;
+}
 
 OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const OfflineStats&)>& progress) {
   OfflineStats st;

@@ -325,19 +325,14 @@ int run_benchmark(int argc, char** argv, int first) {
     return 0;
   }
 
-  std::map<std::string, std::vector<std::string>> sets{{"lidar_localizer", {}}, {"eskf", {}}, {"control_ekf", {}}};
-  for (const std::string& s : args.get_all("set")) {
-    const auto dot = s.find('.');
-    const auto it = dot == std::string::npos ? sets.end() : sets.find(s.substr(0, dot));
-    if (it == sets.end()) throw cli::UsageError("--set " + s + ": must be COMPONENT.KEY=VALUE, COMPONENT one of lidar_localizer, eskf, control_ekf");
-    it->second.push_back(s.substr(dot + 1));
+  std::vector<std::string> overrides = args.get_all("set");
+  overrides.push_back("lidar_localizer.localizer.mode=" + o.mode);
+  try {
+    o.pipeline = load_offline_configs(args.get("localizer-config"), args.get("eskf-config"), args.get("control-ekf-config"),
+                                      overrides);
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(std::string("--set ") + e.what());
   }
-  sets["lidar_localizer"].push_back("localizer.mode=" + o.mode);
-  o.pipeline.localizer = config::load<lidar_localizer::LidarLocalizerNodeConfig>(args.get("localizer-config"), sets["lidar_localizer"]);
-  o.pipeline.eskf = config::load<eskf::EskfConfig>(args.get("eskf-config"), sets["eskf"]);
-  const std::string cekf_path = args.get("control-ekf-config");
-  o.pipeline.control_ekf = config::load<control_ekf::ControlEkfNodeConfig>(cekf_path, sets["control_ekf"]);
-  o.pipeline.control_ekf_model = control_ekf::resolve_model_path(o.pipeline.control_ekf.model_file, cekf_path);
   // The run key: every configuration value, the model file's text, the simulator, the clip's shape.
   std::string key = std::string("sim ") + MILEPOST_SIM_VERSION + " length " + text::fixed(o.length_m, 3) + " preset " + o.preset + "\n";
   lidar_localizer::LidarLocalizerNodeConfig localizer = o.pipeline.localizer;

@@ -32,23 +32,18 @@ int run(int argc, char** argv) {
       .epilog("example:\n  milepost-offline --input build/demo/clip/test.mcap --map build/demo/map --out run.mcap\n"
               "  milepost-eval --truth build/demo/clip/test.mcap --estimate run.mcap");
   if (!args.parse(argc, argv)) return 0;
-  std::map<std::string, std::vector<std::string>> sets{{"lidar_localizer", {}}, {"eskf", {}}, {"control_ekf", {}}};
-  for (const std::string& s : args.get_all("set")) {
-    const auto dot = s.find('.');
-    const auto it = dot == std::string::npos ? sets.end() : sets.find(s.substr(0, dot));
-    if (it == sets.end()) throw cli::UsageError("--set " + s + ": must be COMPONENT.KEY=VALUE, COMPONENT one of lidar_localizer, eskf, control_ekf");
-    it->second.push_back(s.substr(dot + 1));
-  }
-  evaluation::OfflineInputs in;
+  evaluation::OfflineInputs in = [&] {
+    try {
+      return evaluation::load_offline_configs(args.get("localizer-config"), args.get("eskf-config"),
+                                              args.get("control-ekf-config"), args.get_all("set"));
+    } catch (const std::invalid_argument& e) {
+      throw cli::UsageError(std::string("--set ") + e.what());
+    }
+  }();
   in.recording = args.get("input");
   in.output = args.get("out");
-  in.localizer = config::load<lidar_localizer::LidarLocalizerNodeConfig>(args.get("localizer-config"), sets["lidar_localizer"]);
   if (auto m = args.get_optional("map")) in.localizer.map_dir = *m;
   if (in.localizer.map_dir.empty()) throw cli::UsageError("--map: no map directory (nor map_dir in the localizer config)");
-  in.eskf = config::load<eskf::EskfConfig>(args.get("eskf-config"), sets["eskf"]);
-  const std::string cekf_path = args.get("control-ekf-config");
-  in.control_ekf = config::load<control_ekf::ControlEkfNodeConfig>(cekf_path, sets["control_ekf"]);
-  in.control_ekf_model = control_ekf::resolve_model_path(in.control_ekf.model_file, cekf_path);
   in.duration_s = args.get_double("duration");
   const auto st = evaluation::run_offline(in, [](const evaluation::OfflineStats& s) {
     std::cerr << "imu " << s.imu << ", scans " << s.scans_localized << "/" << s.scans << "\n";

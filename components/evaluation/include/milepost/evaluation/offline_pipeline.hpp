@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <vector>
 #include <string>
 
 namespace milepost::evaluation {
@@ -30,6 +31,13 @@ struct OfflineStats {
   uint64_t lidar_ok = 0, lidar_degraded = 0, lidar_lost = 0, wide_searches = 0;
   double localizer_ms_total = 0.0;
 };
+
+// The three components' configurations from their files (as the nodes read them) with
+// "COMPONENT.KEY=VALUE" overrides, COMPONENT one of lidar_localizer, eskf, control_ekf (the
+// process names of a launch file); the Control EKF's model resolved beside its config. Throws
+// std::invalid_argument on an override of another form, config::ConfigError on a bad file or key.
+OfflineInputs load_offline_configs(const std::string& localizer_config, const std::string& eskf_config,
+                                   const std::string& control_ekf_config, const std::vector<std::string>& overrides);
 
 // Throws std::runtime_error naming the file on unreadable input.
 OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const OfflineStats&)>& progress = {});
