@@ -6,7 +6,7 @@
 #include "milepost/control_ekf/truck_model.hpp"
 #include "milepost/eskf/eskf.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
-#include "milepost/lidar_localizer/prior_history.hpp"
+#include "milepost/lidar_localizer/scan_localizer.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 #include "milepost/record/contract_writer.hpp"
 
@@ -42,10 +42,9 @@ OfflineInputs load_offline_configs(const std::string& localizer_config, const st
 OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const OfflineStats&)>& progress) {
   OfflineStats st;
   DirectoryTileSource tiles(in.localizer.map_dir);
-  LidarLocalizer localizer(in.localizer.localizer, tiles.grid(), tiles);
+  ScanLocalizer scans(in.localizer, tiles.grid(), tiles);
   eskf::Eskf filter(in.eskf);
   control_ekf::ControlEkf cekf(control_ekf::load_truck_model(in.control_ekf_model), in.control_ekf.filter);
-  PriorHistory history;
   record::ContractWriter out(in.output);
 
   mcap::IndexedReader reader(in.recording);
@@ -63,39 +62,42 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
   // A scan without a prior is answered LOST / NO_PRIOR, as the node answers it.
   auto answer_without_prior = [&](const msg::Header& scan_header, TimeNs log_time) {
     ++st.scans_without_prior;
-    fill_unlocalized_lidar_pose(scan_header, msg::REASON_NO_PRIOR, localizer.mode(), 0, &lidar_pose);
+    fill_unlocalized_lidar_pose(scan_header, msg::REASON_NO_PRIOR, scans.mode(), 0, &lidar_pose);
     out.write(topics::kLidarPose, log_time, lidar_pose);
     ++st.lidar_poses;
     ++st.lidar_lost;
     filter.on_lidar_pose(lidar_pose);
   };
 
-  // A scan is localized once the ESKF has passed its stamp, with the prior the node would get.
+  // A scan is localized once the ESKF has passed its stamp, with the prior the node would get,
+  // through the node's own per-scan path.
   auto localize_ready = [&](bool flush) {
     while (!pending.empty()) {
       const msg::PointCloud& cloud = pending.front();
       const TimeNs stamp = from_msg_time(cloud.header().stamp());
-      if (!flush && history.newest() < stamp) return;
-      Prior prior;
-      if (!history.at(stamp, in.localizer.max_prior_extrapolation_s, &prior)) {
-        answer_without_prior(cloud.header(), std::max(stamp, history.newest()));
+      if (!flush && scans.history().newest() < stamp) return;
+      const ScanOutcome o = scans.process(cloud, 0, &lidar_pose);
+      const TimeNs log_time = std::max(stamp, scans.history().newest());
+      if (!o.has_prior) {
+        ++st.scans_without_prior;
+        out.write(topics::kLidarPose, log_time, lidar_pose);
+        ++st.lidar_poses;
+        ++st.lidar_lost;
+        filter.on_lidar_pose(lidar_pose);
         pending.pop_front();
         continue;
       }
-      const bool wide = in.localizer.wants_wide_search(prior);
-      if (wide) ++st.wide_searches;
-      const LocalizationResult r = localizer.localize(scan_from_msg(cloud), prior, static_cast<uint64_t>(stamp), wide);
-      st.localizer_ms_total += r.times.total_ms;
-      fill_lidar_pose(r, prior, cloud.header(), 0, &lidar_pose);
+      if (o.wide_search) ++st.wide_searches;
+      st.localizer_ms_total += o.total_ms;
       // Timing fields are wall clock: zero them so the output does not depend on the machine.
       lidar_pose.preprocess_ms(0.0);
       lidar_pose.optimization_ms(0.0);
       lidar_pose.sampling_ms(0.0);
       lidar_pose.total_ms(0.0);
-      out.write(topics::kLidarPose, std::max(stamp, history.newest()), lidar_pose);
+      out.write(topics::kLidarPose, log_time, lidar_pose);
       ++st.lidar_poses;
       ++st.scans_localized;
-      (r.status == Status::Ok ? st.lidar_ok : r.status == Status::Degraded ? st.lidar_degraded : st.lidar_lost)++;
+      (o.status == Status::Ok ? st.lidar_ok : o.status == Status::Degraded ? st.lidar_degraded : st.lidar_lost)++;
       filter.on_lidar_pose(lidar_pose);
       pending.pop_front();
     }
@@ -117,7 +119,7 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
         const TimeNs ts = from_msg_time(pva.header().stamp());
         out.write(topics::kEskf, ts, pva);
         ++st.eskf_states;
-        history.add(state_from_pva(pva));
+        scans.history().add(state_from_pva(pva));
         if (cekf.on_eskf(pva) && cekf.output(&output)) {
           out.write(topics::kOutput, ts, output);
           ++st.outputs;

@@ -8,7 +8,7 @@
 #include "milepost/lidar_localizer/localizer.hpp"
 #include "milepost/lidar_localizer/node_config.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
-#include "milepost/lidar_localizer/prior_history.hpp"
+#include "milepost/lidar_localizer/scan_localizer.hpp"
 #include "milepost/mapping/tile_cache.hpp"
 
 #include <chrono>
@@ -29,9 +29,8 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
   cache_options.radius_m = cfg.map_radius_m;
   cache_options.max_tiles = static_cast<size_t>(cfg.map_max_tiles);
   mapping::TileCache cache(cfg.map_dir, cache_options);
-  LidarLocalizer localizer(cfg.localizer, cache.grid(),
-                           [&cache](const mapping::TileIndex& i) { return cache.find(i); });
-  PriorHistory history;
+  ScanLocalizer scans(cfg, cache.grid(), [&cache](const mapping::TileIndex& i) { return cache.find(i); });
+  PriorHistory& history = scans.history();
   auto pub = node.advertise<msg::LidarPose>(topics::kLidarPose, find_topic(topics::kLidarPose)->qos);
   Counter& received = node.counter("scans received");
   Counter& dropped = node.counter("scans dropped (worker behind)");
@@ -87,42 +86,41 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
       while (history.newest() < stamp && std::chrono::steady_clock::now() < give_up) {
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
-      Prior prior;
-      if (!history.at(stamp, cfg.max_prior_extrapolation_s, &prior)) {
-        no_prior++;
-        fill_unlocalized_lidar_pose(cloud.header(), msg::REASON_NO_PRIOR, localizer.mode(), static_cast<uint64_t>(dropped.load()), &out);
-        if (pub->publish(out)) published++;
-        lost++;
-        continue;
-      }
-      if (cfg.prior_source == "ground_truth") {
-        const Eigen::Vector2d fwd(std::cos(prior.yaw), std::sin(prior.yaw)), left(-fwd.y(), fwd.x());
-        prior.position.head<2>() += cfg.ground_truth_noise_longitudinal_m * n01(rng) * fwd +
-                                    cfg.ground_truth_noise_lateral_m * n01(rng) * left;
-        prior.yaw += cfg.ground_truth_noise_yaw_deg * M_PI / 180.0 * n01(rng);
-      }
-      cache.update(prior.position.x(), prior.position.y());
-      if (first) {
-        first = false;
-        const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.startup_map_wait_s);
-        const mapping::TileIndex center = cache.grid().index_of(prior.position.x(), prior.position.y());
-        while (std::chrono::steady_clock::now() < until && cache.manifest().find(center) && !cache.is_loaded(center)) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      // The node's own steps around the shared per-scan path: the ground-truth prior's noise,
+      // and the map window moved to the prior (waited for at the first scan).
+      auto prepare = [&](Prior& prior) {
+        if (cfg.prior_source == "ground_truth") {
+          const Eigen::Vector2d fwd(std::cos(prior.yaw), std::sin(prior.yaw)), left(-fwd.y(), fwd.x());
+          prior.position.head<2>() += cfg.ground_truth_noise_longitudinal_m * n01(rng) * fwd +
+                                      cfg.ground_truth_noise_lateral_m * n01(rng) * left;
+          prior.yaw += cfg.ground_truth_noise_yaw_deg * M_PI / 180.0 * n01(rng);
         }
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the neighbours, nearest first
-      }
-      RawScan scan;
+        cache.update(prior.position.x(), prior.position.y());
+        if (first) {
+          first = false;
+          const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.startup_map_wait_s);
+          const mapping::TileIndex center = cache.grid().index_of(prior.position.x(), prior.position.y());
+          while (std::chrono::steady_clock::now() < until && cache.manifest().find(center) && !cache.is_loaded(center)) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the neighbours, nearest first
+        }
+      };
+      ScanOutcome r;
       try {
-        scan = scan_from_msg(cloud);
+        r = scans.process(cloud, static_cast<uint64_t>(dropped.load()), &out, prepare);
       } catch (const std::exception& e) {
         bad_scans++;
         LOG_WARN << "scan " << cloud.header().seq() << ": " << e.what();
         continue;
       }
-      const bool wide = cfg.wants_wide_search(prior);
-      if (wide) wide_searches++;
-      const LocalizationResult r = localizer.localize(std::move(scan), prior, static_cast<uint64_t>(stamp), wide);
-      fill_lidar_pose(r, prior, cloud.header(), static_cast<uint64_t>(dropped.load()), &out);
+      if (!r.has_prior) {
+        no_prior++;
+        if (pub->publish(out)) published++;
+        lost++;
+        continue;
+      }
+      if (r.wide_search) wide_searches++;
       if (pub->publish(out)) published++;
       (r.status == Status::Ok ? ok : r.status == Status::Degraded ? degraded : lost)++;
     }
