@@ -25,6 +25,11 @@ LocalMap::LocalMap(const std::vector<std::shared_ptr<const mapping::Tile>>& tile
                    const mapping::TileIndex& center, double vehicle_z, const LocalMapConfig& config, LocalMap* recycle,
                    const std::function<void()>& pause)
     : config_(config), center_(center) {
+  // The empty cell's residual is about 1e6 whatever the intensity: a weight of cost / 1e12 makes
+  // its squared residual that cost, without a branch in the kernels.
+  if (config.intensity_empty_cost > 0.0) {
+    empty_.weight = static_cast<float>(config.intensity_empty_cost / (static_cast<double>(kEmptyIntensityMean) * kEmptyIntensityMean));
+  }
   if (recycle) {
     voxel_ids_.swap(recycle->voxel_ids_);
     voxels_.swap(recycle->voxels_);

@@ -245,7 +245,9 @@ TEST(PoseScoring, TheTrueHypothesisScoresBestOnBothLikelihoods) {
   EXPECT_EQ(best_ndt % 21, 10u);
 }
 
-TEST(PoseScoring, PointsOutsideTheMapCostTheBound) {
+// An NDT point outside the map costs the bound; an intensity point there is in a cell the map
+// never saw, at local_map.intensity_empty_cost.
+TEST(PoseScoring, PointsOutsideTheMapCostTheBoundOrAnUnseenCellsCost) {
   const auto& f = fixture();
   LocalMap map = local_map_at(f.tiles, kUtm.x(), kUtm.y(), kUtm.z());
   BodyPoints far;
@@ -260,8 +262,32 @@ TEST(PoseScoring, PointsOutsideTheMapCostTheBound) {
   far_intensity.push_back(5000.0f, 0.0f, 0.0f, 10.0f);  // beyond the window
   PoseScorer().score(map, grid, Attitude{local.z(), 0, 0}, far, far_intensity, config, &costs);
   for (double c : costs.ndt) EXPECT_DOUBLE_EQ(c, config.ndt_bound);
-  for (double c : costs.intensity) EXPECT_DOUBLE_EQ(c, config.intensity_bound);
+  for (double c : costs.intensity) EXPECT_NEAR(c, LocalMapConfig{}.intensity_empty_cost, 1e-3);
 }
 
+// An intensity point in a cell the map never saw costs local_map.intensity_empty_cost whatever
+// its intensity (without a branch in the kernels); 0 keeps it a mismatch at the bound.
+TEST(PoseScoring, AnUnseenCellCostsTheConfiguredCostWhateverTheIntensity) {
+  const auto& f = fixture();
+  const mapping::TileGrid grid(64.0);
+  std::vector<std::shared_ptr<const mapping::Tile>> ptrs;
+  for (const auto& t : f.tiles) ptrs.push_back(std::make_shared<mapping::Tile>(t));
+  LocalMapConfig config;
+  config.intensity_empty_cost = 0.0;
+  const LocalMap mismatch(ptrs, grid, grid.index_of(kUtm.x(), kUtm.y()), kUtm.z(), config);
+  config.intensity_empty_cost = 1.0;
+  const LocalMap unseen(ptrs, grid, grid.index_of(kUtm.x(), kUtm.y()), kUtm.z(), config);
+  const double far = 1.0e4;  // outside the window: an empty cell
+  for (float intensity : {0.0f, 37.0f, 255.0f}) {
+    EXPECT_FLOAT_EQ(intensity_point_cost(mismatch.cell_at(far, far), intensity, 9.0f), 9.0f);
+    EXPECT_NEAR(intensity_point_cost(unseen.cell_at(far, far), intensity, 9.0f), 1.0f, 1e-3);
+  }
+  // A cell the map saw keeps its cost.
+  const Eigen::Vector3d local = kUtm - unseen.origin();
+  const IntensityStat& seen = unseen.cell_at(local.x(), local.y());
+  ASSERT_NE(seen.mean, kEmptyIntensityMean);
+  EXPECT_FLOAT_EQ(intensity_point_cost(seen, seen.mean + 3.0f, 9.0f),
+                  intensity_point_cost(mismatch.cell_at(local.x(), local.y()), seen.mean + 3.0f, 9.0f));
+}
 }  // namespace
 }  // namespace milepost::lidar_localizer

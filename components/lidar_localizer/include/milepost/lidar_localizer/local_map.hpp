@@ -33,6 +33,12 @@ constexpr float kEmptyIntensityMean = -1.0e6f;
 struct LocalMapConfig {
   int tile_radius = 1;              // tiles on each side of the vehicle's tile: 1 gives a 3 x 3 window
   double intensity_noise = 4.0;     // intensity units: the sensor's own noise, added to the cell's spread
+  // What an intensity point in a cell the map never saw costs (0: the bound, as a mismatch). A map
+  // from one drive holds the road only along its scans' ring circles; were an unseen cell a
+  // mismatch, the hypothesis whose rings fall on the mapping drive's (where it took a scan, not
+  // where the vehicle is) would win. 1 is what a point costs on average where the map is right
+  // (its squared residual over the cell's variance): an unseen cell then says nothing.
+  double intensity_empty_cost = 1.0;
   double z_below_m = 10.0;          // NDT layers kept below and above the vehicle's height
   double z_above_m = 20.0;
   // The next window is built on a background thread when the vehicle's position this far ahead
@@ -45,6 +51,8 @@ struct LocalMapConfig {
     using C = LocalMapConfig;
     s.field("tile_radius", &C::tile_radius, "tiles on each side of the vehicle's tile").range(1, 8);
     s.field("intensity_noise", &C::intensity_noise, "sensor intensity noise added to each cell's spread").range(0.01, 100.0);
+    s.field("intensity_empty_cost", &C::intensity_empty_cost,
+            "cost of an intensity point in a cell the map never saw (0: scoring.intensity_bound)").range(0.0, 1000.0);
     s.field("z_below_m", &C::z_below_m, "NDT layers kept below the vehicle, m").range(1.0, 100.0);
     s.field("z_above_m", &C::z_above_m, "NDT layers kept above the vehicle, m").range(1.0, 200.0);
     s.field("prefetch_lookahead_s", &C::prefetch_lookahead_s,
