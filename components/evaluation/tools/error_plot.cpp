@@ -97,8 +97,12 @@ void write_error_plot(const ClipReport& clip, const EvaluationConfig& config, co
     double max_abs = 0.0;
     for (double v : panel.values) max_abs = std::max(max_abs, std::fabs(v));
     // Thresholds always in view; errors beyond three times a threshold are drawn at the edge, marked
-    // with a triangle, and counted with their largest value in the panel's corner.
-    const double range = std::max(1.5 * panel.threshold, std::min(1.1 * max_abs, 3.0 * panel.threshold));
+    // with a triangle, and counted with their largest value in the panel's corner. When more than
+    // a twentieth of the frames lie beyond, the axis scales to the largest error instead.
+    const size_t far = static_cast<size_t>(std::count_if(panel.values.begin(), panel.values.end(),
+                                                         [&](double v) { return std::fabs(v) > 3.0 * panel.threshold; }));
+    const double cap = 20 * far > panel.values.size() ? 1.1 * max_abs : 3.0 * panel.threshold;
+    const double range = std::max(1.5 * panel.threshold, std::min(1.1 * max_abs, cap));
     auto to_px = [&](double x, double y) {
       const double yc = std::clamp(y, -range, range);
       return cv::Point(kLeft + static_cast<int>(std::lround((x - x0) / (x1 - x0) * plot_w)),
