@@ -30,6 +30,10 @@ processes:
   - name: replayer
     executable: milepost-replay
     args: ["${env:MILEPOST_REPLAY_INPUT:-test.mcap}", --name, replayer]
-    set: {rate: "${env:MILEPOST_REPLAY_RATE:-1}", pace_topic: /sensors/lidar/points, pace_hold_s: 0.05}
+    # The sensors only, each once its subscriber has matched: a process that starts slowly on a
+    # loaded machine still sees the first scan, as the offline runner does.
+    set: {rate: "${env:MILEPOST_REPLAY_RATE:-1}", pace_topic: /sensors/lidar/points, pace_hold_s: 0.05,
+          topics: [/sensors/imu, /sensors/lidar/points, /sensors/gnss, /vehicle/command], wait_for_subscribers: true,
+          start_delay_s: 1}
     start_delay_s: 3
     required: true
