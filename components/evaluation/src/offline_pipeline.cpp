@@ -59,14 +59,17 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
   msg::LidarPose lidar_pose;
   TimeNs first = -1;
 
-  // A scan without a prior is answered LOST / NO_PRIOR, as the node answers it.
-  auto answer_without_prior = [&](const msg::Header& scan_header, TimeNs log_time) {
-    ++st.scans_without_prior;
-    fill_unlocalized_lidar_pose(scan_header, msg::REASON_NO_PRIOR, scans.mode(), 0, &lidar_pose);
+  // Each LiDAR pose is written and goes back into the ESKF, as the node's does.
+  auto publish = [&](TimeNs log_time) {
     out.write(topics::kLidarPose, log_time, lidar_pose);
     ++st.lidar_poses;
-    ++st.lidar_lost;
     filter.on_lidar_pose(lidar_pose);
+  };
+  // A scan without a prior is answered LOST / NO_PRIOR (in lidar_pose), as the node answers it.
+  auto answered_without_prior = [&](TimeNs log_time) {
+    ++st.scans_without_prior;
+    ++st.lidar_lost;
+    publish(log_time);
   };
 
   // A scan is localized once the ESKF has passed its stamp, with the prior the node would get,
@@ -79,11 +82,7 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       const ScanOutcome o = scans.process(cloud, 0, &lidar_pose);
       const TimeNs log_time = std::max(stamp, scans.history().newest());
       if (!o.has_prior) {
-        ++st.scans_without_prior;
-        out.write(topics::kLidarPose, log_time, lidar_pose);
-        ++st.lidar_poses;
-        ++st.lidar_lost;
-        filter.on_lidar_pose(lidar_pose);
+        answered_without_prior(log_time);
         pending.pop_front();
         continue;
       }
@@ -94,11 +93,9 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       lidar_pose.optimization_ms(0.0);
       lidar_pose.sampling_ms(0.0);
       lidar_pose.total_ms(0.0);
-      out.write(topics::kLidarPose, log_time, lidar_pose);
-      ++st.lidar_poses;
       ++st.scans_localized;
       (o.status == Status::Ok ? st.lidar_ok : o.status == Status::Degraded ? st.lidar_degraded : st.lidar_lost)++;
-      filter.on_lidar_pose(lidar_pose);
+      publish(log_time);
       pending.pop_front();
     }
   };
@@ -131,7 +128,8 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       msg::deserialize(v.message.data, pending.back(), context(topic));
       ++st.scans;
       if (!filter.started()) {  // no prior yet, as for the node
-        answer_without_prior(pending.back().header(), t);
+        fill_unlocalized_lidar_pose(pending.back().header(), msg::REASON_NO_PRIOR, scans.mode(), 0, &lidar_pose);
+        answered_without_prior(t);
         pending.pop_back();
       }
     } else if (topic == topics::kGnss) {
