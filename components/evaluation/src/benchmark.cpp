@@ -126,8 +126,10 @@ bool ClipResult::passed() const {
   return m && m->passed;
 }
 
-std::string to_json(const ClipResult& r) {
-  text::JsonWriter j;
+namespace {
+
+// One clip's result: what result.json holds, and each element of the report's "clips".
+void write_clip(text::JsonWriter& j, const ClipResult& r) {
   j.open('{');
   j.key("name").value(r.spec.name());
   j.key("scenario").value(r.spec.scenario);
@@ -156,6 +158,13 @@ std::string to_json(const ClipResult& r) {
   }
   j.close('}');
   j.close('}');
+}
+
+}  // namespace
+
+std::string to_json(const ClipResult& r) {
+  text::JsonWriter j;
+  write_clip(j, r);
   return j.str();
 }
 
@@ -332,11 +341,8 @@ std::string report_json(const std::vector<ClipResult>& results, const ReportInfo
   j.open('{');
   j.key("title").value(info.title);
   j.key("command").value(info.command);
-  j.key("thresholds").open('{');
-  j.key("lateral_m").value(info.thresholds.lateral_m);
-  j.key("longitudinal_m").value(info.thresholds.longitudinal_m);
-  j.key("yaw_deg").value(info.thresholds.yaw_deg);
-  j.close('}');
+  j.key("thresholds");
+  write_thresholds(j, info.thresholds);
   j.key("totals").open('{');
   for (const std::string& topic : evaluated_topics()) {
     j.key(topic).open('{');
@@ -351,19 +357,12 @@ std::string report_json(const std::vector<ClipResult>& results, const ReportInfo
     j.close('}');
   }
   j.close('}');
+  // The clips' own objects, as each clip's result.json holds them, after the totals.
   j.key("clips").open('[');
+  for (const ClipResult& r : results) write_clip(j, r);
   j.close(']');
   j.close('}');
-  // The clips' own objects, as each was written, after the totals.
-  std::string text = j.str();
-  std::string clips;
-  for (size_t i = 0; i < results.size(); ++i) {
-    std::string c = to_json(results[i]);
-    while (!c.empty() && c.back() == '\n') c.pop_back();
-    clips += (i ? "," : "") + c;
-  }
-  const size_t at = text.rfind("[]");
-  return text.substr(0, at + 1) + clips + text.substr(at + 1);
+  return j.str();
 }
 
 }  // namespace milepost::evaluation::benchmark

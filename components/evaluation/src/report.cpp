@@ -145,6 +145,14 @@ std::string summary_table(const std::vector<ClipReport>& clips, const Evaluation
   return o.str();
 }
 
+void write_thresholds(text::JsonWriter& j, const Thresholds& t) {
+  j.open('{');
+  j.key("lateral_m").value(t.lateral_m);
+  j.key("longitudinal_m").value(t.longitudinal_m);
+  j.key("yaw_deg").value(t.yaw_deg);
+  j.close('}');
+}
+
 void write_metrics(text::JsonWriter& j, const ClipMetrics& m) {
   j.key("estimates").value(m.estimates);
   j.key("frames").value(m.frames);
@@ -255,11 +263,8 @@ ClipMetrics read_metrics(const YAML::Node& n, const std::string& where) {
 std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig& config) {
   Json j;
   j.open('{');
-  j.key("thresholds").open('{');
-  j.key("lateral_m").value(config.thresholds.lateral_m);
-  j.key("longitudinal_m").value(config.thresholds.longitudinal_m);
-  j.key("yaw_deg").value(config.thresholds.yaw_deg);
-  j.close('}');
+  j.key("thresholds");
+  write_thresholds(j, config.thresholds);
   j.key("clips").open('[');
   uint64_t passed = 0;
   for (const ClipReport& c : clips) {
