@@ -278,8 +278,9 @@ const LocalMap& LidarLocalizer::window_for(const Prior& prior, LocalizationResul
   return *local_map_;
 }
 
-// One pass of the configured grid around (center, heading) at the attitude of out->optimization:
-// the costs, the decision, and the growth beyond an edge where the distribution peaks.
+// One pass of a grid window (the configured grid, or a re-centred one) around (center, heading) at
+// the attitude of out->optimization: the costs, the decision, and the growth beyond an edge where
+// the distribution peaks.
 struct LidarLocalizer::Pass {
   PoseGrid grid;
   CostVolume costs;
