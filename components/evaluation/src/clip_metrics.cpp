@@ -9,8 +9,6 @@
 namespace milepost::evaluation {
 namespace {
 
-constexpr double kDegPerRad = 180.0 / M_PI;
-
 // The estimate's error in the convention of its covariance (true minus estimated), x / y / yaw.
 Eigen::Vector3d covariance_error(const TruthSample& truth, const EstimateSample& est) {
   const Eigen::Matrix3d r_est = est.orientation.normalized().toRotationMatrix();

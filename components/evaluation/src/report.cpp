@@ -299,4 +299,19 @@ std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig
   return j.str();
 }
 
+std::string frames_csv(const ClipReport& clip) {
+  std::ostringstream out;
+  out << "stamp_ns,time_s,distance_m,longitudinal_m,lateral_m,vertical_m,yaw_deg,sigma_longitudinal_m,"
+         "sigma_lateral_m,sigma_yaw_deg,status,nees,nees_dof,fails,flagged\n";
+  char line[512];
+  for (const FrameError& f : clip.evaluation.frames) {
+    std::snprintf(line, sizeof line, "%lld,%.3f,%.3f,%.4f,%.4f,%.4f,%.5f,%.4f,%.4f,%.5f,%s,%.4g,%d,%d,%d\n",
+                  static_cast<long long>(f.stamp), f.time_s, f.distance_m, f.longitudinal_m, f.lateral_m, f.vertical_m,
+                  f.yaw_rad * kDegPerRad, f.sigma_longitudinal_m, f.sigma_lateral_m, f.sigma_yaw_rad * kDegPerRad,
+                  status_name(f.status), f.nees, f.nees_dof, f.fails() ? 1 : 0, f.flagged() ? 1 : 0);
+    out << line;
+  }
+  return out.str();
+}
+
 }  // namespace milepost::evaluation

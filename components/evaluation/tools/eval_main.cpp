@@ -57,7 +57,7 @@ std::vector<ClipInput> summary_inputs(const std::string& dir, const std::string&
   return out;
 }
 
-std::string plot_path(const std::string& plot, const std::string& name, bool several) {
+std::string per_clip_path(const std::string& plot, const std::string& name, bool several) {
   if (!several) return plot;
   const fs::path p(plot);
   return (p.parent_path() / (p.stem().string() + "_" + name + p.extension().string())).string();
@@ -84,6 +84,7 @@ int run(int argc, char** argv) {
               "test.mcap")
       .option("json", "FILE|-", "write every metric as JSON to FILE, or to stdout with '-' (the table then goes to stderr)")
       .option("plot", "FILE.png", "error plot; with several clips FILE_<name>.png per clip")
+      .option("csv", "FILE.csv", "one line per frame (errors, reported stds, status, NEES, fails, flagged); with several clips FILE_<name>.csv per clip")
       .option("config", "FILE", "YAML with thresholds and evaluation settings (keys: --print-config)")
       .option("set", "KEY=VALUE", "override a configuration key, e.g. thresholds.lateral_m=0.3", std::nullopt, true)
       .flag("from-first-ok", "score from the first estimate with status OK on (a pipeline's start-up before its first "
@@ -152,8 +153,14 @@ int run(int argc, char** argv) {
       }
       if (!several) table << clip_table(r, config);
       if (auto plot = args.get_optional("plot")) {
-        const std::string path = plot_path(*plot, r.name, several);
+        const std::string path = per_clip_path(*plot, r.name, several);
         write_error_plot(r, config, path);
+        table << "wrote " << path << "\n";
+      }
+      if (auto csv = args.get_optional("csv")) {
+        const std::string path = per_clip_path(*csv, r.name, several);
+        std::ofstream f(path);
+        if (!f || !(f << frames_csv(r))) throw InputError("cannot write " + path);
         table << "wrote " << path << "\n";
       }
       reports.push_back(std::move(r));

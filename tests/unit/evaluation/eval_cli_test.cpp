@@ -12,6 +12,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "milepost/common/topics.hpp"
 #include "milepost/mcap/writer.hpp"
@@ -221,6 +222,39 @@ TEST_F(EvalCliTest, AFrameOverTheLateralThresholdFailsTheClipWithExitOne) {
   EXPECT_NE(lat.find("FAIL"), std::string::npos) << lat;
   EXPECT_NE(table_row(r.err, "longitudinal max |error| (m)").find("pass"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "fail.png"));
+}
+
+TEST_F(EvalCliTest, FrameCsvHasOneLinePerFrameWithItsErrorSigmaStatusAndFlag) {
+  RunSpec spec;
+  spec.bad_lateral = 0.35;  // 4-5 s, status OK, reported lateral std 0.1 m: a 3-sigma of 0.3 m misses it
+  write_run(dir_ / "both.mcap", spec);
+  const ToolRun r = run("--truth " + q("both.mcap") + " --estimate " + q("both.mcap") + " --csv " + q("f.csv"));
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  std::istringstream in(slurp(dir_ / "f.csv"));
+  std::string header;
+  ASSERT_TRUE(std::getline(in, header));
+  EXPECT_EQ(header.rfind("stamp_ns,time_s,distance_m,longitudinal_m,lateral_m,", 0), 0u) << header;
+  int rows = 0, failed = 0, failed_flagged = 0, degraded = 0;
+  for (std::string line; std::getline(in, line); ++rows) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), 15u) << line;
+    const double lateral = std::stod(cells[4]);
+    const bool fails = cells[13] == "1", flagged = cells[14] == "1";
+    EXPECT_NEAR(std::stod(cells[8]), 0.1, 1e-4) << line;  // sigma_lateral_m
+    EXPECT_EQ(fails, std::fabs(lateral) > 0.2) << line;
+    if (fails) ++failed;
+    if (fails && flagged) ++failed_flagged;
+    if (cells[10] == "DEGRADED") {
+      ++degraded;
+      EXPECT_TRUE(flagged) << line;
+    }
+  }
+  EXPECT_EQ(rows, 1001);
+  EXPECT_EQ(failed, 100);
+  EXPECT_EQ(failed_flagged, 0);
+  EXPECT_EQ(degraded, 101);
 }
 
 TEST_F(EvalCliTest, ThresholdOverrideChangesTheVerdict) {

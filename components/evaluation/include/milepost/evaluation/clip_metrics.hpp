@@ -4,6 +4,7 @@
 // difference; a frame fails when |lateral| > 0.20 m, |longitudinal| > 0.50 m or |yaw| > 0.30 deg;
 // a clip fails when any of its frames fails. Beside the pass/fail: RMSE and max |error| per axis,
 // the NEES of the reported covariance, availability and status counts.
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -15,6 +16,8 @@
 #include "milepost/evaluation/truth.hpp"
 
 namespace milepost::evaluation {
+
+inline constexpr double kDegPerRad = 180.0 / M_PI;
 
 // Bad or unusable input (missing topic, wrong type, no overlap with the truth): the tool's exit 2.
 class InputError : public std::runtime_error {

@@ -28,5 +28,9 @@ std::string clip_category(const std::string& name);
 std::string summary_table(const std::vector<ClipReport>& clips, const EvaluationConfig& config);
 // {"thresholds": ..., "clips": [...], "totals": {..., "categories": {...}}}; non-finite numbers as null.
 std::string to_json(const std::vector<ClipReport>& clips, const EvaluationConfig& config);
+// One line per evaluated frame with a header: time and distance, the errors along the truth's axes,
+// the reported standard deviations (0 where none is reported), status, NEES with its dof, and
+// whether the frame fails and whether it was flagged (FrameError::flagged). Angles in degrees.
+std::string frames_csv(const ClipReport& clip);
 
 }  // namespace milepost::evaluation
