@@ -89,12 +89,52 @@ LocalMap::LocalMap(const std::vector<std::shared_ptr<const mapping::Tile>>& tile
       if (pause) pause();
     }
   };
-  fill(voxel_ids_, static_cast<size_t>(nx_) * ny_ * nz_, int32_t{-1});
+  fill(voxel_ids_, static_cast<size_t>(nx_) * ny_ * nz_, kUnseenVoxel);
   fill(cells_, static_cast<size_t>(cells_x_) * cells_y_, empty_);
 
   for (const auto& t : tiles) {
     if (t) add_tile(*t, first, pause);
   }
+  mark_seen_empty_voxels(pause);
+}
+
+void LocalMap::mark_seen_empty_voxels(const std::function<void()>& pause) {
+  const size_t layer = static_cast<size_t>(nx_) * ny_;
+  // Per column, the lowest layer that holds a voxel (nz_: none).
+  std::vector<int> lowest(layer, nz_);
+  for (int iz = nz_ - 1; iz >= 0; --iz) {
+    const int32_t* ids = voxel_ids_.data() + static_cast<size_t>(iz) * layer;
+    for (size_t c = 0; c < layer; ++c) {
+      if (ids[c] >= 0) lowest[c] = iz;
+    }
+  }
+  if (pause) pause();
+  for (int iy = 0; iy < ny_; ++iy) {
+    for (int ix = 0; ix < nx_; ++ix) {
+      const size_t c = static_cast<size_t>(iy) * nx_ + ix;
+      // A column with a voxel saw the space above it; an empty one beside mapped ground is a gap
+      // between the mapping drive's rings at the ground's height (its neighbours' lowest layer,
+      // one up or down), and seen above that (the air beside a pole or over the road).
+      int ground = lowest[c];
+      const bool empty_column = ground == nz_;
+      if (empty_column) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int jx = ix + dx, jy = iy + dy;
+            if (jx < 0 || jy < 0 || jx >= nx_ || jy >= ny_) continue;
+            ground = std::min(ground, lowest[static_cast<size_t>(jy) * nx_ + jx]);
+          }
+        }
+        if (ground == nz_) continue;  // nothing mapped around it: unseen
+      }
+      const int from = empty_column ? ground + 2 : ground + 1;
+      for (int iz = from; iz < nz_; ++iz) {
+        int32_t& id = voxel_ids_[static_cast<size_t>(iz) * layer + c];
+        if (id < 0) id = kSeenEmptyVoxel;
+      }
+    }
+  }
+  if (pause) pause();
 }
 
 void LocalMap::add_tile(const mapping::Tile& tile, const mapping::TileIndex& first, const std::function<void()>& pause) {

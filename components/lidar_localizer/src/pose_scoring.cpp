@@ -96,9 +96,14 @@ Eigen::Matrix3d hypothesis_rotation(const PoseGrid& grid, const Attitude& att, i
   return attitude_rotation(grid.heading() + grid.yaw_offset(k), att);
 }
 
-float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound) {
+float ndt_empty_cost(const ScoringConfig& config) {
+  const double e = config.ndt_empty_cost > 0.0 ? std::min(config.ndt_empty_cost, config.ndt_bound) : config.ndt_bound;
+  return static_cast<float>(e);
+}
+
+float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound, float empty) {
   const int32_t id = map.voxel_at(x, y, z);
-  if (id < 0) return bound;
+  if (id < 0) return id == LocalMap::kSeenEmptyVoxel ? bound : empty;
   const VoxelGaussian& g = map.voxel(id);
   const float dx = x - g.mx, dy = y - g.my, dz = z - g.mz;
   const float q = g.pxx * dx * dx + g.pyy * dy * dy + g.pzz * dz * dz +
@@ -134,6 +139,7 @@ void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& 
   const IntensityLattice lattice(grid, map.cell_size());
   const Eigen::Vector3d t = centre_translation(grid, att);
   const float ndt_bound = static_cast<float>(config.ndt_bound);
+  const float ndt_empty = ndt_empty_cost(config);
   const float int_bound = static_cast<float>(config.intensity_bound);
   for (int k = 0; k < grid.n_yaw(); ++k) {
     const Eigen::Matrix3d R = hypothesis_rotation(grid, att, k);
@@ -145,7 +151,7 @@ void score_reference(const LocalMap& map, const PoseGrid& grid, const Attitude& 
         for (size_t i = 0; i < ndt_points.size(); ++i) {
           const Eigen::Vector3d q = place(R, t, ndt_points, i);
           ndt += ndt_point_cost(map, static_cast<float>(q.x()) + off_x[h], static_cast<float>(q.y()) + off_y[h],
-                                static_cast<float>(q.z()) + off_z[h], ndt_bound);
+                                static_cast<float>(q.z()) + off_z[h], ndt_bound, ndt_empty);
         }
         for (size_t i = 0; i < intensity_points.size(); ++i) {
           int m = 0, n = 0;
@@ -382,6 +388,7 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
                               oz_min,
                               oz_max,
                               static_cast<float>(config.ndt_bound),
+                              ndt_empty_cost(config),
                               out->ndt.data() + grid.index(k, 0, 0)};
       if (avx) {
         ndt_yaws.push_back(ni);

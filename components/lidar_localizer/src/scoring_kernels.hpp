@@ -22,6 +22,7 @@ struct NdtYawInput {
   size_t padded;             // multiple of 16
   float off_x_min, off_x_max, off_y_min, off_y_max, off_z_min, off_z_max;
   float bound;
+  float empty;  // cost of a point in an unseen voxel (ndt_empty_cost)
   double* out;  // hypotheses costs of this yaw, accumulated into
 };
 
@@ -46,7 +47,7 @@ struct VoxelBlock {
   int ix0, iy0;
   int layers;  // 1 or 2
   // per block slot: mean and inverse covariance (off-diagonals doubled); an empty voxel has zero
-  // coefficients and g = bound. q = (pxx dx + pxy2 dy + pxz2 dz) dx + (pyy dy + pyz2 dz) dy +
+  // coefficients and g = its cost (ndt_point_cost). q = (pxx dx + pxy2 dy + pxz2 dz) dx + (pyy dy + pyz2 dz) dy +
   // pzz dz^2 + g, with d = (x, y, z) - mean and z = bz + off_z, rounded as the reference rounds it.
   float mx[32], my[32], mz[32], pxx[32], pxy2[32], pyy[32], pxz2[32], pyz2[32], pzz[32], g[32];
 };

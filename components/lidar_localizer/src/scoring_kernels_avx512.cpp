@@ -101,7 +101,7 @@ void ndt_yaws_avx512(const NdtYawInput* yaws, size_t count) {
       const BlockKey key = block_key(in, bx, by, bz);
       if (key.layers == 0) {
         for (size_t h = 0; h < in.hypotheses; ++h) {
-          a[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz + in.off_z[h], in.bound);
+          a[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz + in.off_z[h], in.bound, in.empty);
         }
       } else {
         if (!(key == held)) {

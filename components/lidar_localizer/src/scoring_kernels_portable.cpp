@@ -29,7 +29,7 @@ void fill_block(const NdtYawInput& in, const BlockKey& key, VoxelBlock* block) {
     if (id < 0) {
       block->mx[s] = block->my[s] = block->mz[s] = 0.0f;
       block->pxx[s] = block->pxy2[s] = block->pyy[s] = block->pxz2[s] = block->pyz2[s] = block->pzz[s] = 0.0f;
-      block->g[s] = in.bound;
+      block->g[s] = id == LocalMap::kSeenEmptyVoxel ? in.bound : in.empty;
       continue;
     }
     const VoxelGaussian& v = map.voxel(id);
@@ -72,7 +72,7 @@ void ndt_yaw_portable(const NdtYawInput& in) {
       }
     } else {
       for (size_t h = 0; h < in.hypotheses; ++h) {
-        acc[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz + in.off_z[h], in.bound);
+        acc[h] += ndt_point_cost(map, bx + in.off_x[h], by + in.off_y[h], bz + in.off_z[h], in.bound, in.empty);
       }
     }
     if ((i + 1) % kFoldEvery == 0 || i + 1 == in.points) {

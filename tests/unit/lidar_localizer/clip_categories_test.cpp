@@ -126,7 +126,9 @@ TEST(ClipCategories, InSandwichOcclusionTheFusionKeepsTheLateralError) {
   const Clip clip("occlusion_1");
   const DriveSummary fused = clip.localize(Mode::Fused).summary, ndt = clip.localize(Mode::NdtOnly).summary;
   EXPECT_LE(fused.lateral_rmse, 0.03);
-  EXPECT_LT(2.0 * fused.lateral_max, ndt.lateral_max);
+  // NDT alone keeps the lateral here (the road beside the trucks, 1.3 cm at most); the fusion does
+  // not lose it, and its yaw is better.
+  EXPECT_LE(fused.lateral_max, ndt.lateral_max);
   EXPECT_LT(fused.yaw_rmse_deg, ndt.yaw_rmse_deg);
   EXPECT_EQ(fused.failed_share, 0.0);
 }

@@ -245,9 +245,9 @@ TEST(PoseScoring, TheTrueHypothesisScoresBestOnBothLikelihoods) {
   EXPECT_EQ(best_ndt % 21, 10u);
 }
 
-// An NDT point outside the map costs the bound; an intensity point there is in a cell the map
-// never saw, at local_map.intensity_empty_cost.
-TEST(PoseScoring, PointsOutsideTheMapCostTheBoundOrAnUnseenCellsCost) {
+// An NDT point outside the map is in an empty voxel, at scoring.ndt_empty_cost (0: the bound); an
+// intensity point there is in a cell the map never saw, at local_map.intensity_empty_cost.
+TEST(PoseScoring, PointsOutsideTheMapCostTheEmptyVoxelsOrUnseenCellsCost) {
   const auto& f = fixture();
   LocalMap map = local_map_at(f.tiles, kUtm.x(), kUtm.y(), kUtm.z());
   BodyPoints far;
@@ -261,8 +261,47 @@ TEST(PoseScoring, PointsOutsideTheMapCostTheBoundOrAnUnseenCellsCost) {
   BodyPoints far_intensity;
   far_intensity.push_back(5000.0f, 0.0f, 0.0f, 10.0f);  // beyond the window
   PoseScorer().score(map, grid, Attitude{local.z(), 0, 0}, far, far_intensity, config, &costs);
-  for (double c : costs.ndt) EXPECT_DOUBLE_EQ(c, config.ndt_bound);
+  ASSERT_LT(config.ndt_empty_cost, config.ndt_bound);
+  for (double c : costs.ndt) EXPECT_DOUBLE_EQ(c, config.ndt_empty_cost);
   for (double c : costs.intensity) EXPECT_NEAR(c, LocalMapConfig{}.intensity_empty_cost, 1e-3);
+  config.ndt_empty_cost = 0.0;
+  PoseScorer().score(map, grid, Attitude{local.z(), 0, 0}, far, far_intensity, config, &costs);
+  for (double c : costs.ndt) EXPECT_DOUBLE_EQ(c, config.ndt_bound);
+  CostVolume reference;
+  score_reference(map, grid, Attitude{local.z(), 0, 0}, far, far_intensity, config, &reference);
+  EXPECT_EQ(reference.ndt, costs.ndt);
+}
+
+// An empty voxel above a mapped one (the air over the road) is a place the mapping drive saw empty:
+// a point there costs the bound. A column with nothing mapped in it (beyond the scene's end, or
+// between the far rings of a one-drive map) is unseen: a point there costs scoring.ndt_empty_cost.
+// The fast kernels tell the two apart as the reference does.
+TEST(PoseScoring, AnEmptyVoxelAboveTheRoadIsAMismatchAndAnUnseenColumnCostsTheEmptyCost) {
+  const auto& f = fixture();
+  LocalMap map = local_map_at(f.tiles, kUtm.x(), kUtm.y(), kUtm.z());
+  const Eigen::Vector3d local = kUtm - map.origin();
+  const float x = static_cast<float>(local.x()), y = static_cast<float>(local.y()), z = static_cast<float>(local.z());
+  ASSERT_GE(map.voxel_at(x, y, z + 0.05f), 0) << "the road under the vehicle";
+  EXPECT_EQ(map.voxel_at(x, y, z + 3.0f), LocalMap::kSeenEmptyVoxel);
+  EXPECT_EQ(map.voxel_at(x + 90.0f, y, z), LocalMap::kUnseenVoxel) << "the scene ends 80 m ahead";
+  EXPECT_EQ(map.voxel_at(x + 90.0f, y, z + 3.0f), LocalMap::kUnseenVoxel);
+  EXPECT_EQ(map.voxel_at(x, y, z - 3.0f), LocalMap::kUnseenVoxel) << "under the road";
+  ScoringConfig config;
+  EXPECT_FLOAT_EQ(ndt_point_cost(map, x, y, z + 3.0f, 16.0f, 3.0f), 16.0f);
+  EXPECT_FLOAT_EQ(ndt_point_cost(map, x + 90.0f, y, z, 16.0f, 3.0f), 3.0f);
+
+  // Points in the body frame at zero attitude: one in the air over the road, one past the scene.
+  BodyPoints points;
+  points.push_back(0.0f, 0.0f, 3.0f, 10.0f);
+  points.push_back(90.0f, 0.0f, 0.0f, 10.0f);
+  PoseGridConfig gc;
+  gc.longitudinal_steps = gc.lateral_steps = gc.yaw_steps = 2;
+  PoseGrid grid(gc, local.head<2>(), 0.0);
+  CostVolume fast, reference;
+  PoseScorer().score(map, grid, Attitude{local.z(), 0, 0}, points, points, config, &fast);
+  score_reference(map, grid, Attitude{local.z(), 0, 0}, points, points, config, &reference);
+  EXPECT_EQ(fast.ndt, reference.ndt);
+  for (double c : fast.ndt) EXPECT_DOUBLE_EQ(c, config.ndt_bound + config.ndt_empty_cost);
 }
 
 // An intensity point in a cell the map never saw costs local_map.intensity_empty_cost whatever

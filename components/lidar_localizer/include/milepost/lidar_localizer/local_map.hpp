@@ -79,7 +79,14 @@ class LocalMap {
   size_t voxel_count() const { return voxels_.size(); }
   size_t cell_count() const { return occupied_cells_; }
 
-  // NDT layer, local coordinates. voxel_at returns -1 outside the window or in an empty voxel.
+  // NDT layer, local coordinates. voxel_at returns a voxel's id, or for an empty voxel
+  // kSeenEmptyVoxel when a voxel of its column lies below it (the mapping drive saw the ground there
+  // and the space above it: the air beside a pole or over the road), or when its column is empty
+  // and it lies more than one layer above the lowest voxel of the neighbouring columns; else
+  // kUnseenVoxel (also outside the window): a gap at the ground's height between the mapping
+  // drive's rings, or a place nothing was mapped near.
+  static constexpr int32_t kUnseenVoxel = -1;
+  static constexpr int32_t kSeenEmptyVoxel = -2;
   float voxel_size() const { return voxel_size_; }
   float inv_voxel_size() const { return inv_voxel_size_; }
   int nx() const { return nx_; }
@@ -87,7 +94,7 @@ class LocalMap {
   int nz() const { return nz_; }
   float z_min() const { return z_min_; }  // local z of the bottom of layer 0
   int32_t voxel_id(int ix, int iy, int iz) const {
-    if (ix < 0 || iy < 0 || iz < 0 || ix >= nx_ || iy >= ny_ || iz >= nz_) return -1;
+    if (ix < 0 || iy < 0 || iz < 0 || ix >= nx_ || iy >= ny_ || iz >= nz_) return kUnseenVoxel;
     return voxel_ids_[(static_cast<size_t>(iz) * ny_ + iy) * nx_ + ix];
   }
   int layer_of(float z) const;  // may be outside [0, nz)
@@ -105,6 +112,7 @@ class LocalMap {
 
  private:
   void add_tile(const mapping::Tile& tile, const mapping::TileIndex& first, const std::function<void()>& pause);
+  void mark_seen_empty_voxels(const std::function<void()>& pause);
 
   LocalMapConfig config_;
   mapping::TileIndex center_;

@@ -44,7 +44,16 @@ struct BodyPoints {
 };
 
 struct ScoringConfig {
-  double ndt_bound = 16.0;        // cost of a point in an empty voxel, and the most one point costs
+  double ndt_bound = 16.0;        // the most one point costs
+  // What an NDT point in an unseen voxel costs (LocalMap::kUnseenVoxel: empty, nothing below it in
+  // its column; 0: the bound, as a mismatch). A map from one drive holds the far road and verges
+  // only along its scans' ring circles (every 3 m at highway speed): were such a voxel a mismatch,
+  // the hypothesis whose rings fall on the mapping drive's (where it took a scan, not where the
+  // vehicle is) would win, and the estimate would slide along the road with the two drives' phase.
+  // 3 is what a point costs on average where the map is right (the mean squared Mahalanobis
+  // distance in three dimensions). An empty voxel above a mapped one (the air beside a pole or a
+  // rail) is a mismatch: it costs the bound.
+  double ndt_empty_cost = 3.0;
   double intensity_bound = 9.0;   // likewise for a cell
   int threads = 2;                // PoseScorer's worker threads (the caller's thread is one of them)
   // Translate the hypotheses along the plane of the attitude (hypothesis_slopes) instead of
@@ -54,7 +63,9 @@ struct ScoringConfig {
   template <typename S>
   static void describe(S& s) {
     using C = ScoringConfig;
-    s.field("ndt_bound", &C::ndt_bound, "cost of an NDT point in an empty voxel (and the most any costs)").range(0.1, 1000.0);
+    s.field("ndt_bound", &C::ndt_bound, "the most an NDT point costs").range(0.1, 1000.0);
+    s.field("ndt_empty_cost", &C::ndt_empty_cost,
+            "cost of an NDT point in an empty voxel with nothing mapped below it (0: ndt_bound)").range(0.0, 1000.0);
     s.field("intensity_bound", &C::intensity_bound, "likewise for an intensity point").range(0.1, 1000.0);
     s.field("threads", &C::threads, "threads of the pose sampling").range(1, 64);
     s.field("follow_attitude_plane", &C::follow_attitude_plane,
@@ -87,8 +98,11 @@ Eigen::Vector2d hypothesis_slopes(const PoseGrid& grid, const Attitude& att, con
 // The rotation of yaw hypothesis k: Rz(heading + yaw_offset(k)) Ry(pitch) Rx(roll).
 Eigen::Matrix3d hypothesis_rotation(const PoseGrid& grid, const Attitude& att, int k);
 
-// One NDT point's cost at a local position, and one intensity point's cost in a cell.
-float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound);
+// One NDT point's cost at a local position (`bound` in a seen empty voxel, `empty` in an unseen one
+// or outside the window), and one intensity point's cost in a cell.
+float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound, float empty);
+// The cost of an NDT point in an unseen voxel under `config` (ndt_empty_cost, or the bound for 0).
+float ndt_empty_cost(const ScoringConfig& config);
 inline float intensity_point_cost(const IntensityStat& cell, float intensity, float bound) {
   const float d = intensity - cell.mean;
   const float c = d * d * cell.weight;
