@@ -128,6 +128,42 @@ TEST_F(MapImportCliTest, OriginGivesTheSameMapAsPreShiftedPoints) {
   EXPECT_EQ(read_manifest((dir_ / "a").string()).info.utm_zone, 32);
 }
 
+// --road-planes stores the road's voxels as its plane over each voxel (mean at the voxel's centre);
+// the wall's keep their points' statistics. Without it every voxel is its points' statistics.
+TEST_F(MapImportCliTest, RoadPlanesStoreTheRoadAsItsPlaneAndKeepTheWall) {
+  std::vector<CloudPoint> pts = road_cloud();
+  for (auto& p : pts) {
+    if (p.y < 10.0) p.x = std::floor(p.x / 0.8) * 0.8 + 0.1 + 0.05 * (p.x - std::floor(p.x / 0.8) * 0.8);  // road: arcs near each voxel's start
+  }
+  const std::string samples = import("samples", pts), planes = import("planes", pts, std::string("--origin ") + kOrigin + " --road-planes");
+  const std::vector<Tile> a = tiles_of(samples), b = tiles_of(planes);
+  ASSERT_EQ(a.size(), b.size());
+  size_t road = 0, wall = 0;
+  for (size_t t = 0; t < a.size(); ++t) {
+    ASSERT_EQ(a[t].voxels.size(), b[t].voxels.size());
+    const double s = a[t].info.ndt.voxel_size;
+    for (size_t v = 0; v < a[t].voxels.size(); ++v) {
+      const NdtVoxel& va = a[t].voxels[v];
+      const NdtVoxel& vb = b[t].voxels[v];
+      const double centre_x = (va.index.x + 0.5) * s;
+      if (va.index.z >= 1 || std::abs(va.mean.z()) > 0.3) {  // the wall, 0.125 .. 1.875 m high
+        if (va.covariance(1, 1) < 1e-3) {
+          EXPECT_LT((va.mean - vb.mean).norm(), 1e-9);
+          ++wall;
+        }
+        continue;
+      }
+      if (va.covariance(2, 2) > 1e-3) continue;  // the road's foot at the wall
+      EXPECT_LT(va.mean.x() - va.index.x * s, 0.2) << "the samples' mean lies where the points are";
+      EXPECT_NEAR(vb.mean.x(), centre_x, 1e-6) << "the plane's at the voxel's centre";
+      EXPECT_NEAR(vb.covariance(0, 0), s * s / 12.0, 1e-3);
+      ++road;
+    }
+  }
+  EXPECT_GT(road, 100u);
+  EXPECT_GT(wall, 10u);
+}
+
 TEST_F(MapImportCliTest, FileWithoutIntensityGivesAnNdtOnlyMap) {
   const std::vector<FieldSpec> xyz = {{"x", 'F', 4, 1}, {"y", 'F', 4, 1}, {"z", 'F', 4, 1}};
   test::write_ply((dir_ / "road.ply").string(), "binary_little_endian", xyz, road_cloud());

@@ -3,6 +3,8 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -88,6 +90,73 @@ TEST(ClampCovariance, WellConditionedCovarianceIsUnchanged) {
 TEST(VoxelIndexOf, FloorsTowardsNegativeInfinity) {
   const VoxelIndex v = voxel_index_of({0.79, -0.01, 1.6}, 0.8);
   EXPECT_EQ(v, (VoxelIndex{0, -1, 2}));
+}
+
+// The road as the surface, not as its samples (NdtVoxelConfig::horizontal_surfaces): one ring's
+// arc across a road voxel, wherever in the voxel it lies, gives the same stored voxel, whose mean
+// is on the road's plane at the voxel's centre and whose spread covers the voxel in the plane.
+TEST(HorizontalSurfaces, AnArcAnywhereInARoadVoxelGivesTheSameVoxel) {
+  NdtVoxelConfig config;
+  ASSERT_FALSE(config.horizontal_surfaces) << "off by default";
+  config.horizontal_surfaces = true;
+  const VoxelIndex index{3, -2, 0};
+  const double s = config.voxel_size;
+  auto road_z = [](double x, double y) { return 0.1 + 0.01 * x + 0.02 * y; };  // grade and crossfall
+  auto arc_at = [&](double x_in_voxel) {
+    NdtVoxelAccumulator acc;
+    for (int k = 0; k < 40; ++k) {
+      const double y = (index.y + (k + 0.5) / 40.0) * s;
+      const double x = (index.x + x_in_voxel) * s + 0.002 * std::sin(k);  // a slightly wavy arc
+      acc.add({x, y, road_z(x, y)});
+    }
+    return make_ndt_voxel(index, acc, config);
+  };
+  const NdtVoxel near = arc_at(0.15), far = arc_at(0.8);
+  const Eigen::Vector3d centre((index.x + 0.5) * s, (index.y + 0.5) * s, road_z((index.x + 0.5) * s, (index.y + 0.5) * s));
+  for (const NdtVoxel* v : {&near, &far}) {
+    EXPECT_NEAR(v->mean.x(), centre.x(), 1e-9);
+    EXPECT_NEAR(v->mean.y(), centre.y(), 1e-9);
+    // One arc holds the crossfall along it, not the grade across it (1 % over at most 0.4 m).
+    EXPECT_NEAR(v->mean.z(), centre.z(), 0.005);
+    EXPECT_NEAR(v->covariance(0, 0), s * s / 12.0, 1e-4);  // across the arc: the whole voxel
+    EXPECT_NEAR(v->covariance(1, 1), s * s / 12.0, 1e-4);
+    const Eigen::Vector3d n = Eigen::Vector3d(0.0, -0.02, 1.0).normalized();
+    EXPECT_LT(n.dot(v->covariance * n), 1e-3);  // thin along the normal
+  }
+  EXPECT_LT((near.covariance - far.covariance).norm(), 1e-4);
+
+  config.horizontal_surfaces = false;
+  NdtVoxelAccumulator acc;
+  for (int k = 0; k < 40; ++k) acc.add({(index.x + 0.15) * s, (index.y + (k + 0.5) / 40.0) * s, 0.1});
+  EXPECT_NEAR(make_ndt_voxel(index, acc, config).mean.x(), (index.x + 0.15) * s, 1e-9) << "the samples' mean";
+}
+
+// Walls, poles and thick voxels (grass, the road with a rail's foot) keep their points' statistics.
+TEST(HorizontalSurfaces, WallsPolesAndThickVoxelsKeepTheirStatistics) {
+  NdtVoxelConfig config;
+  config.horizontal_surfaces = true;
+  NdtVoxelConfig plain = config;
+  plain.horizontal_surfaces = false;
+  auto same = [&](const std::vector<Eigen::Vector3d>& points) {
+    NdtVoxelAccumulator acc;
+    for (const auto& p : points) acc.add(p);
+    const NdtVoxel a = make_ndt_voxel({0, 0, 0}, acc, config), b = make_ndt_voxel({0, 0, 0}, acc, plain);
+    return (a.mean - b.mean).norm() < 1e-12 && (a.covariance - b.covariance).norm() < 1e-12;
+  };
+  std::vector<Eigen::Vector3d> wall, pole, grass;
+  for (const auto& p : random_cloud(300, {0.0, 0.0, 0.0}, {0.8, 0.0, 0.8}, 3)) wall.push_back({p.x(), 0.4, p.z()});
+  for (const auto& p : random_cloud(100, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.8}, 4)) pole.push_back({0.4, 0.4, p.z()});
+  grass = random_cloud(300, {0.0, 0.0, 0.0}, {0.8, 0.8, 0.45}, 5);
+  EXPECT_TRUE(same(wall));
+  EXPECT_TRUE(same(pole));
+  EXPECT_TRUE(same(grass));
+  std::optional<Eigen::Vector3d> n;
+  double v = 0.0;
+  NdtVoxelAccumulator road;
+  for (const auto& p : random_cloud(300, {0.0, 0.0, 0.0}, {0.8, 0.8, 0.0}, 6)) road.add({p.x(), p.y(), 0.05 * p.x()});
+  horizontal_surface(road.covariance(), config.horizontal_normal_min_z, &n, &v);
+  ASSERT_TRUE(n.has_value());
+  EXPECT_NEAR(n->dot(Eigen::Vector3d(-0.05, 0.0, 1.0).normalized()), 1.0, 1e-9);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 
 namespace milepost::mapping {
 
@@ -19,6 +20,19 @@ struct NdtVoxelConfig {
   // floor covers voxels whose points (nearly) coincide, where the largest eigenvalue is ~0.
   double min_eigenvalue_ratio = 0.01;
   double min_eigenvalue = 1e-4;       // m^2 (1 cm standard deviation)
+  // A voxel of a near-horizontal surface (the road: its points thin along a normal within
+  // acos(0.9), 26 deg, of the vertical; or a horizontal line, one ring's arc) is stored as the surface, not
+  // as its samples: the mean on the points' plane at the voxel's centre, in the plane the variance
+  // of a spread over the whole voxel (edge^2 / 12), along the normal the points' own (clamped as
+  // above). A map from one drive samples the far road only along its scans' ring circles, every
+  // 3 m at highway speed; where in a voxel an arc lies would tell a scan where the mapping drive
+  // took its scans, and the estimate would follow the two drives' phase along the road. The road
+  // has no such structure; its height, crossfall and grade stay. Used when building a tile, not
+  // stored in it. Off by default: without the road's false longitudinal structure, stretches
+  // where nothing else says where the truck is along the road remain, and the ESKF does not yet
+  // hold its position through them (see README, Maps).
+  bool horizontal_surfaces = false;
+  double horizontal_normal_min_z = 0.9;
 };
 
 // Integer voxel index relative to the tile origin: voxel (i, j, k) covers
@@ -81,7 +95,13 @@ struct NdtVoxel {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // m^2, clamped, symmetric
 };
 
-// The stored voxel for an accumulator, with the clamped covariance.
+// Whether a voxel's points lie on a near-horizontal surface (NdtVoxelConfig::horizontal_surfaces):
+// its upward unit normal and the points' variance along it, or no normal.
+void horizontal_surface(const Eigen::Matrix3d& covariance, double normal_min_z, std::optional<Eigen::Vector3d>* normal,
+                        double* normal_variance);
+
+// The stored voxel for an accumulator, with the clamped covariance (a horizontal surface as the
+// surface: NdtVoxelConfig::horizontal_surfaces).
 NdtVoxel make_ndt_voxel(const VoxelIndex& index, const NdtVoxelAccumulator& acc,
                         const NdtVoxelConfig& config);
 
