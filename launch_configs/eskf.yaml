@@ -50,3 +50,8 @@ status:
   lost_position_std_m: 2.0
   degraded_yaw_std_deg: 0.5
   lost_yaw_std_deg: 3.0
+
+road:                           # the road as a measurement: no velocity along the body's vertical
+  zero_vertical_velocity: true
+  vertical_velocity_std_mps: 0.1  # per update
+  rate_hz: 10.0

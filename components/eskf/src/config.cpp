@@ -70,6 +70,13 @@ void StatusConfig::describe(config::Schema<StatusConfig>& s) {
   });
 }
 
+void RoadConstraintConfig::describe(config::Schema<RoadConstraintConfig>& s) {
+  using C = RoadConstraintConfig;
+  s.field("zero_vertical_velocity", &C::zero_vertical_velocity, "take the velocity along the body's z as zero (a measurement)");
+  s.field("vertical_velocity_std_mps", &C::vertical_velocity_std_mps, "its noise per update, m/s").range(0.001, 10.0);
+  s.field("rate_hz", &C::rate_hz, "its updates per second").range(0.1, 1000.0);
+}
+
 void EskfConfig::describe(config::Schema<EskfConfig>& s) {
   using C = EskfConfig;
   s.field("estimate_gyro_bias", &C::estimate_gyro_bias, "gyro bias in the error state");
@@ -79,6 +86,7 @@ void EskfConfig::describe(config::Schema<EskfConfig>& s) {
   s.section("lidar", &C::lidar, "LiDAR pose update");
   s.section("bootstrap", &C::bootstrap, "start from GNSS and the first LiDAR pose");
   s.section("status", &C::status, "OK / DEGRADED / LOST thresholds");
+  s.section("road", &C::road, "the road as a measurement: no velocity along the body's vertical");
 }
 
 }  // namespace milepost::eskf

@@ -108,4 +108,31 @@ PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Vector3d
   return out;
 }
 
+double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma) {
+  const Vector3d u = x.R.transpose() * x.v;  // the velocity in the body frame
+  Eigen::Matrix<double, 1, kErrorDim> H = Eigen::Matrix<double, 1, kErrorDim>::Zero();
+  H.segment<3>(kV) = x.R.transpose().row(2);
+  H.segment<3>(kTheta) = so3::skew(u).row(2);
+  const double y = -u.z();
+  const double noise = sigma * sigma;
+  const Eigen::Matrix<double, kErrorDim, 1> PHt = P * H.transpose();
+  const double S = H.dot(PHt) + noise;
+  if (!(S > 0.0) || !std::isfinite(S)) return y;
+  const Eigen::Matrix<double, kErrorDim, 1> K = PHt / S;
+  const Eigen::Matrix<double, kErrorDim, 1> dx = K * y;
+  const ErrorCovariance IKH = ErrorCovariance::Identity() - K * H;
+  ErrorCovariance next = IKH * P * IKH.transpose() + noise * K * K.transpose();
+  x.p += dx.segment<3>(kP);
+  x.v += dx.segment<3>(kV);
+  const Vector3d dtheta = dx.segment<3>(kTheta);
+  x.R = Eigen::Quaterniond(x.R * so3::exp(dtheta)).normalized().toRotationMatrix();
+  x.bg += dx.segment<3>(kBg);
+  x.ba += dx.segment<3>(kBa);
+  ErrorCovariance G = ErrorCovariance::Identity();
+  G.block<3, 3>(kTheta, kTheta) -= so3::skew(0.5 * dtheta);
+  next = G * next * G.transpose();
+  P = 0.5 * (next + next.transpose());
+  return y;
+}
+
 }  // namespace milepost::eskf

@@ -201,6 +201,15 @@ Eskf::Step Eskf::advance(const Step& from, TimeNs t, const Vector3d& gyro, const
     apply(m, s.x, s.P);
   }
   if (t > now) propagate(s.x, s.P, w, a, to_seconds(t - now), q);
+  // The road constraint at the multiples of its period that this step reaches (keyed by time, so a
+  // replay of the history applies it at the same steps).
+  const RoadConstraintConfig& road = config_.road;
+  if (road.zero_vertical_velocity) {
+    const TimeNs period = from_seconds(1.0 / road.rate_hz);
+    if (period > 0 && t / period != from.t / period) {
+      update_body_vertical_velocity(s.x, s.P, road.vertical_velocity_std_mps);
+    }
+  }
   return s;
 }
 

@@ -133,6 +133,40 @@ TEST(ErrorState, GateRejectsALargeInnovationAndLeavesTheStateAlone) {
   EXPECT_EQ(P, P_before);
 }
 
+// The road constraint: the velocity along the body's z, h = e_z^T R^T v. With variance on the
+// velocity (or the attitude) alone, the update moves that part of the state along h's gradient
+// (numeric, through R Exp(dtheta)), toward h = 0, by the scalar Kalman weight.
+TEST(ErrorState, ZeroVerticalVelocityMovesAlongTheGradientTowardZero) {
+  const Matrix3d R = so3::exp(Vector3d(0.02, -0.03, 1.1));
+  const Vector3d v(12.0, 20.0, 0.8);
+  auto h = [](const Matrix3d& r, const Vector3d& vel) { return (r.transpose() * vel).z(); };
+  const double sigma = 0.1;
+  for (int part : {kV, kTheta}) {
+    NominalState x;
+    x.R = R;
+    x.v = v;
+    ErrorCovariance P = ErrorCovariance::Zero();
+    const double var = part == kV ? 0.04 : 1e-4;
+    P.block<3, 3>(part, part) = Matrix3d::Identity() * var;
+    Vector3d g;
+    for (int i = 0; i < 3; ++i) {
+      Vector3d d = Vector3d::Zero();
+      d(i) = 1e-7;
+      g(i) = part == kV ? (h(R, v + d) - h(R, v - d)) / 2e-7 : (h(R * so3::exp(d), v) - h(R * so3::exp(-d), v)) / 2e-7;
+    }
+    const double h0 = h(R, v);
+    const double y = update_body_vertical_velocity(x, P, sigma);
+    EXPECT_DOUBLE_EQ(y, -h0);
+    const Vector3d moved = part == kV ? Vector3d(x.v - v) : so3::log(R.transpose() * x.R);
+    // dx = P H^T y / (H P H^T + sigma^2), H the gradient.
+    const Vector3d expected = var * g * (-h0) / (var * g.squaredNorm() + sigma * sigma);
+    EXPECT_LT((moved - expected).norm(), 1e-6 * expected.norm()) << "part " << part;
+    EXPECT_LT(std::abs(h(x.R, x.v)), std::abs(h0));
+    const double left = P.block<3, 3>(part, part).trace();
+    EXPECT_LT(left, 3.0 * var);  // it learned something
+  }
+}
+
 TEST(ChiSquare, QuantilesMatchTheTables) {
   EXPECT_NEAR(chi_square_quantile(0.95, 1), 3.841459, 1e-5);
   EXPECT_NEAR(chi_square_quantile(0.99, 6), 16.811894, 1e-5);

@@ -310,6 +310,31 @@ TEST(Eskf, CovarianceGrowsWithoutLidarAndStatusGoesDegradedThenLost) {
   EXPECT_NEAR(out.time_since_lidar(), to_seconds(f.time() - t0) - 4.903, 0.011);
 }
 
+// Started with its vertical velocity 0.5 m/s off and no LiDAR pose, the filter keeps its height
+// with the road constraint (the truck does not move along its own vertical); without it the
+// height drifts away at that speed.
+TEST(Eskf, TheRoadConstraintKeepsTheHeightOfAFilterStartedWithAVerticalVelocityError) {
+  const sim::DriveLog log = drive(8.0);
+  const sim::ImuSpec imu;
+  auto height_error_after = [&](bool road) {
+    EskfConfig cfg = config_for(imu);
+    cfg.road.zero_vertical_velocity = road;
+    Eskf f(cfg);
+    const Stream s = make_stream(log, imu, 6, 0.05, 0.1, /*pose_until=*/0.0);
+    start_at_truth(f, log, s.imu.front());
+    NominalState x = f.state();
+    x.v.z() += 0.5;
+    ErrorCovariance P = f.covariance();
+    P(kV + 2, kV + 2) = 1.0;
+    f.start(s.imu.front().t, x, P, s.imu.front().angular_velocity, s.imu.front().specific_force);
+    for (const Event& e : s.events) feed(f, e);
+    return std::abs(f.state().p.z() - sim::interpolate(log.truth, f.time()).position.z());
+  };
+  const double with = height_error_after(true), without = height_error_after(false);
+  EXPECT_GT(without, 2.0);
+  EXPECT_LT(with, 0.2);
+}
+
 TEST(Eskf, CovarianceTooLargeIsLostEvenWithRecentUpdates) {
   const sim::DriveLog log = drive(3.0);
   const sim::ImuSpec imu;

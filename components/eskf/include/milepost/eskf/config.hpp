@@ -87,6 +87,19 @@ struct StatusConfig {
   static void describe(config::Schema<StatusConfig>& s);
 };
 
+// A road vehicle does not move along its own vertical axis: the velocity along the body's z is
+// zero up to suspension travel. Taken as a measurement at a fixed rate, it keeps the vertical
+// velocity from drifting where nothing else observes it (a GNSS start, whose altitudes are metres
+// apart, corrected by a few LiDAR heights). Its noise covers the truck's bounce and its pitch
+// against the road.
+struct RoadConstraintConfig {
+  bool zero_vertical_velocity = true;
+  double vertical_velocity_std_mps = 0.1;  // per update
+  double rate_hz = 10.0;                   // updates per second
+
+  static void describe(config::Schema<RoadConstraintConfig>& s);
+};
+
 struct EskfConfig {
   bool estimate_gyro_bias = true;
   bool estimate_accel_bias = true;
@@ -95,6 +108,7 @@ struct EskfConfig {
   LidarUpdateConfig lidar;
   BootstrapConfig bootstrap;
   StatusConfig status;
+  RoadConstraintConfig road;
 
   static void describe(config::Schema<EskfConfig>& s);
 };

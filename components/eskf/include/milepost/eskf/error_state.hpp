@@ -63,4 +63,9 @@ struct PoseUpdateResult {
 PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Eigen::Vector3d& p_m,
                              const Eigen::Matrix3d& R_m, const Matrix6d& cov, double gate_nis);
 
+// The velocity along the body's z axis measured as zero with standard deviation `sigma`:
+// y = 0 - e_z^T R^T v, H = [0, e_z^T R^T, e_z^T [R^T v]x, 0, 0] (R_true^T = (I - [dtheta]x) R^T).
+// Joseph form and the reset, as update_pose. Returns the innovation.
+double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma);
+
 }  // namespace milepost::eskf
