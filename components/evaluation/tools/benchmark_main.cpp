@@ -89,7 +89,7 @@ struct Options {
   int jobs = 1;
   fs::path work, out;
   bool keep_clips = false;
-  bool road_planes = false;  // maps built with milepost-map build --road-planes
+  bool voxel_samples = false;  // maps built with milepost-map build --voxel-samples
   OfflineInputs pipeline;  // recording, output and map_dir are per clip
   std::string run_key;
   std::string command;
@@ -141,7 +141,7 @@ ClipResult run_clip(const Options& o, const ClipSpec& c, Log& log) {
   r.mode = o.mode;
   r.run_key = o.run_key;
   const fs::path cache = cache_dir(o, c);
-  const fs::path clip_dir = cache / "clip", map_dir = cache / (o.road_planes ? "map_road_planes" : "map");
+  const fs::path clip_dir = cache / "clip", map_dir = cache / (o.voxel_samples ? "map" : "map_road_planes");
   const fs::path result_dir = o.out / "clips" / c.name();
   fs::create_directories(result_dir);
   fs::create_directories(o.out / "plots");
@@ -169,9 +169,9 @@ ClipResult run_clip(const Options& o, const ClipSpec& c, Log& log) {
     const auto t = Clock::now();
     const fs::path partial = cache / "map.partial";
     fs::remove_all(partial);
-    // As milepost-map build does with its defaults (and --road-planes when given).
+    // As milepost-map build does with its defaults (and --voxel-samples when given).
     mapping::MapBuilderConfig map_config;
-    map_config.ndt.horizontal_surfaces = o.road_planes;
+    map_config.ndt.horizontal_surfaces = !o.voxel_samples;
     mapping::MapBuilder builder{map_config};
     const mapping::DriveMapOptions options;
     mapping::add_drives(builder, {mapping.string()}, options, 2);
@@ -282,7 +282,7 @@ int run_benchmark(int argc, char** argv, int first) {
       .option("work", "DIR", "the cache of clip pairs and maps", "build/benchmark/cache")
       .option("out", "DIR", "where results, plots and the report go", "build/benchmark/report")
       .flag("keep-clips", "keep the clip pairs (about 350 MB per km) after their map and run are done")
-      .flag("road-planes", "build the maps as milepost-map build --road-planes does (cached beside the default maps)")
+      .flag("voxel-samples", "build the maps as milepost-map build --voxel-samples does (cached beside the default maps)")
       .option("localizer-config", "FILE", "milepost-lidar-localizer config", "launch_configs/demo/lidar_localizer.yaml")
       .option("eskf-config", "FILE", "milepost-eskf config", "launch_configs/eskf.yaml")
       .option("control-ekf-config", "FILE", "milepost-control-ekf config", "launch_configs/control_ekf.yaml")
@@ -324,7 +324,7 @@ int run_benchmark(int argc, char** argv, int first) {
   o.work = args.get("work");
   o.out = args.get("out");
   o.keep_clips = args.has("keep-clips");
-  o.road_planes = args.has("road-planes");
+  o.voxel_samples = args.has("voxel-samples");
   if (args.has("list")) {
     for (const ClipSpec& c : o.clips) std::cout << c.name() << "\n";
     return 0;
@@ -340,7 +340,7 @@ int run_benchmark(int argc, char** argv, int first) {
   }
   // The run key: every configuration value, the model file's text, the simulator, the clip's shape.
   std::string key = std::string("sim ") + MILEPOST_SIM_VERSION + " length " + text::fixed(o.length_m, 3) + " preset " + o.preset + "\n";
-  if (o.road_planes) key += "maps with road planes\n";
+  key += o.voxel_samples ? "maps of voxel samples\n" : "maps with road planes\n";
   lidar_localizer::LidarLocalizerNodeConfig localizer = o.pipeline.localizer;
   localizer.map_dir.clear();  // per clip
   for (const std::string& l : config::describe(localizer)) key += l + "\n";

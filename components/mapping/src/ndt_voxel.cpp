@@ -76,9 +76,10 @@ void horizontal_surface(const Eigen::Matrix3d& covariance, double normal_min_z, 
   const Eigen::Vector3d d = solver.eigenvectors().col(2);
   Eigen::Vector3d n = solver.eigenvectors().col(0);
   double v = l(0);
-  // A line (one arc): the plane that holds it and the horizontal across it; its normal is the
+  // A line (one arc, thin across: a spread below a tenth of its length's; a rail's beam, tens of
+  // cm tall, is not one): the plane that holds it and the horizontal across it; its normal is the
   // vertical's part orthogonal to the line.
-  constexpr double kLineRatio = 0.05;
+  constexpr double kLineRatio = 0.01;
   constexpr double kPlaneRatio = 0.05;
   if (l(1) < kLineRatio * l(2)) {
     if (std::abs(d.z()) >= 0.5) return;  // a pole or a post: not a surface

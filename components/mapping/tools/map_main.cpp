@@ -88,8 +88,8 @@ int cmd_build(const std::vector<std::string>& argv) {
               "keep a voxel seen by at least N of the drives covering it (1: keep everything; needs two or "
               "more drives to have an effect; each drive is then read twice)",
               "2")
-      .flag("road-planes", "store a road voxel (thin and near-horizontal, or one ring's arc) as the road's plane "
-            "over the whole voxel, not as its points' mean and covariance (see README, Maps)")
+      .flag("voxel-samples", "store every NDT voxel as its points' mean and covariance (PCL's VoxelGridCovariance), "
+            "also a road voxel, which is otherwise the road's plane over the whole voxel (see README, Maps)")
       .epilog("example:\n  milepost-map build --drive clips/highway_1/mapping.mcap --out maps/highway_1");
   if (!args.parse(argv)) return 0;
   const std::vector<std::string> drives = args.get_all("drive");
@@ -98,7 +98,7 @@ int cmd_build(const std::vector<std::string>& argv) {
 
   MapBuilderConfig config;
   config.tile_size = args.get_double("tile-size");
-  config.ndt.horizontal_surfaces = args.has("road-planes");
+  config.ndt.horizontal_surfaces = !args.has("voxel-samples");
   DriveMapOptions options;
   options.max_range_m = args.get_double("max-range");
   options.max_height_m = args.get_double("max-height");
@@ -415,8 +415,8 @@ int cmd_import(const std::vector<std::string>& argv) {
       .option("utm-zone", "Z", "UTM zone of the coordinates, 1..60", "14")
       .option("tile-size", "M", "tile edge, m", "64")
       .option("build-time", "ISO", "build time written to the manifest (ISO-8601)", "unknown")
-      .flag("road-planes", "store a road voxel (thin and near-horizontal, or one ring's arc) as the road's plane "
-            "over the whole voxel, not as its points' mean and covariance (see README, Maps)")
+      .flag("voxel-samples", "store every NDT voxel as its points' mean and covariance (PCL's VoxelGridCovariance), "
+            "also a road voxel, which is otherwise the road's plane over the whole voxel (see README, Maps)")
       .epilog("example:\n"
               "  milepost-map import autoware_map/pointcloud_map.pcd --origin 333546.0,4136398.0,0 --utm-zone 54 \\\n"
               "      --out maps/autoware --build-time 2026-01-01T00:00:00Z");
@@ -428,7 +428,7 @@ int cmd_import(const std::vector<std::string>& argv) {
 
   PointCloudImportConfig config;
   config.map.tile_size = args.get_double("tile-size");
-  config.map.ndt.horizontal_surfaces = args.has("road-planes");
+  config.map.ndt.horizontal_surfaces = !args.has("voxel-samples");
   if (const auto origin = args.get_optional("origin")) {
     const std::vector<std::string> parts = cli::split(*origin, ',');
     if (parts.size() != 3) throw cli::UsageError("--origin: expected E,N,U (three numbers), got '" + *origin + "'");

@@ -178,22 +178,22 @@ TEST(BenchmarkJob, TheKubernetesManifestsCommandRunsItsShardsAndTheyMerge) {
                                 test_tools::quoted(src / "launch_configs/control_ekf.yaml"));
   EXPECT_NE(again.out.find("taken from the previous run"), std::string::npos) << again.out;
   EXPECT_EQ(again.out.find("running the pipeline"), std::string::npos) << again.out;
-  // With road planes: a map of its own beside the cached one, and a run of its own (another key).
+  // With voxel samples: a map of its own beside the cached one, and a run of its own (another key).
   const test_tools::ToolRun planes = test_tools::run_tool(
-      "milepost-benchmark", "run --shard 0/2 --scenarios urban_1 --seeds 1-2 --length-m 80 --road-planes --work " +
+      "milepost-benchmark", "run --shard 0/2 --scenarios urban_1 --seeds 1-2 --length-m 80 --voxel-samples --work " +
                                 test_tools::quoted(dir / "cache") + " --out " + test_tools::quoted(dir / "results" / "shard-0") +
                                 " --localizer-config " + test_tools::quoted(src / "launch_configs/demo/lidar_localizer.yaml") +
                                 " --eskf-config " + test_tools::quoted(src / "launch_configs/eskf.yaml") + " --control-ekf-config " +
                                 test_tools::quoted(src / "launch_configs/control_ekf.yaml"));
   EXPECT_LE(planes.code, 1) << planes.out;
   EXPECT_NE(planes.out.find("running the pipeline"), std::string::npos) << planes.out;
-  size_t default_maps = 0, plane_maps = 0;
+  size_t default_maps = 0, sample_maps = 0;
   for (const auto& e : fs::directory_iterator(dir / "cache" / "clips")) {
-    default_maps += fs::exists(e.path() / "map" / "map.yaml");
-    plane_maps += fs::exists(e.path() / "map_road_planes" / "map.yaml");
+    default_maps += fs::exists(e.path() / "map_road_planes" / "map.yaml");
+    sample_maps += fs::exists(e.path() / "map" / "map.yaml");
   }
   EXPECT_EQ(default_maps, 2u);
-  EXPECT_EQ(plane_maps, 1u);
+  EXPECT_EQ(sample_maps, 1u);
   fs::remove_all(dir);
 }
 

@@ -15,8 +15,8 @@ const Eigen::Vector3d kUtm(512345.0, 3460123.0, 150.0);
 struct Scene {
   std::vector<testing::ScenePoint> points = testing::scene_points(kUtm, -120.0, 120.0, 0.1, 11);
   std::map<mapping::TileIndex, std::shared_ptr<const mapping::Tile>> tiles;
-  Scene() {
-    for (auto& t : testing::build_tiles(points)) tiles[t.info.index] = std::make_shared<mapping::Tile>(std::move(t));
+  explicit Scene(bool road_planes = true) {
+    for (auto& t : testing::build_tiles(points, 64.0, road_planes)) tiles[t.info.index] = std::make_shared<mapping::Tile>(std::move(t));
   }
   TileSource source() const {
     return [this](const mapping::TileIndex& i) -> std::shared_ptr<const mapping::Tile> {
@@ -107,9 +107,12 @@ TEST(LidarLocalizer, AWideSearchRecoversFromAGnssGradePrior) {
 
 // A prior 0.7 m off laterally puts the truth beyond the grid's +-0.5 m: the posterior peaks on the
 // grid's edge. The grid grown beyond it reaches the truth; without that (and without the pass
-// re-centred on the peak) the estimate stays on the edge.
+// re-centred on the peak) the estimate stays on the edge. The scene's road ends 12 m from its
+// axis: a map of voxel samples keeps where in its voxels the road ends, the lateral structure that
+// reaches 0.95 m here; road planes (the default) spread those edge voxels over the whole voxel.
 TEST(LidarLocalizer, APeakOnTheGridsEdgeGrowsTheGrid) {
-  const Scene& s = scene();
+  static const Scene samples(false);
+  const Scene& s = samples;
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(12.0, 1.8, 0.02 * 1.8 + 0.001 * 12.0);
   const BodyPoints scan = testing::scan_at(s.points, truth, 0.0, 60.0, 200000, 5);
   Prior prior;

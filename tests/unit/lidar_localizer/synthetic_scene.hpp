@@ -56,9 +56,12 @@ inline std::vector<ScenePoint> scene_points(const Eigen::Vector3d& origin, doubl
   return out;
 }
 
-inline std::vector<mapping::Tile> build_tiles(const std::vector<ScenePoint>& points, double tile_size = 64.0) {
+// `road_planes`: road voxels as the road's plane (the default map); false: every voxel its samples.
+inline std::vector<mapping::Tile> build_tiles(const std::vector<ScenePoint>& points, double tile_size = 64.0,
+                                              bool road_planes = true) {
   mapping::MapBuilderConfig c;
   c.tile_size = tile_size;
+  c.ndt.horizontal_surfaces = road_planes;
   mapping::MapBuilder builder(c);
   for (const auto& p : points) builder.add_point(p.p.x(), p.p.y(), p.p.z(), p.intensity);
   return builder.build();

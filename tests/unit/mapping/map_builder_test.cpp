@@ -70,6 +70,7 @@ TEST(MapBuilder, SameLocalStatisticsAtUtmScaleAsAtTheOrigin) {
 TEST(MapBuilder, VoxelsAndCellsMatchBruteForceGrouping) {
   MapBuilderConfig config;
   config.ndt.min_points = 1;
+  config.ndt.horizontal_surfaces = false;  // the points' statistics
   MapBuilder builder(config);
   std::mt19937 rng(21);
   std::uniform_real_distribution<double> ux(620000.0 - 10.0, 620000.0 + 70.0);

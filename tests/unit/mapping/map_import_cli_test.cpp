@@ -128,14 +128,14 @@ TEST_F(MapImportCliTest, OriginGivesTheSameMapAsPreShiftedPoints) {
   EXPECT_EQ(read_manifest((dir_ / "a").string()).info.utm_zone, 32);
 }
 
-// --road-planes stores the road's voxels as its plane over each voxel (mean at the voxel's centre);
-// the wall's keep their points' statistics. Without it every voxel is its points' statistics.
-TEST_F(MapImportCliTest, RoadPlanesStoreTheRoadAsItsPlaneAndKeepTheWall) {
+// By default a road voxel is the road's plane over the voxel (mean at the voxel's centre), a wall's
+// keeps its points' statistics; with --voxel-samples every voxel is its points' statistics.
+TEST_F(MapImportCliTest, RoadVoxelsAreTheRoadsPlaneAndWallsKeepTheirPointsUnlessVoxelSamples) {
   std::vector<CloudPoint> pts = road_cloud();
   for (auto& p : pts) {
-    if (p.y < 10.0) p.x = std::floor(p.x / 0.8) * 0.8 + 0.1 + 0.05 * (p.x - std::floor(p.x / 0.8) * 0.8);  // road: arcs near each voxel's start
+    if (p.y < 10.0) p.x = std::floor(p.x / 0.8) * 0.8 + 0.1 + 0.02 * (p.x - std::floor(p.x / 0.8) * 0.8);  // road: thin arcs near each voxel's start
   }
-  const std::string samples = import("samples", pts), planes = import("planes", pts, std::string("--origin ") + kOrigin + " --road-planes");
+  const std::string planes = import("planes", pts), samples = import("samples", pts, std::string("--origin ") + kOrigin + " --voxel-samples");
   const std::vector<Tile> a = tiles_of(samples), b = tiles_of(planes);
   ASSERT_EQ(a.size(), b.size());
   size_t road = 0, wall = 0;

@@ -152,7 +152,7 @@ class NdtPclAgreementTest : public ::testing::Test {
 TEST_F(NdtPclAgreementTest, ImportedScanVoxelsMatchPclWithTheAbsoluteFloorApplied) {
   ASSERT_GT(scan_.size(), 60000u);
   const test_tools::ToolRun run =
-      test_tools::run_tool("milepost-map", "import " + test_tools::quoted(scan_path()) + " --out " + test_tools::quoted(dir_ / "map"));
+      test_tools::run_tool("milepost-map", "import " + test_tools::quoted(scan_path()) + " --voxel-samples --out " + test_tools::quoted(dir_ / "map"));
   ASSERT_EQ(run.code, 0) << run.out;
   std::cout << run.out;
   const MapManifest m = read_manifest((dir_ / "map").string());
@@ -174,6 +174,7 @@ TEST_F(NdtPclAgreementTest, ImportedScanVoxelsMatchPclWithTheAbsoluteFloorApplie
 
 TEST_F(NdtPclAgreementTest, WithoutTheAbsoluteFloorOurRuleIsPcls) {
   MapBuilderConfig config;
+  config.ndt.horizontal_surfaces = false;  // the points' statistics, as PCL keeps them
   config.ndt.min_eigenvalue = 0.0;
   config.ndt.min_points = 6;  // PCL's default count this time
   MapBuilder builder(config);

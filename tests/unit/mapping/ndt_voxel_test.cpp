@@ -56,6 +56,7 @@ TEST(NdtVoxelAccumulator, FewerThanTwoPointsHaveZeroCovariance) {
 
 TEST(ClampCovariance, PlanarVoxelBecomesInvertibleWithDocumentedMinimumEigenvalue) {
   NdtVoxelConfig config;
+  config.horizontal_surfaces = false;  // the clamped statistics of the points
   // A road patch: points on the plane z = 0.3 x + 0.1 (exactly planar, rank 2).
   NdtVoxelAccumulator acc;
   for (const auto& p : random_cloud(500, {0.0, 0.0, 0.0}, {0.8, 0.8, 0.0}, 7)) {
@@ -97,8 +98,7 @@ TEST(VoxelIndexOf, FloorsTowardsNegativeInfinity) {
 // is on the road's plane at the voxel's centre and whose spread covers the voxel in the plane.
 TEST(HorizontalSurfaces, AnArcAnywhereInARoadVoxelGivesTheSameVoxel) {
   NdtVoxelConfig config;
-  ASSERT_FALSE(config.horizontal_surfaces) << "off by default";
-  config.horizontal_surfaces = true;
+  ASSERT_TRUE(config.horizontal_surfaces) << "on by default";
   const VoxelIndex index{3, -2, 0};
   const double s = config.voxel_size;
   auto road_z = [](double x, double y) { return 0.1 + 0.01 * x + 0.02 * y; };  // grade and crossfall
@@ -134,7 +134,6 @@ TEST(HorizontalSurfaces, AnArcAnywhereInARoadVoxelGivesTheSameVoxel) {
 // Walls, poles and thick voxels (grass, the road with a rail's foot) keep their points' statistics.
 TEST(HorizontalSurfaces, WallsPolesAndThickVoxelsKeepTheirStatistics) {
   NdtVoxelConfig config;
-  config.horizontal_surfaces = true;
   NdtVoxelConfig plain = config;
   plain.horizontal_surfaces = false;
   auto same = [&](const std::vector<Eigen::Vector3d>& points) {

@@ -28,10 +28,8 @@ struct NdtVoxelConfig {
   // 3 m at highway speed; where in a voxel an arc lies would tell a scan where the mapping drive
   // took its scans, and the estimate would follow the two drives' phase along the road. The road
   // has no such structure; its height, crossfall and grade stay. Used when building a tile, not
-  // stored in it. Off by default: without the road's false longitudinal structure, stretches
-  // where nothing else says where the truck is along the road remain, and the ESKF does not yet
-  // hold its position through them (see README, Maps).
-  bool horizontal_surfaces = false;
+  // stored in it.
+  bool horizontal_surfaces = true;
   double horizontal_normal_min_z = 0.9;
 };
 
