@@ -61,6 +61,25 @@ void propagate(NominalState& x, ErrorCovariance& P, const Vector3d& gyro, const 
   P = 0.5 * (next + next.transpose());
 }
 
+namespace {
+
+// The error state dx into the nominal state, and P = G next G^T with the reset Jacobian
+// G = I - [dtheta/2]x on the attitude block (`next` the updated covariance before the reset).
+void inject(NominalState& x, ErrorCovariance& P, const Eigen::Matrix<double, kErrorDim, 1>& dx, const ErrorCovariance& next) {
+  x.p += dx.segment<3>(kP);
+  x.v += dx.segment<3>(kV);
+  const Vector3d dtheta = dx.segment<3>(kTheta);
+  x.R = Eigen::Quaterniond(x.R * so3::exp(dtheta)).normalized().toRotationMatrix();
+  x.bg += dx.segment<3>(kBg);
+  x.ba += dx.segment<3>(kBa);
+  ErrorCovariance G = ErrorCovariance::Identity();
+  G.block<3, 3>(kTheta, kTheta) -= so3::skew(0.5 * dtheta);
+  const ErrorCovariance reset = G * next * G.transpose();
+  P = 0.5 * (reset + reset.transpose());
+}
+
+}  // namespace
+
 PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Vector3d& p_m, const Matrix3d& R_m,
                              const Matrix6d& cov, double gate_nis) {
   PoseUpdateResult out;
@@ -91,19 +110,9 @@ PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Vector3d
   const Eigen::Matrix<double, kErrorDim, 6> K = ldlt.solve(PHt.transpose()).transpose();
   const Eigen::Matrix<double, kErrorDim, 1> dx = K * out.innovation;
   ErrorCovariance IKH = ErrorCovariance::Identity() - K * H;
-  ErrorCovariance next = IKH * P * IKH.transpose() + K * noise * K.transpose();
+  const ErrorCovariance next = IKH * P * IKH.transpose() + K * noise * K.transpose();
 
-  x.p += dx.segment<3>(kP);
-  x.v += dx.segment<3>(kV);
-  const Vector3d dtheta = dx.segment<3>(kTheta);
-  x.R = Eigen::Quaterniond(x.R * so3::exp(dtheta)).normalized().toRotationMatrix();
-  x.bg += dx.segment<3>(kBg);
-  x.ba += dx.segment<3>(kBa);
-
-  ErrorCovariance G = ErrorCovariance::Identity();
-  G.block<3, 3>(kTheta, kTheta) -= so3::skew(0.5 * dtheta);
-  next = G * next * G.transpose();
-  P = 0.5 * (next + next.transpose());
+  inject(x, P, dx, next);
   out.accepted = true;
   return out;
 }
@@ -121,17 +130,8 @@ double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double
   const Eigen::Matrix<double, kErrorDim, 1> K = PHt / S;
   const Eigen::Matrix<double, kErrorDim, 1> dx = K * y;
   const ErrorCovariance IKH = ErrorCovariance::Identity() - K * H;
-  ErrorCovariance next = IKH * P * IKH.transpose() + noise * K * K.transpose();
-  x.p += dx.segment<3>(kP);
-  x.v += dx.segment<3>(kV);
-  const Vector3d dtheta = dx.segment<3>(kTheta);
-  x.R = Eigen::Quaterniond(x.R * so3::exp(dtheta)).normalized().toRotationMatrix();
-  x.bg += dx.segment<3>(kBg);
-  x.ba += dx.segment<3>(kBa);
-  ErrorCovariance G = ErrorCovariance::Identity();
-  G.block<3, 3>(kTheta, kTheta) -= so3::skew(0.5 * dtheta);
-  next = G * next * G.transpose();
-  P = 0.5 * (next + next.transpose());
+  const ErrorCovariance next = IKH * P * IKH.transpose() + noise * K * K.transpose();
+  inject(x, P, dx, next);
   return y;
 }
 
