@@ -46,52 +46,47 @@ NdtVoxel make_ndt_voxel(const VoxelIndex& index, const NdtVoxelAccumulator& acc,
   voxel.index = index;
   voxel.count = acc.count();
   voxel.mean = acc.mean();
-  voxel.covariance =
-      clamp_covariance(acc.covariance(), config.min_eigenvalue_ratio, config.min_eigenvalue);
-  if (config.horizontal_surfaces && acc.count() >= 2) {
-    std::optional<Eigen::Vector3d> normal;
-    double normal_variance = 0.0;
-    horizontal_surface(acc.covariance(), config.horizontal_normal_min_z, &normal, &normal_variance);
-    if (normal) {
-      const Eigen::Vector3d& n = *normal;
-      const double s = config.voxel_size;
-      const Eigen::Vector3d m = acc.mean();
-      const double cx = (index.x + 0.5) * s, cy = (index.y + 0.5) * s;
-      voxel.mean = Eigen::Vector3d(cx, cy, m.z() - (n.x() * (cx - m.x()) + n.y() * (cy - m.y())) / n.z());
-      const double in_plane = s * s / 12.0;
-      const double along_normal =
-          std::max(normal_variance, std::max(config.min_eigenvalue_ratio * in_plane, config.min_eigenvalue));
-      voxel.covariance = in_plane * (Eigen::Matrix3d::Identity() - n * n.transpose()) + along_normal * n * n.transpose();
-      voxel.covariance = 0.5 * (voxel.covariance + voxel.covariance.transpose());
-    }
+  const Eigen::Matrix3d covariance = acc.covariance();
+  const std::optional<HorizontalSurface> surface =
+      config.horizontal_surfaces && acc.count() >= 2 ? horizontal_surface(covariance, config.horizontal_normal_min_z)
+                                                     : std::nullopt;
+  if (!surface) {
+    voxel.covariance = clamp_covariance(covariance, config.min_eigenvalue_ratio, config.min_eigenvalue);
+    return voxel;
   }
+  // The plane through the points' mean, at the voxel's centre; both terms are symmetric as built.
+  const Eigen::Vector3d& n = surface->normal;
+  const double s = config.voxel_size;
+  const Eigen::Vector3d m = acc.mean();
+  const double cx = (index.x + 0.5) * s, cy = (index.y + 0.5) * s;
+  voxel.mean = Eigen::Vector3d(cx, cy, m.z() - (n.x() * (cx - m.x()) + n.y() * (cy - m.y())) / n.z());
+  const double in_plane = s * s / 12.0;
+  const double along_normal =
+      std::max(surface->normal_variance, std::max(config.min_eigenvalue_ratio * in_plane, config.min_eigenvalue));
+  voxel.covariance = in_plane * (Eigen::Matrix3d::Identity() - n * n.transpose()) + along_normal * n * n.transpose();
   return voxel;
 }
 
-void horizontal_surface(const Eigen::Matrix3d& covariance, double normal_min_z, std::optional<Eigen::Vector3d>* normal,
-                        double* normal_variance) {
-  normal->reset();
+std::optional<HorizontalSurface> horizontal_surface(const Eigen::Matrix3d& covariance, double normal_min_z) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
   const Eigen::Vector3d l = solver.eigenvalues();  // ascending
   const Eigen::Vector3d d = solver.eigenvectors().col(2);
-  Eigen::Vector3d n = solver.eigenvectors().col(0);
-  double v = l(0);
+  HorizontalSurface out{solver.eigenvectors().col(0), l(0)};
   // A line (one arc, thin across: a spread below a tenth of its length's; a rail's beam, tens of
   // cm tall, is not one): the plane that holds it and the horizontal across it; its normal is the
   // vertical's part orthogonal to the line.
   constexpr double kLineRatio = 0.01;
   constexpr double kPlaneRatio = 0.05;
   if (l(1) < kLineRatio * l(2)) {
-    if (std::abs(d.z()) >= 0.5) return;  // a pole or a post: not a surface
-    n = (Eigen::Vector3d::UnitZ() - d.z() * d).normalized();
-    v = l(0) + l(1);
+    if (std::abs(d.z()) >= 0.5) return std::nullopt;  // a pole or a post: not a surface
+    out.normal = (Eigen::Vector3d::UnitZ() - d.z() * d).normalized();
+    out.normal_variance = l(0) + l(1);
   } else if (l(0) > kPlaneRatio * l(1)) {
-    return;  // not thin: a voxel of grass, or of the road and a rail's foot
+    return std::nullopt;  // not thin: a voxel of grass, or of the road and a rail's foot
   }
-  if (n.z() < 0.0) n = -n;
-  if (n.z() < normal_min_z) return;
-  *normal = n;
-  *normal_variance = v;
+  if (out.normal.z() < 0.0) out.normal = -out.normal;
+  if (out.normal.z() < normal_min_z) return std::nullopt;
+  return out;
 }
 
 }  // namespace milepost::mapping

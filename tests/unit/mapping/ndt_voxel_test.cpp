@@ -149,13 +149,11 @@ TEST(HorizontalSurfaces, WallsPolesAndThickVoxelsKeepTheirStatistics) {
   EXPECT_TRUE(same(wall));
   EXPECT_TRUE(same(pole));
   EXPECT_TRUE(same(grass));
-  std::optional<Eigen::Vector3d> n;
-  double v = 0.0;
   NdtVoxelAccumulator road;
   for (const auto& p : random_cloud(300, {0.0, 0.0, 0.0}, {0.8, 0.8, 0.0}, 6)) road.add({p.x(), p.y(), 0.05 * p.x()});
-  horizontal_surface(road.covariance(), config.horizontal_normal_min_z, &n, &v);
-  ASSERT_TRUE(n.has_value());
-  EXPECT_NEAR(n->dot(Eigen::Vector3d(-0.05, 0.0, 1.0).normalized()), 1.0, 1e-9);
+  const std::optional<HorizontalSurface> surface = horizontal_surface(road.covariance(), config.horizontal_normal_min_z);
+  ASSERT_TRUE(surface.has_value());
+  EXPECT_NEAR(surface->normal.dot(Eigen::Vector3d(-0.05, 0.0, 1.0).normalized()), 1.0, 1e-9);
 }
 
 }  // namespace

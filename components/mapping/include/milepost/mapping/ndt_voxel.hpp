@@ -93,10 +93,14 @@ struct NdtVoxel {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // m^2, clamped, symmetric
 };
 
-// Whether a voxel's points lie on a near-horizontal surface (NdtVoxelConfig::horizontal_surfaces):
-// its upward unit normal and the points' variance along it, or no normal.
-void horizontal_surface(const Eigen::Matrix3d& covariance, double normal_min_z, std::optional<Eigen::Vector3d>* normal,
-                        double* normal_variance);
+// A near-horizontal surface through a voxel's points (NdtVoxelConfig::horizontal_surfaces): its
+// upward unit normal and the points' variance along it.
+struct HorizontalSurface {
+  Eigen::Vector3d normal;
+  double normal_variance = 0.0;
+};
+// The surface of a voxel whose points have this covariance, or none (a wall, a pole, grass).
+std::optional<HorizontalSurface> horizontal_surface(const Eigen::Matrix3d& covariance, double normal_min_z);
 
 // The stored voxel for an accumulator, with the clamped covariance (a horizontal surface as the
 // surface: NdtVoxelConfig::horizontal_surfaces).
