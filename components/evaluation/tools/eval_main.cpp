@@ -57,9 +57,9 @@ std::vector<ClipInput> summary_inputs(const std::string& dir, const std::string&
   return out;
 }
 
-std::string per_clip_path(const std::string& plot, const std::string& name, bool several) {
-  if (!several) return plot;
-  const fs::path p(plot);
+std::string per_clip_path(const std::string& path, const std::string& name, bool several) {
+  if (!several) return path;
+  const fs::path p(path);
   return (p.parent_path() / (p.stem().string() + "_" + name + p.extension().string())).string();
 }
 

@@ -103,7 +103,7 @@ float ndt_empty_cost(const ScoringConfig& config) {
 
 float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound, float empty) {
   const int32_t id = map.voxel_at(x, y, z);
-  if (id < 0) return id == LocalMap::kSeenEmptyVoxel ? bound : empty;
+  if (id < 0) return empty_voxel_cost(id, bound, empty);
   const VoxelGaussian& g = map.voxel(id);
   const float dx = x - g.mx, dy = y - g.my, dz = z - g.mz;
   const float q = g.pxx * dx * dx + g.pyy * dy * dy + g.pzz * dz * dz +

@@ -29,7 +29,7 @@ void fill_block(const NdtYawInput& in, const BlockKey& key, VoxelBlock* block) {
     if (id < 0) {
       block->mx[s] = block->my[s] = block->mz[s] = 0.0f;
       block->pxx[s] = block->pxy2[s] = block->pyy[s] = block->pxz2[s] = block->pyz2[s] = block->pzz[s] = 0.0f;
-      block->g[s] = id == LocalMap::kSeenEmptyVoxel ? in.bound : in.empty;
+      block->g[s] = empty_voxel_cost(id, in.bound, in.empty);
       continue;
     }
     const VoxelGaussian& v = map.voxel(id);

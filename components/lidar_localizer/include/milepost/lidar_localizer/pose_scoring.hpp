@@ -45,14 +45,15 @@ struct BodyPoints {
 
 struct ScoringConfig {
   double ndt_bound = 16.0;        // the most one point costs
-  // What an NDT point in an unseen voxel costs (LocalMap::kUnseenVoxel: empty, nothing below it in
-  // its column; 0: the bound, as a mismatch). A map from one drive holds the far road and verges
-  // only along its scans' ring circles (every 3 m at highway speed): were such a voxel a mismatch,
-  // the hypothesis whose rings fall on the mapping drive's (where it took a scan, not where the
-  // vehicle is) would win, and the estimate would slide along the road with the two drives' phase.
-  // 3 is what a point costs on average where the map is right (the mean squared Mahalanobis
-  // distance in three dimensions). An empty voxel above a mapped one (the air beside a pole or a
-  // rail) is a mismatch: it costs the bound.
+  // What an NDT point in an unseen voxel costs (LocalMap::kUnseenVoxel, defined there: a gap at the
+  // ground's height, or nothing mapped near; 0: the bound, as a mismatch). A map from one drive
+  // holds the far road and verges only along its scans' ring circles (every 3 m at highway speed):
+  // were such a voxel a mismatch, the hypothesis whose rings fall on the mapping drive's (where it
+  // took a scan, not where the vehicle is) would win, and the estimate would slide along the road
+  // with the two drives' phase. 3 is what a point costs on average where the map is right (the mean
+  // squared Mahalanobis distance in three dimensions). An empty voxel the map saw
+  // (LocalMap::kSeenEmptyVoxel: the air over the road, beside a pole or a rail) is a mismatch: it
+  // costs the bound.
   double ndt_empty_cost = 3.0;
   double intensity_bound = 9.0;   // likewise for a cell
   int threads = 2;                // PoseScorer's worker threads (the caller's thread is one of them)
@@ -65,7 +66,8 @@ struct ScoringConfig {
     using C = ScoringConfig;
     s.field("ndt_bound", &C::ndt_bound, "the most an NDT point costs").range(0.1, 1000.0);
     s.field("ndt_empty_cost", &C::ndt_empty_cost,
-            "cost of an NDT point in an empty voxel with nothing mapped below it (0: ndt_bound)").range(0.0, 1000.0);
+            "cost of an NDT point in an empty voxel the map did not see (a gap at the ground's height, or "
+            "nothing mapped near; 0: ndt_bound)").range(0.0, 1000.0);
     s.field("intensity_bound", &C::intensity_bound, "likewise for an intensity point").range(0.1, 1000.0);
     s.field("threads", &C::threads, "threads of the pose sampling").range(1, 64);
     s.field("follow_attitude_plane", &C::follow_attitude_plane,
@@ -103,6 +105,11 @@ Eigen::Matrix3d hypothesis_rotation(const PoseGrid& grid, const Attitude& att, i
 float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound, float empty);
 // The cost of an NDT point in an unseen voxel under `config` (ndt_empty_cost, or the bound for 0).
 float ndt_empty_cost(const ScoringConfig& config);
+// The cost of a point in the empty voxel `id` (< 0): the bound where the map saw it empty, `empty`
+// where it did not (LocalMap::kSeenEmptyVoxel, kUnseenVoxel). The reference and the kernels use it.
+inline float empty_voxel_cost(int32_t id, float bound, float empty) {
+  return id == LocalMap::kSeenEmptyVoxel ? bound : empty;
+}
 inline float intensity_point_cost(const IntensityStat& cell, float intensity, float bound) {
   const float d = intensity - cell.mean;
   const float c = d * d * cell.weight;
