@@ -179,14 +179,14 @@ TEST(BenchmarkJob, TheKubernetesManifestsCommandRunsItsShardsAndTheyMerge) {
   EXPECT_NE(again.out.find("taken from the previous run"), std::string::npos) << again.out;
   EXPECT_EQ(again.out.find("running the pipeline"), std::string::npos) << again.out;
   // With voxel samples: a map of its own beside the cached one, and a run of its own (another key).
-  const test_tools::ToolRun planes = test_tools::run_tool(
+  const test_tools::ToolRun samples = test_tools::run_tool(
       "milepost-benchmark", "run --shard 0/2 --scenarios urban_1 --seeds 1-2 --length-m 80 --voxel-samples --work " +
                                 test_tools::quoted(dir / "cache") + " --out " + test_tools::quoted(dir / "results" / "shard-0") +
                                 " --localizer-config " + test_tools::quoted(src / "launch_configs/demo/lidar_localizer.yaml") +
                                 " --eskf-config " + test_tools::quoted(src / "launch_configs/eskf.yaml") + " --control-ekf-config " +
                                 test_tools::quoted(src / "launch_configs/control_ekf.yaml"));
-  EXPECT_LE(planes.code, 1) << planes.out;
-  EXPECT_NE(planes.out.find("running the pipeline"), std::string::npos) << planes.out;
+  EXPECT_LE(samples.code, 1) << samples.out;
+  EXPECT_NE(samples.out.find("running the pipeline"), std::string::npos) << samples.out;
   size_t default_maps = 0, sample_maps = 0;
   for (const auto& e : fs::directory_iterator(dir / "cache" / "clips")) {
     default_maps += fs::exists(e.path() / "map_road_planes" / "map.yaml");
