@@ -509,6 +509,17 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
   x.v = *v;
   x.p += *v * lag;
   P.block<3, 3>(kV, kV) = v_std.cwiseProduct(v_std).asDiagonal();
+  if (bootstrap_source_ == BootstrapSource::GnssCourse) {
+    // The heading is the velocity's course: an error of the one is the other's, so a pose that
+    // corrects the yaw turns the velocity with it (without this the velocity keeps the course's
+    // error, speed x course error across the road, and the position drifts off between poses).
+    const double speed = v->head<2>().norm(), var = course_std * course_std;
+    const Vector3d across(-std::sin(course), std::cos(course), 0.0);
+    const double need = speed * speed * var - across.dot(P.block<3, 3>(kV, kV) * across);
+    if (need > 0.0) P.block<3, 3>(kV, kV) += need * across * across.transpose();  // stays positive semi-definite
+    P.block<3, 1>(kV, kTheta + 2) = speed * var * across;
+    P.block<1, 3>(kTheta + 2, kV) = speed * var * across.transpose();
+  }
   P.block<3, 3>(kP, kP) += (v_std * lag).cwiseProduct(v_std * lag).asDiagonal();
   const double sg = config_.imu.gyro_bias_init_std, sa = config_.imu.accel_bias_init_std;
   P.block<3, 3>(kBg, kBg) = Matrix3d::Identity() * sg * sg;

@@ -615,5 +615,43 @@ TEST(Eskf, StartsFromNoisyGnssThenLidarPosesBringItToOk) {
   EXPECT_EQ(f.status().status, msg::STATUS_OK);
 }
 
+// The GNSS course gives the start both its heading and its velocity's direction: the first pose
+// that corrects the heading turns the velocity with it. Otherwise the velocity keeps the course's
+// error (speed times about 2 deg at 14 m/s: 0.5 m/s across the road) and the position drifts off
+// the road between poses until the gate rejects the poses that would correct it.
+TEST(Eskf, APoseThatCorrectsTheGnssCourseTurnsTheVelocityWithIt) {
+  const sim::DriveLog log = drive(12.0, 14.0, 3);
+  const sim::ImuSpec imu;
+  EskfConfig cfg = config_for(imu);
+  cfg.bootstrap.use_lidar_pose = false;
+  Eskf f(cfg);
+  // Poses from the start on (the localizer's first ones, from the GNSS prior).
+  const Stream s = make_stream(log, imu, 5, 0.05, 0.1);
+  const std::vector<sim::GnssSample> fixes = sim::simulate_gnss(log.truth, sim::GnssSpec{}, 5);
+  size_t next_fix = 0;
+  auto across_error = [&] {  // velocity error across the truth's course, m/s
+    const sim::TruthState truth = sim::interpolate(log.truth, f.time());
+    const Vector3d v = truth_state(truth).v;
+    const Vector3d across(-v.y(), v.x(), 0.0);
+    return std::abs((v - f.state().v).dot(across.normalized()));
+  };
+  double at_start = -1.0, after_pose = -1.0;
+  for (const Event& e : s.events) {
+    while (next_fix < fixes.size() && fixes[next_fix].t <= e.arrival) f.on_gnss(fix_message(fixes[next_fix++]));
+    const bool was_started = f.started();
+    feed(f, e);
+    if (!was_started && f.started()) at_start = across_error();
+    if (after_pose < 0.0 && f.counters().lidar_accepted == 1) {
+      after_pose = across_error();
+      break;
+    }
+  }
+  ASSERT_EQ(f.bootstrap_source(), BootstrapSource::GnssCourse);
+  std::printf("velocity error across the course: %.3f m/s at the start, %.3f m/s after the first pose\n", at_start,
+              after_pose);
+  ASSERT_GT(at_start, 0.15) << "the course is metre-level GNSS: its error shows in the velocity";
+  EXPECT_LT(after_pose, 0.1 * at_start);
+}
+
 }  // namespace
 }  // namespace milepost::eskf
