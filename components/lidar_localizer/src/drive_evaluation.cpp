@@ -30,7 +30,7 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
   s.frames = frames.size();
   if (frames.empty()) return s;
   std::vector<double> totals;
-  size_t failed = 0;
+  size_t failed = 0, unflagged = 0;
   for (const auto& f : frames) {
     s.lateral_rmse += f.lateral * f.lateral;
     s.longitudinal_rmse += f.longitudinal * f.longitudinal;
@@ -41,8 +41,17 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
     s.lateral_max = std::max(s.lateral_max, std::abs(f.lateral));
     s.longitudinal_max = std::max(s.longitudinal_max, std::abs(f.longitudinal));
     s.yaw_max_deg = std::max(s.yaw_max_deg, std::abs(f.yaw) * 180.0 / M_PI);
-    if (std::abs(f.lateral) > 0.20 || std::abs(f.longitudinal) > 0.50 || std::abs(f.yaw) * 180.0 / M_PI > 0.30) ++failed;
+    const bool over_lat = std::abs(f.lateral) > 0.20, over_lon = std::abs(f.longitudinal) > 0.50,
+               over_yaw = std::abs(f.yaw) * 180.0 / M_PI > 0.30;
+    if (over_lat || over_lon || over_yaw) {
+      ++failed;
+      const bool covered = (!over_lat || std::abs(f.lateral) <= 3.0 * f.std_lateral) &&
+                           (!over_lon || std::abs(f.longitudinal) <= 3.0 * f.std_longitudinal) &&
+                           (!over_yaw || std::abs(f.yaw) <= 3.0 * f.std_yaw);
+      if (f.status == Status::Ok && !covered) ++unflagged;
+    }
     s.nees_mean += f.nees;
+    if (f.status == Status::Ok) s.nees_ok_mean += f.nees;
     if (f.std_longitudinal > 0.0) s.nees_longitudinal += std::pow(f.longitudinal / f.std_longitudinal, 2);
     if (f.std_lateral > 0.0) s.nees_lateral += std::pow(f.lateral / f.std_lateral, 2);
     if (f.std_yaw > 0.0) s.nees_yaw += std::pow(f.yaw / f.std_yaw, 2);
@@ -57,7 +66,9 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
   s.roll_rmse_deg = std::sqrt(s.roll_rmse_deg / n) * 180.0 / M_PI;
   s.pitch_rmse_deg = std::sqrt(s.pitch_rmse_deg / n) * 180.0 / M_PI;
   s.failed_share = static_cast<double>(failed) / n;
+  s.unflagged_failed_share = static_cast<double>(unflagged) / n;
   s.nees_mean /= n;
+  s.nees_ok_mean = s.ok > 0 ? s.nees_ok_mean / static_cast<double>(s.ok) : 0.0;
   s.nees_longitudinal /= n;
   s.nees_lateral /= n;
   s.nees_yaw /= n;
@@ -102,6 +113,11 @@ void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOpt
     d.prior.roll = rpy.x() + e_roll;
     d.prior.pitch = rpy.y() + e_pitch;
     d.prior.yaw = wrap_angle(rpy.z() + d.prior_yaw);
+    // The prior says how uncertain it is, as an ESKF's would: the search window follows it.
+    d.prior.longitudinal_std_m = pn.longitudinal_m;
+    d.prior.lateral_std_m = pn.lateral_m;
+    d.prior.yaw_std_rad = pn.yaw_deg * M_PI / 180.0;
+    d.prior.position_std_m = std::hypot(pn.longitudinal_m, pn.lateral_m);
     d.prior.velocity_body = d.truth.velocity_body;
     d.prior.angular_velocity_body = d.truth.angular_velocity_body;
     d.scan = scan_from_msg(cloud);
@@ -121,7 +137,7 @@ std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std:
     const Eigen::Vector3d truth_rpy = roll_pitch_yaw(gt.orientation);
     const double truth_yaw = truth_rpy.z();
     const Eigen::Matrix3d R = gt.orientation.toRotationMatrix();
-    const LocalizationResult r = localizer.localize(std::move(d.scan), d.prior, static_cast<uint64_t>(d.stamp));
+    const LocalizationResult r = localizer.localize(std::move(d.scan), d.prior, static_cast<uint64_t>(d.stamp), options.start);
     FrameError f;
     f.stamp_ns = d.stamp;
     const Eigen::Vector3d e = R.transpose() * (r.position - gt.position);

@@ -9,11 +9,13 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <limits>
 #include <list>
 #include <map>
 #include <mutex>
@@ -49,6 +51,47 @@ LocalPose pose_at(const PoseGrid& grid, const Attitude& att, const ScoringConfig
   const Eigen::Vector2d xy = grid.center() + offsets.x() * grid.forward() + offsets.y() * grid.left();
   const double z = att.z + hypothesis_slopes(grid, att, scoring).dot(xy - grid.center());
   return {xy.x(), xy.y(), z, att.roll, att.pitch, grid.heading() + offsets.z()};
+}
+
+// Up to `count` local maxima of `weight` over the grid (no neighbour, the 26 around it, is
+// higher), best first, each at least `distance` steps (Chebyshev) from every better one kept and
+// within `floor` (a log ratio) of the best.
+std::vector<size_t> separated_peaks(const PoseGrid& grid, const std::vector<double>& weight, size_t count, double distance,
+                                    double floor) {
+  std::vector<size_t> maxima;
+  for (size_t h = 0; h < grid.size(); ++h) {
+    const auto [k, a, b] = grid.indices(h);
+    bool peak = true;
+    for (int dk = -1; dk <= 1 && peak; ++dk) {
+      for (int da = -1; da <= 1 && peak; ++da) {
+        for (int db = -1; db <= 1 && peak; ++db) {
+          const int kk = k + dk, aa = a + da, bb = b + db;
+          if ((dk == 0 && da == 0 && db == 0) || kk < 0 || aa < 0 || bb < 0 || kk >= grid.n_yaw() || aa >= grid.n_lon() ||
+              bb >= grid.n_lat()) {
+            continue;
+          }
+          const size_t n = grid.index(kk, aa, bb);
+          // Ties go to the lower index, so a plateau yields one maximum.
+          peak = weight[n] < weight[h] || (weight[n] == weight[h] && n > h);
+        }
+      }
+    }
+    if (peak) maxima.push_back(h);
+  }
+  std::sort(maxima.begin(), maxima.end(), [&](size_t x, size_t y) { return weight[x] > weight[y] || (weight[x] == weight[y] && x < y); });
+  std::vector<size_t> kept;
+  for (size_t h : maxima) {
+    if (kept.size() >= count) break;
+    if (!kept.empty() && weight[h] < weight[kept.front()] + floor) break;
+    const auto [k, a, b] = grid.indices(h);
+    bool apart = true;
+    for (size_t o : kept) {
+      const auto [ko, ao, bo] = grid.indices(o);
+      apart = apart && std::max({std::abs(k - ko), std::abs(a - ao), std::abs(b - bo)}) >= distance;
+    }
+    if (apart) kept.push_back(h);
+  }
+  return kept;
 }
 
 // At most n of the points, an even stride through them (the samples are in spatial order: a
@@ -361,7 +404,6 @@ std::optional<Distribution> LidarLocalizer::coarse_search(const LocalMap& map, c
                                                           const BodyPoints& intensity, Eigen::Vector2d* center,
                                                           double* heading, LocalizationResult* out) {
   PoseGridConfig pass = config_.initialization_grid;
-  int levels = 2;
   if (!wide_search) {
     const SearchWindowConfig& w = config_.search;
     if (!w.follow_prior) return std::nullopt;
@@ -377,54 +419,104 @@ std::optional<Distribution> LidarLocalizer::coarse_search(const LocalMap& map, c
         pass.lateral_range_m < 1.2 * config_.grid.lateral_range_m && pass.yaw_range_deg < 1.2 * config_.grid.yaw_range_deg) {
       return std::nullopt;
     }
-    levels = 1;
     out->coarse_pass = true;
   }
-  // Coarse to fine, each pass centred on the best hypothesis of the one before (a wide grid can
-  // hold several modes: the best, not the mean), with fewer points: they only find the mode.
+  // Coarse to fine with fewer points (they only find the mode): the coarse grid, then a grid a
+  // third as wide around each of its best modes (a wide grid can hold several: the best, not the
+  // mean), whose best hypothesis centres the normal pass.
   const BodyPoints wide_ndt = every_nth(ndt, static_cast<size_t>(config_.initialization_ndt_points));
   const BodyPoints wide_int = every_nth(intensity, static_cast<size_t>(config_.initialization_intensity_points));
+  const PointCounts counts{static_cast<uint32_t>(wide_ndt.size()), static_cast<uint32_t>(wide_int.size()), 0, 0};
+  // At a start from GNSS: likelihood times the prior's Gaussian (the prior is independent of the
+  // scan there); a window that follows the ESKF's uncertainty weighs by the likelihood alone.
+  const bool weigh_by_prior = wide_search && prior.position_std_m > 0.0 && prior.yaw_std_rad > 0.0;
+  auto log_prior = [&](const PoseGrid& grid, const Eigen::Vector2d& c, double hd, size_t h) {
+    if (!weigh_by_prior) return 0.0;
+    const auto [k, a, b] = grid.indices(h);
+    const Eigen::Vector2d o = c - prior_xy + grid.offset(a, b);
+    const double dyaw = hd - prior.yaw + grid.yaw_offset(k);
+    return -0.5 * (o.squaredNorm() / (prior.position_std_m * prior.position_std_m) +
+                   dyaw * dyaw / (prior.yaw_std_rad * prior.yaw_std_rad));
+  };
   std::optional<Distribution> first;
   CostVolume costs;
-  for (int level = 0; level < levels; ++level) {
-    PoseGrid grid(pass, *center, *heading);
-    scorer_.score(map, grid, out->optimization.attitude, wide_ndt, wide_int, config_.scoring, &costs);
-    const PointCounts counts{static_cast<uint32_t>(wide_ndt.size()), static_cast<uint32_t>(wide_int.size()), 0, 0};
-    const Posterior p = decide(grid, costs, counts, mode_, config_.posterior);
-    size_t best = p.chosen().best;
-    if (wide_search && prior.position_std_m > 0.0 && prior.yaw_std_rad > 0.0) {
-      // At a start from GNSS: likelihood times the prior's Gaussian, of several modes the one the
-      // prior supports (the status says when there were several).
-      double best_score = -1.0;
-      const std::vector<double>& pr = p.chosen().p;
-      for (int kk = 0; kk < grid.n_yaw(); ++kk) {
-        for (int aa = 0; aa < grid.n_lon(); ++aa) {
-          for (int bb = 0; bb < grid.n_lat(); ++bb) {
-            const Eigen::Vector2d o = *center - prior_xy + grid.offset(aa, bb);
-            const double dyaw = *heading - prior.yaw + grid.yaw_offset(kk);
-            const double d2 = o.squaredNorm() / (prior.position_std_m * prior.position_std_m) +
-                              dyaw * dyaw / (prior.yaw_std_rad * prior.yaw_std_rad);
-            const size_t h = grid.index(kk, aa, bb);
-            const double score = pr[h] * std::exp(-0.5 * d2);
-            if (score > best_score) {
-              best_score = score;
-              best = h;
-            }
-          }
-        }
-      }
-    }
-    if (!first) first = p.chosen();
-    const auto [k, a, b] = grid.indices(best);
+  PoseGrid grid(pass, *center, *heading);
+  scorer_.score(map, grid, out->optimization.attitude, wide_ndt, wide_int, config_.scoring, &costs);
+  const Posterior p = decide(grid, costs, counts, mode_, config_.posterior);
+  first = p.chosen();
+  std::vector<double> weight(grid.size());
+  for (size_t h = 0; h < grid.size(); ++h) weight[h] = std::log(std::max(p.chosen().p[h], 1e-300)) + log_prior(grid, *center, *heading, h);
+
+  // The candidates: the best separated local maxima of the weighed distribution, each scored again
+  // on a grid a third as wide around itself (the next level) at its own height and attitude.
+  const std::vector<size_t> peaks = separated_peaks(grid, weight, static_cast<size_t>(std::max(1, config_.search_candidates)),
+                                                    config_.posterior.secondary_mode_distance, std::log(1e-3));
+  PoseGridConfig next = pass;
+  next.longitudinal_range_m /= 3.0;
+  next.lateral_range_m /= 3.0;
+  next.yaw_range_deg /= 3.0;
+  // One mode of a window that follows the prior: its best hypothesis centres the normal pass.
+  if (!wide_search && peaks.size() == 1) {
+    const auto [k, a, b] = grid.indices(peaks.front());
     *center += grid.offset(a, b);
     *heading += grid.yaw_offset(k);
     const Attitude& att = out->optimization.attitude;
     out->optimization = optimize_height_attitude(map, {center->x(), center->y(), att.z, att.roll, att.pitch, *heading},
                                                  lm_points, config_.optimization);
-    pass.longitudinal_range_m /= 3.0;
-    pass.lateral_range_m /= 3.0;
-    pass.yaw_range_deg /= 3.0;
+    return first;
   }
+  const Temperatures temps = temperatures(costs, counts, config_.posterior);
+  struct Candidate {
+    Eigen::Vector2d center;
+    double heading = 0.0;
+    InitialOptimizationResult optimization;
+    double log_mass = -std::numeric_limits<double>::infinity();
+    size_t best = 0;
+    Eigen::Vector2d best_center;
+    double best_heading = 0.0;
+  };
+  std::vector<Candidate> candidates;
+  const Attitude start_attitude = out->optimization.attitude;
+  for (size_t peak : peaks) {
+    Candidate c;
+    const auto [k, a, b] = grid.indices(peak);
+    c.center = *center + grid.offset(a, b);
+    c.heading = *heading + grid.yaw_offset(k);
+    c.optimization = optimize_height_attitude(
+        map, {c.center.x(), c.center.y(), start_attitude.z, start_attitude.roll, start_attitude.pitch, c.heading}, lm_points,
+        config_.optimization);
+    const PoseGrid g(next, c.center, c.heading);
+    scorer_.score(map, g, c.optimization.attitude, wide_ndt, wide_int, config_.scoring, &costs);
+    // log sum exp(-E - prior term), E the costs over the first level's temperatures (the same for
+    // every candidate: their masses compare).
+    std::vector<double> e(g.size());
+    double top = -std::numeric_limits<double>::infinity();
+    for (size_t h = 0; h < g.size(); ++h) {
+      e[h] = -(costs.ndt[h] / temps.ndt + costs.intensity[h] / temps.intensity) + log_prior(g, c.center, c.heading, h);
+      if (e[h] > top) {
+        top = e[h];
+        c.best = h;
+      }
+    }
+    double sum = 0.0;
+    for (double v : e) sum += std::exp(v - top);
+    c.log_mass = top + std::log(sum);
+    const auto [kb, ab, bb] = g.indices(c.best);
+    c.best_center = c.center + g.offset(ab, bb);
+    c.best_heading = c.heading + g.yaw_offset(kb);
+    candidates.push_back(c);
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) { return x.log_mass > y.log_mass; });
+  const Candidate& chosen = candidates.front();
+  // Several modes when a runner-up holds a share of the mass the status calls a second mode.
+  first->multi_modal = candidates.size() > 1 &&
+                       candidates[1].log_mass - chosen.log_mass > std::log(config_.posterior.secondary_mode_ratio);
+  out->candidates = static_cast<int>(candidates.size());
+  *center = chosen.best_center;
+  *heading = chosen.best_heading;
+  const Attitude& att = chosen.optimization.attitude;
+  out->optimization = optimize_height_attitude(map, {center->x(), center->y(), att.z, att.roll, att.pitch, *heading},
+                                               lm_points, config_.optimization);
   return first;
 }
 

@@ -246,19 +246,27 @@ Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost_
   return from_energy(grid, energy, cost, config);
 }
 
-Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCounts& counts, Mode mode,
-                 const PosteriorConfig& config) {
-  Posterior post;
+Temperatures temperatures(const CostVolume& costs, const PointCounts& counts, const PosteriorConfig& config) {
   auto misfit = [](const std::vector<double>& cost, uint32_t n, double nominal) {
     if (cost.empty() || n == 0) return 1.0;
     return *std::min_element(cost.begin(), cost.end()) / n / nominal;
   };
-  post.ndt_misfit = misfit(costs.ndt, counts.ndt, config.ndt_nominal_cost_per_point);
-  post.intensity_misfit = misfit(costs.intensity, counts.intensity, config.intensity_nominal_cost_per_point);
+  Temperatures t;
+  t.ndt_misfit = misfit(costs.ndt, counts.ndt, config.ndt_nominal_cost_per_point);
+  t.intensity_misfit = misfit(costs.intensity, counts.intensity, config.intensity_nominal_cost_per_point);
   auto temper = [&](double m) { return std::pow(std::max(1.0, m), config.misfit_tempering_power); };
-  const double t_ndt = config.ndt_temperature_per_point * std::max<uint32_t>(counts.ndt, 1) * temper(post.ndt_misfit);
-  const double t_int =
-      config.intensity_temperature_per_point * std::max<uint32_t>(counts.intensity, 1) * temper(post.intensity_misfit);
+  t.ndt = config.ndt_temperature_per_point * std::max<uint32_t>(counts.ndt, 1) * temper(t.ndt_misfit);
+  t.intensity = config.intensity_temperature_per_point * std::max<uint32_t>(counts.intensity, 1) * temper(t.intensity_misfit);
+  return t;
+}
+
+Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCounts& counts, Mode mode,
+                 const PosteriorConfig& config) {
+  Posterior post;
+  const Temperatures temps = temperatures(costs, counts, config);
+  post.ndt_misfit = temps.ndt_misfit;
+  post.intensity_misfit = temps.intensity_misfit;
+  const double t_ndt = temps.ndt, t_int = temps.intensity;
   post.ndt = distribution(grid, costs.ndt, t_ndt, config);
   post.intensity = distribution(grid, costs.intensity, t_int, config);
   post.fused = distribution(grid, costs.ndt, t_ndt, costs.intensity, t_int, config);

@@ -354,6 +354,7 @@ int run_drive(const cli::ArgParser& args, const LocalizerConfig& config) {
   options.noise.seed = static_cast<uint64_t>(args.get_int("seed"));
   options.max_scans = static_cast<size_t>(args.get_int("scans"));
   options.stride = static_cast<size_t>(std::max<long long>(1, args.get_int("stride")));
+  options.start = args.has("start");
 
   std::ofstream csv;
   if (auto path = args.get_optional("csv")) {
@@ -388,8 +389,8 @@ int run_drive(const cli::ArgParser& args, const LocalizerConfig& config) {
               << ", \"lateral_max_m\": " << s.lateral_max << ", \"longitudinal_max_m\": " << s.longitudinal_max
               << ", \"yaw_max_deg\": " << s.yaw_max_deg << ", \"vertical_rmse_m\": " << s.vertical_rmse
               << ", \"roll_rmse_deg\": " << s.roll_rmse_deg << ", \"pitch_rmse_deg\": " << s.pitch_rmse_deg
-              << ", \"failed_share\": " << s.failed_share
-              << ", \"nees_mean\": " << s.nees_mean << ", \"nees_longitudinal\": " << s.nees_longitudinal
+              << ", \"failed_share\": " << s.failed_share << ", \"unflagged_failed_share\": " << s.unflagged_failed_share
+              << ", \"nees_mean\": " << s.nees_mean << ", \"nees_ok_mean\": " << s.nees_ok_mean << ", \"nees_longitudinal\": " << s.nees_longitudinal
               << ", \"nees_lateral\": " << s.nees_lateral << ", \"nees_yaw\": " << s.nees_yaw << ", \"ok\": " << s.ok << ", \"degraded\": " << s.degraded
               << ", \"lost\": " << s.lost << ", \"total_ms_median\": " << s.total_ms_median
               << ", \"total_ms_p99\": " << s.total_ms_p99 << "}\n";
@@ -400,10 +401,11 @@ int run_drive(const cli::ArgParser& args, const LocalizerConfig& config) {
               << "  yaw          RMSE " << fixed(s.yaw_rmse_deg, 3) << " deg max " << fixed(s.yaw_max_deg, 3) << " deg\n"
               << "  height RMSE " << fixed(s.vertical_rmse, 3) << " m, roll " << fixed(s.roll_rmse_deg, 3) << " deg, pitch "
               << fixed(s.pitch_rmse_deg, 3) << " deg (the initial optimization)\n"
-              << "  frames over the thresholds " << fixed(100.0 * s.failed_share, 1) << " %\n"
+              << "  frames over the thresholds " << fixed(100.0 * s.failed_share, 1) << " %, of all frames "
+              << fixed(100.0 * s.unflagged_failed_share, 1) << " % with status OK and the error beyond 3 reported sigma\n"
               << "  NEES (x, y, yaw) mean " << fixed(s.nees_mean, 2) << " (3 when the covariance is honest); per axis longitudinal "
               << fixed(s.nees_longitudinal, 2) << ", lateral " << fixed(s.nees_lateral, 2) << ", yaw " << fixed(s.nees_yaw, 2)
-              << " (1 each)\n"
+              << " (1 each); over the OK frames " << fixed(s.nees_ok_mean, 2) << "\n"
               << "  status OK " << s.ok << ", DEGRADED " << s.degraded << ", LOST " << s.lost << "\n"
               << "  time per scan median " << fixed(s.total_ms_median, 1) << " ms, p99 " << fixed(s.total_ms_p99, 1) << " ms\n";
   }
@@ -431,11 +433,13 @@ int run(int argc, char** argv) {
       .option("mode", "M", "fused, ndt-only or intensity-only (overrides the config)")
       .option("config", "FILE.yaml", "localizer configuration (see --describe)")
       .option("set", "KEY=VALUE", "override one configuration key (repeatable)", std::nullopt, true)
-      .option("noise", "LON,LAT,YAW", "with --drive: prior noise standard deviations: m, m, deg", "0.3,0.2,0.2")
+      .option("noise", "LON,LAT,YAW", "with --drive: prior noise standard deviations: m, m, deg; also the uncertainty the prior reports, so the search window widens with them as with an ESKF's", "0.3,0.2,0.2")
       .option("seed", "N", "with --drive: seed of the prior noise; with --scan: the scan's sampler seed", "7")
       .option("scans", "N", "with --drive: localize at most N scans (0 = all)", "0")
       .option("stride", "N", "with --drive: use every N-th scan", "1")
       .option("csv", "FILE", "with --drive: write one line per scan (errors, NEES, status, timing)")
+      .flag("start", "with --drive: localize every scan as a start from GNSS (the wide search, weighed by the prior's "
+                     "noise; e.g. --noise 1,1,2)")
       .flag("json", "print the result as one JSON object (--scan: x y z in m, roll pitch yaw in deg, covariance as "
                     "36 numbers row-major in the order x y z roll pitch yaw, in m and rad; status, reason, mode, "
                     "timing)")

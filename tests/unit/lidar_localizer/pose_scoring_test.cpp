@@ -89,16 +89,18 @@ TEST(PoseScoring, FastKernelsAgreeWhenTheHypothesesFollowTheAttitudePlane) {
   const auto [map, ndt, inten, local] = scan_from(truth, yaw, 50.0, 600, 1000, 8);
   PoseGrid grid(PoseGridConfig{}, local.head<2>() + Eigen::Vector2d(-0.1, 0.15), yaw - 0.003);
   const Attitude att{local.z() + 0.02, 0.04, -0.08};
-  ScoringConfig config;
-  config.follow_attitude_plane = true;
+  const ScoringConfig config;
+  ASSERT_TRUE(config.follow_attitude_plane) << "the default";
   const Eigen::Vector2d slope = hypothesis_slopes(grid, att, config);
   ASSERT_GT(slope.norm(), 0.05) << "the attitude's plane is steep";
-  EXPECT_EQ(hypothesis_slopes(grid, att, ScoringConfig{}), Eigen::Vector2d::Zero()) << "horizontal by default";
+  ScoringConfig horizontal;
+  horizontal.follow_attitude_plane = false;
+  EXPECT_EQ(hypothesis_slopes(grid, att, horizontal), Eigen::Vector2d::Zero()) << "horizontal without the option";
   const CostVolume ref = expect_kernels_agree_with_reference(map, grid, att, ndt, inten, config);
   // The plane changes the NDT costs (and only those).
   CostVolume plane, flat;
   PoseScorer().score(map, grid, att, ndt, inten, config, &plane);
-  PoseScorer().score(map, grid, att, ndt, inten, ScoringConfig{}, &flat);
+  PoseScorer().score(map, grid, att, ndt, inten, horizontal, &flat);
   EXPECT_EQ(flat.intensity, plane.intensity);
   double largest = 0.0;
   for (size_t h = 0; h < flat.ndt.size(); ++h) largest = std::max(largest, std::abs(flat.ndt[h] - ref.ndt[h]));

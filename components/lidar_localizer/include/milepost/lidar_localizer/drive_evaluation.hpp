@@ -25,6 +25,8 @@ struct DriveEvaluationOptions {
   size_t max_scans = 0;  // 0 = all
   size_t stride = 1;     // every n-th scan
   double skip_first_s = 0.0;
+  // Every scan is localized as a start from GNSS: the wide search, weighed by the prior's noise.
+  bool start = false;
 };
 
 // One scan of a recorded drive with its ground truth and the noisy prior it is localized from.
@@ -61,7 +63,11 @@ struct DriveSummary {
   double lateral_max = 0.0, longitudinal_max = 0.0, yaw_max_deg = 0.0;
   double vertical_rmse = 0.0, roll_rmse_deg = 0.0, pitch_rmse_deg = 0.0;  // of the initial optimization
   double failed_share = 0.0;  // frames over the thresholds of DESIGN.md section 3
+  // Of those, the frames nothing flagged: status OK and an error beyond the reported 3 sigma on an
+  // axis over its threshold (the benchmark's integrity).
+  double unflagged_failed_share = 0.0;
   double nees_mean = 0.0;     // expected 3
+  double nees_ok_mean = 0.0;  // over the frames with status OK (a flat axis reports a wide std): expected 3
   // Per axis, mean of (error / reported std)^2: expected 1 each.
   double nees_longitudinal = 0.0, nees_lateral = 0.0, nees_yaw = 0.0;
   size_t ok = 0, degraded = 0, lost = 0;

@@ -71,6 +71,12 @@ struct LocalizerConfig {
   // the mode, and over their range the fast kernels cost about seven times the normal pass's.
   int initialization_ndt_points = 2000;
   int initialization_intensity_points = 10000;
+  // A coarse pass's grid is too coarse to rank its modes: its steps (0.3 m) are wider than the
+  // peak of the true pose (a few cm laterally), so which mode has a hypothesis near its top is
+  // chance. Its best separated local maxima, up to this many, are each scored again on a grid a
+  // third as wide around itself, at the height and attitude optimized there, and the one with the
+  // most posterior mass centres the search (the runner-up's share decides whether it is several).
+  int search_candidates = 3;
   // When the chosen distribution peaks on the grid's outermost hypotheses of an axis, the pose may
   // lie beyond the grid, whose truncated posterior would then understate both the error and the
   // spread: the grid grows by this fraction of its configured size beyond that edge (only the new
@@ -128,6 +134,7 @@ struct LocalizationResult {
   bool wide_search = false;
   bool coarse_pass = false;  // the window followed a prior wider than the grid (SearchWindowConfig)
   int extensions = 0;  // grid extensions for an edge peak (edge_extensions)
+  int candidates = 0;  // modes of the coarse pass scored again around themselves (search_candidates)
   int recentres = 0;   // passes scored again around their peak (SearchWindowConfig::recentre_fraction)
   // How this scan got its map window: the one in use, the prefetched one (ready, or finished while
   // the scan waited), or one built on the scan's path.
@@ -211,6 +218,9 @@ void LocalizerConfig::describe(S& s) {
       .range(100, 100000);
   s.field("initialization_intensity_points", &LocalizerConfig::initialization_intensity_points,
           "intensity points of the wide passes").range(100, 1000000);
+  s.field("search_candidates", &LocalizerConfig::search_candidates,
+          "modes of a coarse pass scored again around themselves, the one with the most mass kept (1: the best hypothesis)")
+      .range(1, 8);
   s.field("edge_extensions", &LocalizerConfig::edge_extensions,
           "times the grid grows beyond an edge where the distribution peaks")
       .range(0, 5);

@@ -59,7 +59,7 @@ struct ScoringConfig {
   int threads = 2;                // PoseScorer's worker threads (the caller's thread is one of them)
   // Translate the hypotheses along the plane of the attitude (hypothesis_slopes) instead of
   // horizontally at the optimized height, as the paper's sampling does.
-  bool follow_attitude_plane = false;
+  bool follow_attitude_plane = true;
 
   template <typename S>
   static void describe(S& s) {

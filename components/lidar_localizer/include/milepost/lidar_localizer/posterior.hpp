@@ -147,6 +147,14 @@ struct PointCounts {
   uint32_t ndt_unmatched = 0, intensity_unmatched = 0;  // at the fused best hypothesis
 };
 
+// The temperatures decide() divides the costs by: temperature_per_point times the points used,
+// tempered by a worse-than-usual fit of the volume's best hypothesis.
+struct Temperatures {
+  double ndt = 1.0, intensity = 1.0;
+  double ndt_misfit = 1.0, intensity_misfit = 1.0;
+};
+Temperatures temperatures(const CostVolume& costs, const PointCounts& counts, const PosteriorConfig& config);
+
 // The decision of DESIGN.md section 4 in the chosen mode: fused multiplies the likelihoods, so a flat
 // one contributes little by itself; when both are confident and disagree, the pose comes from the
 // one that fits better (with equal fits, the one nearer the prior, the grid's centre, in its own
