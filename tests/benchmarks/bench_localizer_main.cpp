@@ -72,9 +72,18 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 constexpr double kDeg = M_PI / 180.0;
 
+// The scans are centred on the truth plus the drive evaluation's noise, but the priors report
+// no uncertainty of their own: deployed, the ESKF's is a few centimetres and never widens the
+// window, so the times are those of the normal pass (milepost-localize --drive widens it).
+DriveEvaluationOptions deployed_priors() {
+  DriveEvaluationOptions opt;
+  opt.prior_reports_noise = false;
+  return opt;
+}
+
 // The scans evaluate_drive localizes, with the same priors, so the matchers below see the same inputs.
 std::vector<DriveScan> read_drive_scans(const std::string& drive, size_t max_scans) {
-  DriveEvaluationOptions opt;
+  DriveEvaluationOptions opt = deployed_priors();
   opt.max_scans = max_scans;
   std::vector<DriveScan> out;
   for_each_drive_scan(drive, opt, [&](DriveScan& d) {
@@ -330,7 +339,7 @@ int run(int argc, char** argv) {
     };
   };
   if (warmup_arg > 0) {
-    DriveEvaluationOptions opt;
+    DriveEvaluationOptions opt = deployed_priors();
     opt.max_scans = static_cast<size_t>(warmup_arg);
     std::vector<double> total;
     auto pace = pacer();
@@ -362,7 +371,7 @@ int run(int argc, char** argv) {
     std::vector<Row> rows{{"preprocess", {}}, {"map window", {}}, {"initial optimization (LM)", {}},
                           {"pose sampling", {}}, {"posterior", {}}, {"total", {}},
                           {"  sampling: placement", {}}, {"  sampling: lattice", {}}, {"  sampling: kernels", {}}};
-    DriveEvaluationOptions opt;
+    DriveEvaluationOptions opt = deployed_priors();
     opt.max_scans = scans;
     size_t windows[4] = {0, 0, 0, 0};
     size_t grown = 0, recentred = 0, coarse = 0;

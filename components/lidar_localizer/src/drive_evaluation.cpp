@@ -114,10 +114,12 @@ void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOpt
     d.prior.pitch = rpy.y() + e_pitch;
     d.prior.yaw = wrap_angle(rpy.z() + d.prior_yaw);
     // The prior says how uncertain it is, as an ESKF's would: the search window follows it.
-    d.prior.longitudinal_std_m = pn.longitudinal_m;
-    d.prior.lateral_std_m = pn.lateral_m;
-    d.prior.yaw_std_rad = pn.yaw_deg * M_PI / 180.0;
-    d.prior.position_std_m = std::hypot(pn.longitudinal_m, pn.lateral_m);
+    if (options.prior_reports_noise || options.start) {
+      d.prior.longitudinal_std_m = pn.longitudinal_m;
+      d.prior.lateral_std_m = pn.lateral_m;
+      d.prior.yaw_std_rad = pn.yaw_deg * M_PI / 180.0;
+      d.prior.position_std_m = std::hypot(pn.longitudinal_m, pn.lateral_m);
+    }
     d.prior.velocity_body = d.truth.velocity_body;
     d.prior.angular_velocity_body = d.truth.angular_velocity_body;
     d.scan = scan_from_msg(cloud);

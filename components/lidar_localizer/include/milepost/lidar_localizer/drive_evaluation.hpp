@@ -27,6 +27,10 @@ struct DriveEvaluationOptions {
   double skip_first_s = 0.0;
   // Every scan is localized as a start from GNSS: the wide search, weighed by the prior's noise.
   bool start = false;
+  // The prior reports its noise as its uncertainty (the search window widens with it, as with an
+  // ESKF's covariance). Off: the prior says nothing of itself, as an ESKF in steady state whose
+  // few centimetres never widen the window.
+  bool prior_reports_noise = true;
 };
 
 // One scan of a recorded drive with its ground truth and the noisy prior it is localized from.
