@@ -2,9 +2,10 @@
 // noise (0.3 m longitudinal, 0.2 m lateral, 0.2 deg): on typical highway the fused lateral RMSE is
 // within 3 cm, and where a change fools one likelihood (repavement the intensity, mowing and heavy
 // occlusion the NDT) the fusion leans on the other; a frame over the thresholds is flagged. On
-// every clip, starts from GNSS land on the pose or say that they may not. Each test simulates its
-// clip pair with milepost-sim, builds the map of the mapping drive with milepost-map, and
-// localizes the test drive in each mode.
+// every clip, starts from GNSS land on the pose or say that they may not, and a scan localized from
+// priors anywhere in the window lands, when OK, on the same pose. Each test simulates its clip
+// pair with milepost-sim, builds the map of the mapping drive with milepost-map, and localizes
+// the test drive in each mode.
 #include "milepost/common/angles.hpp"
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
