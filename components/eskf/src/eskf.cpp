@@ -97,6 +97,7 @@ void Eskf::reset() {
   accepted_before_history_.reset();
   bootstrap_source_ = BootstrapSource::None;
   start_t_ = 0;
+  confirmed_ = false;
 }
 
 TimeNs Eskf::time() const { return history_.empty() ? 0 : history_.back().t; }
@@ -124,6 +125,7 @@ void Eskf::start(TimeNs t, const NominalState& x, const ErrorCovariance& P, cons
   }
   history_.push_back(s);
   start_t_ = t;
+  confirmed_ = false;
   last_imu_t_ = t;
   accepted_before_history_.reset();
 }
@@ -257,6 +259,7 @@ void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
   }
   const PoseUpdateResult r = update_pose(x, P, m.p, m.R, m.cov, *m.gated ? gate_nis_ : 0.0);
   set_outcome(m, r.accepted ? Outcome::Accepted : Outcome::Rejected);
+  if (r.accepted && m.confident) confirmed_ = true;
   if (first) {
     if (r.accepted) {
       rejected_innovations_.clear();
@@ -525,6 +528,7 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
   P.block<3, 3>(kBg, kBg) = Matrix3d::Identity() * sg * sg;
   P.block<3, 3>(kBa, kBa) = Matrix3d::Identity() * sa * sa;
   start(t, x, P, gyro, accel);
+  if (bootstrap_source_ == BootstrapSource::LidarPose) confirmed_ = usable.back()->confident;
   fixes_.clear();
   // Poses stamped after the start (they arrived ahead of the IMU) are regular updates.
   std::deque<PoseMeasurement> ahead;
@@ -570,6 +574,9 @@ EskfStatus Eskf::status() const {
   } else if (cov_degraded) {
     s.status = msg::STATUS_DEGRADED;
     s.reason = msg::REASON_COVARIANCE_TOO_LARGE;
+  } else if (!confirmed_) {
+    s.status = msg::STATUS_DEGRADED;
+    s.reason = msg::REASON_NOT_INITIALIZED;  // no confident pose since the start
   }
   return s;
 }

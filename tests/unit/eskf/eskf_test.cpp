@@ -288,7 +288,8 @@ TEST(Eskf, CovarianceGrowsWithoutLidarAndStatusGoesDegradedThenLost) {
       if (last_std > 0.0 && st.position_std_m < last_std) grew = false;
       last_std = st.position_std_m;
     }
-    if (st.status == msg::STATUS_DEGRADED && !saw_degraded) saw_degraded = true, degraded_at = f.time();
+    // (DEGRADED from the start until the first confident pose, then OK.)
+    if (st.status == msg::STATUS_DEGRADED && t > 4.0 && !saw_degraded) saw_degraded = true, degraded_at = f.time();
     if (st.status == msg::STATUS_LOST && !saw_lost) {
       saw_lost = true;
       lost_at = f.time();
@@ -651,6 +652,38 @@ TEST(Eskf, APoseThatCorrectsTheGnssCourseTurnsTheVelocityWithIt) {
               after_pose);
   ASSERT_GT(at_start, 0.15) << "the course is metre-level GNSS: its error shows in the velocity";
   EXPECT_LT(after_pose, 0.1 * at_start);
+}
+
+// The start does not settle with status OK on what flat or multi-modal poses gave it: a filter fed
+// DEGRADED poses only says DEGRADED (not initialized) however small its covariance has become,
+// and OK from the first confident pose on.
+TEST(Eskf, StaysDegradedUntilAConfidentPoseIsAccepted) {
+  const sim::DriveLog log = drive(6.0);
+  const sim::ImuSpec imu;
+  Eskf f(config_for(imu));
+  Stream s = make_stream(log, imu, 8, 0.05, 0.1);
+  const TimeNs t0 = s.imu.front().t;
+  for (Event& e : s.events) {
+    if (!e.is_imu && from_msg_time(e.pose.header().stamp()) < t0 + 3'000'000'000) e.pose.status(msg::STATUS_DEGRADED);
+  }
+  start_at_truth(f, log, s.imu.front());
+  bool degraded_all_along = true, ok_after = false;
+  double smallest_std = 1e9;
+  for (const Event& e : s.events) {
+    feed(f, e);
+    if (!e.is_imu) continue;
+    const double t = to_seconds(f.time() - t0);
+    const EskfStatus st = f.status();
+    if (t > 1.0 && t < 3.0) {
+      degraded_all_along = degraded_all_along && st.status == msg::STATUS_DEGRADED && st.reason == msg::REASON_NOT_INITIALIZED;
+      smallest_std = std::min(smallest_std, st.position_std_m);
+    }
+    if (t > 3.5) ok_after = st.status == msg::STATUS_OK;
+  }
+  EXPECT_GT(f.counters().lidar_accepted, 20u);
+  EXPECT_LT(smallest_std, 0.1) << "the covariance alone would have said OK";
+  EXPECT_TRUE(degraded_all_along);
+  EXPECT_TRUE(ok_after);
 }
 
 }  // namespace

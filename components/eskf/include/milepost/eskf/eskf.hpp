@@ -154,6 +154,10 @@ class Eskf {
   std::deque<PoseMeasurement> measurements_;  // by stamp, within the history (or pending)
   std::optional<TimeNs> last_imu_t_;
   TimeNs start_t_ = 0;
+  // A confident pose (status OK at the localizer) has been accepted since the start: until then
+  // the filter holds what GNSS and flat or multi-modal poses gave it, which may be a wrong mode
+  // along the road however small its covariance has become, and says DEGRADED.
+  bool confirmed_ = false;
   std::optional<TimeNs> accepted_before_history_;
   BootstrapSource bootstrap_source_ = BootstrapSource::None;
   uint64_t output_seq_ = 0;
