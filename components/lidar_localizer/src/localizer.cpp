@@ -60,23 +60,10 @@ std::vector<size_t> separated_peaks(const PoseGrid& grid, const std::vector<doub
                                     double floor) {
   std::vector<size_t> maxima;
   for (size_t h = 0; h < grid.size(); ++h) {
-    const auto [k, a, b] = grid.indices(h);
-    bool peak = true;
-    for (int dk = -1; dk <= 1 && peak; ++dk) {
-      for (int da = -1; da <= 1 && peak; ++da) {
-        for (int db = -1; db <= 1 && peak; ++db) {
-          const int kk = k + dk, aa = a + da, bb = b + db;
-          if ((dk == 0 && da == 0 && db == 0) || kk < 0 || aa < 0 || bb < 0 || kk >= grid.n_yaw() || aa >= grid.n_lon() ||
-              bb >= grid.n_lat()) {
-            continue;
-          }
-          const size_t n = grid.index(kk, aa, bb);
-          // Ties go to the lower index, so a plateau yields one maximum.
-          peak = weight[n] < weight[h] || (weight[n] == weight[h] && n > h);
-        }
-      }
+    // Ties go to the lower index, so a plateau yields one maximum.
+    if (grid.all_neighbours(h, [&](size_t n) { return weight[n] < weight[h] || (weight[n] == weight[h] && n > h); })) {
+      maxima.push_back(h);
     }
-    if (peak) maxima.push_back(h);
   }
   std::sort(maxima.begin(), maxima.end(), [&](size_t x, size_t y) { return weight[x] > weight[y] || (weight[x] == weight[y] && x < y); });
   std::vector<size_t> kept;
@@ -438,12 +425,11 @@ std::optional<Distribution> LidarLocalizer::coarse_search(const LocalMap& map, c
     return -0.5 * (o.squaredNorm() / (prior.position_std_m * prior.position_std_m) +
                    dyaw * dyaw / (prior.yaw_std_rad * prior.yaw_std_rad));
   };
-  std::optional<Distribution> first;
   CostVolume costs;
-  PoseGrid grid(pass, *center, *heading);
+  const PoseGrid grid(pass, *center, *heading);
   scorer_.score(map, grid, out->optimization.attitude, wide_ndt, wide_int, config_.scoring, &costs);
   const Posterior p = decide(grid, costs, counts, mode_, config_.posterior);
-  first = p.chosen();
+  std::optional<Distribution> first = p.chosen();
   std::vector<double> weight(grid.size());
   for (size_t h = 0; h < grid.size(); ++h) weight[h] = std::log(std::max(p.chosen().p[h], 1e-300)) + log_prior(grid, *center, *heading, h);
 
@@ -451,10 +437,6 @@ std::optional<Distribution> LidarLocalizer::coarse_search(const LocalMap& map, c
   // on a grid a third as wide around itself (the next level) at its own height and attitude.
   const std::vector<size_t> peaks = separated_peaks(grid, weight, static_cast<size_t>(std::max(1, config_.search_candidates)),
                                                     config_.posterior.secondary_mode_distance, std::log(1e-3));
-  PoseGridConfig next = pass;
-  next.longitudinal_range_m /= 3.0;
-  next.lateral_range_m /= 3.0;
-  next.yaw_range_deg /= 3.0;
   // One mode of a window that follows the prior: its best hypothesis centres the normal pass.
   if (!wide_search && peaks.size() == 1) {
     const auto [k, a, b] = grid.indices(peaks.front());
@@ -465,14 +447,15 @@ std::optional<Distribution> LidarLocalizer::coarse_search(const LocalMap& map, c
                                                  lm_points, config_.optimization);
     return first;
   }
+  PoseGridConfig next = pass;
+  next.longitudinal_range_m /= 3.0;
+  next.lateral_range_m /= 3.0;
+  next.yaw_range_deg /= 3.0;
   const Temperatures temps = temperatures(costs, counts, config_.posterior);
   struct Candidate {
-    Eigen::Vector2d center;
-    double heading = 0.0;
-    InitialOptimizationResult optimization;
+    InitialOptimizationResult optimization;  // at the coarse peak
     double log_mass = -std::numeric_limits<double>::infinity();
-    size_t best = 0;
-    Eigen::Vector2d best_center;
+    Eigen::Vector2d best_center;  // of its grid's best hypothesis
     double best_heading = 0.0;
   };
   std::vector<Candidate> candidates;
@@ -480,30 +463,31 @@ std::optional<Distribution> LidarLocalizer::coarse_search(const LocalMap& map, c
   for (size_t peak : peaks) {
     Candidate c;
     const auto [k, a, b] = grid.indices(peak);
-    c.center = *center + grid.offset(a, b);
-    c.heading = *heading + grid.yaw_offset(k);
+    const Eigen::Vector2d at = *center + grid.offset(a, b);
+    const double at_heading = *heading + grid.yaw_offset(k);
     c.optimization = optimize_height_attitude(
-        map, {c.center.x(), c.center.y(), start_attitude.z, start_attitude.roll, start_attitude.pitch, c.heading}, lm_points,
+        map, {at.x(), at.y(), start_attitude.z, start_attitude.roll, start_attitude.pitch, at_heading}, lm_points,
         config_.optimization);
-    const PoseGrid g(next, c.center, c.heading);
+    const PoseGrid g(next, at, at_heading);
     scorer_.score(map, g, c.optimization.attitude, wide_ndt, wide_int, config_.scoring, &costs);
     // log sum exp(-E - prior term), E the costs over the first level's temperatures (the same for
     // every candidate: their masses compare).
     std::vector<double> e(g.size());
     double top = -std::numeric_limits<double>::infinity();
+    size_t best = 0;
     for (size_t h = 0; h < g.size(); ++h) {
-      e[h] = -(costs.ndt[h] / temps.ndt + costs.intensity[h] / temps.intensity) + log_prior(g, c.center, c.heading, h);
+      e[h] = -(costs.ndt[h] / temps.ndt + costs.intensity[h] / temps.intensity) + log_prior(g, at, at_heading, h);
       if (e[h] > top) {
         top = e[h];
-        c.best = h;
+        best = h;
       }
     }
     double sum = 0.0;
     for (double v : e) sum += std::exp(v - top);
     c.log_mass = top + std::log(sum);
-    const auto [kb, ab, bb] = g.indices(c.best);
-    c.best_center = c.center + g.offset(ab, bb);
-    c.best_heading = c.heading + g.yaw_offset(kb);
+    const auto [kb, ab, bb] = g.indices(best);
+    c.best_center = at + g.offset(ab, bb);
+    c.best_heading = at_heading + g.yaw_offset(kb);
     candidates.push_back(c);
   }
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) { return x.log_mass > y.log_mass; });

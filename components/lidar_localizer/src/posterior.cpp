@@ -194,23 +194,7 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
         if (p < floor_p) continue;
         const int dist = std::max({std::abs(k - bk), std::abs(a - ba), std::abs(b - bb)});
         if (dist < config.secondary_mode_distance) continue;
-        bool local_max = true;
-        for (int dk = -1; dk <= 1 && local_max; ++dk) {
-          for (int da = -1; da <= 1 && local_max; ++da) {
-            for (int db = -1; db <= 1; ++db) {
-              const int kk = k + dk, aa = a + da, bb2 = b + db;
-              if ((dk | da | db) == 0 || kk < 0 || aa < 0 || bb2 < 0 || kk >= grid.n_yaw() || aa >= grid.n_lon() ||
-                  bb2 >= grid.n_lat()) {
-                continue;
-              }
-              if (d.p[grid.index(kk, aa, bb2)] > p) {
-                local_max = false;
-                break;
-              }
-            }
-          }
-        }
-        if (local_max) {
+        if (grid.all_neighbours(grid.index(k, a, b), [&](size_t n) { return d.p[n] <= p; })) {
           d.multi_modal = true;
           break;
         }

@@ -48,6 +48,25 @@ class PoseGrid {
     const size_t per_yaw = static_cast<size_t>(n_lon()) * n_lat();
     return {static_cast<int>(h / per_yaw), static_cast<int>(h % per_yaw) / n_lat(), static_cast<int>(h % n_lat())};
   }
+  // Whether `holds(n)` is true of every neighbour n of hypothesis h (the up to 26 around it in
+  // the grid); stops at the first that fails. A local maximum: no neighbour is higher.
+  template <typename Pred>
+  bool all_neighbours(size_t h, Pred&& holds) const {
+    const auto [k, a, b] = indices(h);
+    for (int dk = -1; dk <= 1; ++dk) {
+      for (int da = -1; da <= 1; ++da) {
+        for (int db = -1; db <= 1; ++db) {
+          const int kk = k + dk, aa = a + da, bb = b + db;
+          if ((dk == 0 && da == 0 && db == 0) || kk < 0 || aa < 0 || bb < 0 || kk >= n_yaw() || aa >= n_lon() ||
+              bb >= n_lat()) {
+            continue;
+          }
+          if (!holds(index(kk, aa, bb))) return false;
+        }
+      }
+    }
+    return true;
+  }
   // Hypotheses on axis 0 (longitudinal), 1 (lateral) or 2 (yaw); 0 for another axis.
   int steps(int axis) const { return axis == 0 ? n_lon() : axis == 1 ? n_lat() : axis == 2 ? n_yaw() : 0; }
 
