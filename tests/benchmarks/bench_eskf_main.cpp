@@ -3,6 +3,7 @@
 // the delayed update beyond fitting well inside the 10 ms IMU period), then the accuracy with the
 // bias states on and off for each simulated IMU grade, the measurement behind the default.
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 
@@ -62,8 +63,10 @@ void bench_costs(int drives, uint64_t seed) {
       const Eigen::Vector3d p(e.pose.pose().position().x(), e.pose.pose().position().y(), e.pose.pose().position().z());
       Matrix6d cov = Matrix6d::Zero();
       for (int i = 0; i < 6; ++i) cov(i, i) = e.pose.covariance()[static_cast<size_t>(i * 7)];
+      // With the persistent along-road share the filter splits off (f = 0.5 of the pose's variance).
+      const Eigen::Vector2d a = std::sqrt(0.5 * cov(0, 0)) * R.col(0).head<2>().normalized();
       const auto t1 = Clock::now();
-      const PoseUpdateResult r = update_pose(x, P, p, R, cov, f.gate_nis());
+      const PoseUpdateResult r = update_pose(x, P, p, R, cov, f.gate_nis(), a);
       update.push_back(micros(t1, Clock::now()));
       if (r.nis < 0) std::printf("impossible\n");  // keeps the result alive
       const auto t2 = Clock::now();
@@ -71,7 +74,7 @@ void bench_costs(int drives, uint64_t seed) {
       delayed.push_back(micros(t2, Clock::now()));
     }
   }
-  std::printf("ESKF cost (15 error states, biases on; %d simulated drives of 90 s)\n", drives);
+  std::printf("ESKF cost (%d error states, biases and persistent LiDAR error on; %d simulated drives of 90 s)\n", kErrorDim, drives);
   print("IMU prediction (Eskf::on_imu)", figures(predict), "<= 20 us");
   print("LiDAR pose update (update_pose)", figures(update), "<= 20 us");
   print("delayed update, 100 ms re-propagation", figures(delayed), "(10 steps; well under 10 ms)");

@@ -24,6 +24,11 @@ void LidarUpdateConfig::describe(config::Schema<LidarUpdateConfig>& s) {
   s.field("gate_probability", &C::gate_probability, "chi-square probability of the gate (6 dof)").range(0.5, 0.999999);
   s.field("covariance_frame", &C::covariance_frame, "frame of the position covariance").one_of({"body", "world"});
   s.field("covariance_scale", &C::covariance_scale, "factor on the localizer's covariance").range(0.01, 1000.0);
+  s.field("correlated_fraction", &C::correlated_fraction,
+          "share of a confident pose's horizontal variance that persists from scan to scan (0: poses independent)")
+      .range(0.0, 0.95);
+  s.field("correlation_time_s", &C::correlation_time_s, "time constant of that persistent error, s (0: off)")
+      .range(0.0, 60.0);
   s.field("default_xy_std_m", &C::default_xy_std_m, "x/y std dev when the pose lacks it, m").range(0.001, 100.0);
   s.field("default_z_std_m", &C::default_z_std_m, "z std dev when the pose lacks it, m").range(0.001, 100.0);
   s.field("default_roll_pitch_std_deg", &C::default_roll_pitch_std_deg, "roll/pitch std dev when the pose lacks it, deg").range(0.001, 90.0);

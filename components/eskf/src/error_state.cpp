@@ -10,7 +10,12 @@ namespace milepost::eskf {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-void propagate_nominal(NominalState& x, const Vector3d& gyro, const Vector3d& accel, double dt, double gravity) {
+double correlation_decay(double dt, double correlation_time_s) {
+  return correlation_time_s > 0.0 ? std::exp(-dt / correlation_time_s) : 0.0;
+}
+
+void propagate_nominal(NominalState& x, const Vector3d& gyro, const Vector3d& accel, double dt, double gravity,
+                       double correlation_time_s) {
   const Vector3d w = gyro - x.bg;
   const Vector3d a = accel - x.ba;
   const Vector3d acc = x.R * a + Vector3d(0.0, 0.0, -gravity);
@@ -18,9 +23,11 @@ void propagate_nominal(NominalState& x, const Vector3d& gyro, const Vector3d& ac
   x.v += acc * dt;
   // Re-orthonormalized every step so rounding never accumulates into a non-rotation.
   x.R = Eigen::Quaterniond(x.R * so3::exp(w * dt)).normalized().toRotationMatrix();
+  x.z *= correlation_decay(dt, correlation_time_s);
 }
 
-ErrorCovariance transition_jacobian(const NominalState& x, const Vector3d& gyro, const Vector3d& accel, double dt) {
+ErrorCovariance transition_jacobian(const NominalState& x, const Vector3d& gyro, const Vector3d& accel, double dt,
+                                    double correlation_time_s) {
   const Vector3d w = gyro - x.bg;
   const Vector3d a = accel - x.ba;
   const Matrix3d& R = x.R;
@@ -34,15 +41,17 @@ ErrorCovariance transition_jacobian(const NominalState& x, const Vector3d& gyro,
   F.block<3, 3>(kV, kBa) = -R * dt;
   F.block<3, 3>(kTheta, kTheta) = so3::exp(w * dt).transpose();
   F.block<3, 3>(kTheta, kBg) = -so3::right_jacobian(w * dt) * dt;
+  F(kZ, kZ) = correlation_decay(dt, correlation_time_s);
   return F;
 }
 
 void propagate(NominalState& x, ErrorCovariance& P, const Vector3d& gyro, const Vector3d& accel, double dt,
                const ProcessNoise& q) {
-  // The dense F P F^T is the form that is easy to check against the numeric Jacobian; at 15
+  // The dense F P F^T is the form that is easy to check against the numeric Jacobian; at 16
   // states it costs a few microseconds.
-  const ErrorCovariance F = transition_jacobian(x, gyro, accel, dt);
-  propagate_nominal(x, gyro, accel, dt, q.gravity);
+  const double rho = correlation_decay(dt, q.lidar_correlation_time_s);
+  const ErrorCovariance F = transition_jacobian(x, gyro, accel, dt, q.lidar_correlation_time_s);
+  propagate_nominal(x, gyro, accel, dt, q.gravity, q.lidar_correlation_time_s);
   ErrorCovariance next = F * P * F.transpose();
   const double qv = q.accel_noise_density * q.accel_noise_density * dt;
   const double qt = q.gyro_noise_density * q.gyro_noise_density * dt;
@@ -58,6 +67,7 @@ void propagate(NominalState& x, ErrorCovariance& P, const Vector3d& gyro, const 
     next(kBg + i, kBg + i) += qbg;
     next(kBa + i, kBa + i) += qba;
   }
+  if (q.lidar_correlation_time_s > 0.0) next(kZ, kZ) += 1.0 - rho * rho;
   P = 0.5 * (next + next.transpose());
 }
 
@@ -72,6 +82,7 @@ void inject(NominalState& x, ErrorCovariance& P, const Eigen::Matrix<double, kEr
   x.R = Eigen::Quaterniond(x.R * so3::exp(dtheta)).normalized().toRotationMatrix();
   x.bg += dx.segment<3>(kBg);
   x.ba += dx.segment<3>(kBa);
+  x.z += dx(kZ);
   ErrorCovariance G = ErrorCovariance::Identity();
   G.block<3, 3>(kTheta, kTheta) -= so3::skew(0.5 * dtheta);
   const ErrorCovariance reset = G * next * G.transpose();
@@ -81,7 +92,7 @@ void inject(NominalState& x, ErrorCovariance& P, const Eigen::Matrix<double, kEr
 }  // namespace
 
 PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Vector3d& p_m, const Matrix3d& R_m,
-                             const Matrix6d& cov, double gate_nis) {
+                             const Matrix6d& cov, double gate_nis, const Eigen::Vector2d& persistent_scale) {
   PoseUpdateResult out;
   const Vector3d theta = so3::log(R_m.transpose() * x.R);
   out.innovation.head<3>() = p_m - x.p;
@@ -90,6 +101,10 @@ PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Vector3d
   Eigen::Matrix<double, 6, kErrorDim> H = Eigen::Matrix<double, 6, kErrorDim>::Zero();
   H.block<3, 3>(0, kP) = Matrix3d::Identity();
   H.block<3, 3>(3, kTheta) = so3::right_jacobian_inverse(theta);
+  if (!persistent_scale.isZero()) {
+    out.innovation.head<2>() -= persistent_scale * x.z;
+    H.block<2, 1>(0, kZ) = persistent_scale;
+  }
 
   // The attitude noise enters the residual as -n (R_m^T R_true = Exp(-n)): its correlation with
   // the position noise changes sign.

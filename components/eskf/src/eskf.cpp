@@ -76,6 +76,27 @@ Eskf::Eskf(EskfConfig config) : config_(std::move(config)) {
   utm_zone_ = config_.bootstrap.utm_zone;
 }
 
+Eigen::Vector2d Eskf::persistent_scale(const PoseMeasurement& m, Matrix6d* white) const {
+  // Along the pose's heading u the covariance C (6x6) holds v = 1 / (w^T C^-1 w), w = [u; 0],
+  // the variance left along u when every other axis of the pose is known (C's own lon axis if
+  // nothing correlates with it). Its share f persists, measured through z with a = sqrt(f v) u;
+  // the white rest C - f v w w^T stays positive semi-definite for f <= 1 (v from the horizontal
+  // block alone would not: the pose's yaw correlates with its position).
+  if (white) *white = m.cov;
+  if (!lidar_offset_on()) return Eigen::Vector2d::Zero();
+  Vector6d w = Vector6d::Zero();
+  w.head<2>() = m.R.col(0).head<2>().normalized();
+  const double info = w.dot(m.cov.ldlt().solve(w));
+  if (!std::isfinite(info) || !(info > 0.0)) return Eigen::Vector2d::Zero();
+  const double persistent = config_.lidar.correlated_fraction / info;
+  if (white) *white -= persistent * w * w.transpose();
+  return std::sqrt(persistent) * w.head<2>();
+}
+
+bool Eskf::lidar_offset_on() const {
+  return config_.lidar.correlation_time_s > 0.0 && config_.lidar.correlated_fraction > 0.0;
+}
+
 ProcessNoise Eskf::noise() const {
   ProcessNoise q;
   q.gyro_noise_density = config_.imu.gyro_noise_density;
@@ -83,6 +104,7 @@ ProcessNoise Eskf::noise() const {
   q.gyro_bias_walk = config_.estimate_gyro_bias ? config_.imu.gyro_bias_walk : 0.0;
   q.accel_bias_walk = config_.estimate_accel_bias ? config_.imu.accel_bias_walk : 0.0;
   q.gravity = config_.imu.gravity;
+  q.lidar_correlation_time_s = lidar_offset_on() ? config_.lidar.correlation_time_s : 0.0;
   return q;
 }
 
@@ -122,6 +144,17 @@ void Eskf::start(TimeNs t, const NominalState& x, const ErrorCovariance& P, cons
   if (!config_.estimate_accel_bias) {
     s.P.block<3, kErrorDim>(kBa, 0).setZero();
     s.P.block<kErrorDim, 3>(0, kBa).setZero();
+  }
+  // z, the LiDAR's persistent error in units of each pose's spread, starts at its stationary
+  // variance (1) unless the caller set it; with the model off it keeps none.
+  if (!lidar_offset_on()) {
+    s.P.row(kZ).setZero();
+    s.P.col(kZ).setZero();
+    s.x.z = 0.0;
+  } else if (!(s.P(kZ, kZ) > 0.0)) {
+    s.P.row(kZ).setZero();
+    s.P.col(kZ).setZero();
+    s.P(kZ, kZ) = 1.0;
   }
   history_.push_back(s);
   start_t_ = t;
@@ -257,7 +290,9 @@ void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
       P(kTheta + i, kTheta + i) += theta(i) * theta(i);
     }
   }
-  const PoseUpdateResult r = update_pose(x, P, m.p, m.R, m.cov, *m.gated ? gate_nis_ : 0.0);
+  Matrix6d cov = m.cov;
+  const Eigen::Vector2d a = persistent_scale(m, &cov);
+  const PoseUpdateResult r = update_pose(x, P, m.p, m.R, cov, *m.gated ? gate_nis_ : 0.0, a);
   set_outcome(m, r.accepted ? Outcome::Accepted : Outcome::Rejected);
   if (r.accepted && m.confident) confirmed_ = true;
   if (first) {
@@ -493,6 +528,13 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
     P.block<3, 3>(kTheta, kTheta) = m.cov.block<3, 3>(3, 3);
     P.block<3, 3>(kP, kTheta) = m.cov.block<3, 3>(0, 3);
     P.block<3, 3>(kTheta, kP) = m.cov.block<3, 3>(3, 0);
+    // The pose's persistent error is in the start's position and in the poses that follow.
+    const Eigen::Vector2d a = persistent_scale(m, nullptr);
+    if (!a.isZero()) {
+      P(kZ, kZ) = 1.0;
+      P.block<2, 1>(kP, kZ) = a;
+      P.block<1, 2>(kZ, kP) = a.transpose();
+    }
     t_source = m.t;
     bootstrap_source_ = BootstrapSource::LidarPose;
   } else if (have_course) {

@@ -58,6 +58,7 @@ Eigen::Matrix<double, kErrorDim, 1> difference(const NominalState& b, const Nomi
   e.segment<3>(kTheta) = so3::log(a.R.transpose() * b.R);
   e.segment<3>(kBg) = b.bg - a.bg;
   e.segment<3>(kBa) = b.ba - a.ba;
+  e(kZ) = b.z - a.z;
   return e;
 }
 
@@ -68,6 +69,7 @@ NominalState perturbed(const NominalState& x, const Eigen::Matrix<double, kError
   y.R = x.R * so3::exp(d.segment<3>(kTheta));
   y.bg += d.segment<3>(kBg);
   y.ba += d.segment<3>(kBa);
+  y.z += d(kZ);
   return y;
 }
 
@@ -81,16 +83,17 @@ TEST(ErrorState, TransitionJacobianMatchesNumericDifferentiation) {
   x.bg = Vector3d(1e-3, -2e-3, 5e-4);
   x.ba = Vector3d(0.05, -0.02, 0.03);
   const Vector3d gyro(0.01, -0.02, 0.3), accel(0.8, 1.2, 9.9);
-  const double dt = 0.01;
-  const ErrorCovariance F = transition_jacobian(x, gyro, accel, dt);
+  x.z = 0.7;
+  const double dt = 0.01, tau = 2.0;  // tau: the LiDAR's persistent error decays as exp(-dt / tau)
+  const ErrorCovariance F = transition_jacobian(x, gyro, accel, dt, tau);
   NominalState x1 = x;
-  propagate_nominal(x1, gyro, accel, dt, 9.80665);
+  propagate_nominal(x1, gyro, accel, dt, 9.80665, tau);
   const double h = 1e-6;
   for (int i = 0; i < kErrorDim; ++i) {
     Eigen::Matrix<double, kErrorDim, 1> d = Eigen::Matrix<double, kErrorDim, 1>::Zero();
     d(i) = h;
     NominalState y = perturbed(x, d);
-    propagate_nominal(y, gyro, accel, dt, 9.80665);
+    propagate_nominal(y, gyro, accel, dt, 9.80665, tau);
     const Eigen::Matrix<double, kErrorDim, 1> numeric = difference(y, x1) / h;
     EXPECT_LT((numeric - F.col(i)).norm(), 2e-6) << "column " << i << "\nnumeric " << numeric.transpose()
                                                  << "\nanalytic " << F.col(i).transpose();

@@ -40,7 +40,12 @@ TEST(EskfNode, TracksASimulatedDriveFedOverDds) {
 
   const sim::DriveLog log = drive(4.0);
   const sim::ImuSpec imu;
-  const Stream s = make_stream(log, imu, 21, 0.05, 0.08);
+  // Poses as the localizer makes them: part of the along-road error persists from scan to scan
+  // (the default configuration models it; independent 5 cm errors would be a different sensor).
+  PoseNoise noise;
+  noise.xy_std = 0.03;
+  noise.along_persistent_std = 0.04;
+  const Stream s = make_stream(log, imu, 21, 0.05, 0.08, 1e9, noise);
   NodeOptions options;
   options.domain_id = domain;
   options.heartbeat = false;

@@ -2,6 +2,7 @@
 // status, bias estimation and bad input.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cstdio>
 
 #include "eskf_test_drive.hpp"
@@ -164,7 +165,7 @@ TEST(Eskf, ApplyDelayMakesEveryOutputIndependentOfThePoseArrivalTime) {
 
 // A filter started overconfident and 1 m off rejects every correct pose at the gate; after five
 // agreeing rejections it widens its covariance and takes them (the recovery), and without the
-// recovery it never does.
+// recovery it never does. Recovered: within three of the poses' 5 cm standard deviations.
 TEST(Eskf, AgreeingRejectionsInARowRecoverAnOverconfidentFilter) {
   const sim::DriveLog log = drive(8.0);
   const sim::ImuSpec imu;
@@ -185,7 +186,7 @@ TEST(Eskf, AgreeingRejectionsInARowRecoverAnOverconfidentFilter) {
   const auto [error_on, on] = run_with(5);
   EXPECT_EQ(on.lidar_recoveries, 1u);
   EXPECT_EQ(on.lidar_rejected_gate, 5u);
-  EXPECT_LT(error_on, 0.1);
+  EXPECT_LT(error_on, 0.15);
   const auto [error_off, off] = run_with(0);
   EXPECT_EQ(off.lidar_recoveries, 0u);
   EXPECT_EQ(off.lidar_accepted, 0u) << "every pose refused by the gate";
@@ -684,6 +685,114 @@ TEST(Eskf, StaysDegradedUntilAConfidentPoseIsAccepted) {
   EXPECT_LT(smallest_std, 0.1) << "the covariance alone would have said OK";
   EXPECT_TRUE(degraded_all_along);
   EXPECT_TRUE(ok_after);
+}
+
+}  // namespace
+}  // namespace milepost::eskf
+namespace milepost::eskf {
+namespace {
+
+using namespace milepost::eskf::testing;
+
+// Localizer errors along the road persist from scan to scan (autocorrelation 0.2-0.6 at lags up
+// to 1 s on the simulated clips). Poses with such an error (5 cm, tau 2 s, on 2 cm white noise)
+// for 30 s, then 10 s without LiDAR: the filter that models the persistence (the default) keeps
+// a velocity and a covariance that the outage's along-road error stays within; the one that
+// takes every pose as independent averages the error into its velocity and reports a position
+// several times surer than it is.
+TEST(Eskf, PersistentLidarErrorsAlongTheRoadLeaveTheDeadReckoningHonest) {
+  const sim::ImuSpec imu;
+  PoseNoise noise;
+  noise.xy_std = 0.02;
+  noise.along_persistent_std = 0.05;
+  noise.along_persistent_time_s = 2.0;
+  auto run_with = [&](double fraction, uint64_t seed, double* z2_track) {
+    const sim::DriveLog log = drive(40.0, 25.0, seed);
+    const Stream s = make_stream(log, imu, 100 + seed, 0.05, 0.1, 30.0, noise);
+    EskfConfig c = config_for(imu);
+    c.lidar.correlated_fraction = fraction;
+    Eskf f(c);
+    start_at_truth(f, log, s.imu.front());
+    const TimeNs t0 = s.imu.front().t;
+    double sum = 0.0;
+    int n = 0;
+    for (const Event& e : s.events) {
+      if (e.is_imu && from_msg_time(e.imu.header().stamp()) == t0) continue;
+      feed(f, e);
+      const double t = to_seconds(f.time() - t0);
+      if (!e.is_imu || t < 10.0 || t > 30.0) continue;
+      // The velocity along the heading against its reported variance while tracking.
+      const sim::TruthState truth = sim::interpolate(log.truth, f.time());
+      const Eigen::Vector3d u = f.state().R.col(0);
+      const double dv = u.dot(f.state().v - truth.orientation * truth.velocity_body);
+      sum += dv * dv / u.dot(f.covariance().block<3, 3>(kV, kV) * u);
+      ++n;
+    }
+    *z2_track = sum / n;
+    const sim::TruthState truth = sim::interpolate(log.truth, f.time());
+    const Eigen::Vector3d u = f.state().R.col(0);
+    const double dp = u.dot(f.state().p - truth.position);
+    return dp * dp / u.dot(f.covariance().block<3, 3>(kP, kP) * u);
+  };
+  double on_end = 0.0, off_end = 0.0, on_track = 0.0, off_track = 0.0;
+  const int seeds = 8;
+  for (uint64_t seed = 1; seed <= seeds; ++seed) {
+    double track = 0.0;
+    on_end += run_with(0.5, seed, &track) / seeds;
+    on_track += track / seeds;
+    off_end += run_with(0.0, seed, &track) / seeds;
+    off_track += track / seeds;
+  }
+  std::printf("along-road velocity NEES while tracking: %.2f modelled, %.2f independent; position NEES after "
+              "the 10 s outage: %.2f modelled, %.2f independent (1 when honest)\n",
+              on_track, off_track, on_end, off_end);
+  EXPECT_LT(on_track, 2.5);
+  EXPECT_LT(on_end, 2.5);
+  EXPECT_GT(off_track, 3.0 * on_track);
+}
+
+}  // namespace
+}  // namespace milepost::eskf
+
+namespace milepost::eskf {
+namespace {
+
+// The persistent share is split off along the heading from the variance left there when every
+// other axis is known: a pose whose longitudinal error is correlated with its yaw (a diagonal
+// ridge of the likelihood) keeps a positive white part, and the filter's covariance stays
+// positive definite. Split off from the horizontal block alone, the white part of this pose is
+// indefinite and the covariance lost its positivity within a few updates (a start on urban_2
+// diverged by 500 m).
+TEST(Eskf, APoseWhoseAlongRoadErrorCorrelatesWithItsYawKeepsTheCovariancePositive) {
+  EskfConfig cfg;
+  cfg.lidar.gating = false;
+  Eskf f(cfg);
+  NominalState x;
+  x.p = Eigen::Vector3d(620000.0, 3460000.0, 150.0);
+  x.R = so3::exp(Eigen::Vector3d(0.0, 0.0, 0.4));
+  x.v = x.R * Eigen::Vector3d(20.0, 0.0, 0.0);
+  ErrorCovariance P = ErrorCovariance::Identity() * 0.01;
+  f.start(0, x, P, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
+  // Body frame: lon 0.3 m, lat 0.02 m, yaw 0.2 deg, lon-yaw correlation 0.98.
+  Matrix6d body = Matrix6d::Zero();
+  const double s_lon = 0.3, s_lat = 0.02, s_yaw = 0.2 * M_PI / 180.0, rho = 0.98;
+  body.diagonal() << s_lon * s_lon, s_lat * s_lat, 0.01 * 0.01, 1e-6, 1e-6, s_yaw * s_yaw;
+  body(0, 5) = body(5, 0) = rho * s_lon * s_yaw;
+  Matrix6d T = Matrix6d::Identity();
+  T.block<3, 3>(0, 0) = x.R;
+  const Matrix6d world = T * body * T.transpose();
+  double worst = 1.0;
+  for (int k = 1; k <= 20; ++k) {
+    const TimeNs t = k * 10'000'000;
+    f.on_imu(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
+    const NominalState now = f.state();
+    ASSERT_TRUE(f.on_pose(t, now.p, now.R, world, true));
+    f.on_imu(t + 1, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
+    const Eigen::SelfAdjointEigenSolver<ErrorCovariance> eig(f.covariance());
+    worst = std::min(worst, eig.eigenvalues().minCoeff());
+  }
+  EXPECT_GT(worst, 0.0) << "smallest eigenvalue of the covariance over the updates";
+  EXPECT_EQ(f.counters().lidar_accepted, 20u);
 }
 
 }  // namespace

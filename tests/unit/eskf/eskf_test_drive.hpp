@@ -148,16 +148,20 @@ inline void start_at_truth(Eskf& f, const sim::DriveLog& log, const sim::ImuSamp
 struct PoseNoise {
   double xy_std = 0.05, z_std = 0.03;
   double roll_pitch_std = 0.05 * M_PI / 180.0, yaw_std = 0.1 * M_PI / 180.0;
+  // An along-road error that persists from scan to scan, as the localizer's does: a first-order
+  // Gauss-Markov process with this standard deviation and time constant (0: none).
+  double along_persistent_std = 0.0, along_persistent_time_s = 2.0;
 };
 
 // A LiDAR pose at `t` from the truth: position noise in the body frame and attitude noise on the
-// right, with the matching covariance (right perturbation, the IDL's convention).
+// right, with the matching covariance (right perturbation, the IDL's convention). `along` is the
+// persistent along-road error of this scan (its variance is in the reported covariance).
 inline msg::LidarPose lidar_pose(const sim::DriveLog& log, TimeNs t, const PoseNoise& n, std::mt19937_64& rng,
-                                 uint64_t seq) {
+                                 uint64_t seq, double along = 0.0) {
   std::normal_distribution<double> g(0.0, 1.0);
   const sim::TruthState s = sim::interpolate(log.truth, t);
   const Eigen::Matrix3d R = s.orientation.toRotationMatrix();
-  const Eigen::Vector3d np(n.xy_std * g(rng), n.xy_std * g(rng), n.z_std * g(rng));
+  const Eigen::Vector3d np(n.xy_std * g(rng) + along, n.xy_std * g(rng), n.z_std * g(rng));
   const Eigen::Vector3d na(n.roll_pitch_std * g(rng), n.roll_pitch_std * g(rng), n.yaw_std * g(rng));
   const Eigen::Vector3d p = s.position + R * np;
   const Eigen::Quaterniond q(R * so3::exp(na));
@@ -172,7 +176,7 @@ inline msg::LidarPose lidar_pose(const sim::DriveLog& log, TimeNs t, const PoseN
   m.pose().orientation().y(q.y());
   m.pose().orientation().z(q.z());
   m.pose().orientation().w(q.w());
-  const double var[6] = {n.xy_std * n.xy_std, n.xy_std * n.xy_std, n.z_std * n.z_std,
+  const double var[6] = {n.xy_std * n.xy_std + n.along_persistent_std * n.along_persistent_std, n.xy_std * n.xy_std, n.z_std * n.z_std,
                          n.roll_pitch_std * n.roll_pitch_std, n.roll_pitch_std * n.roll_pitch_std, n.yaw_std * n.yaw_std};
   for (int i = 0; i < 6; ++i) m.covariance()[static_cast<size_t>(i * 7)] = var[i];
   m.status(msg::STATUS_OK);
@@ -228,11 +232,18 @@ inline Stream make_stream(const sim::DriveLog& log, const sim::ImuSpec& spec, ui
   std::uniform_real_distribution<double> delay(min_delay, max_delay);
   const TimeNs t0 = s.imu.front().t, t1 = s.imu.back().t;
   seq = 0;
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const double rho = std::exp(-0.1 / noise.along_persistent_time_s);
+  double along = 0.0;
   for (TimeNs t = t0 + 100'000'000 + phase; t < t1 && to_seconds(t - t0) < pose_until; t += 100'000'000) {
+    if (noise.along_persistent_std > 0.0) {
+      along = seq == 0 ? noise.along_persistent_std * unit(rng)
+                       : rho * along + std::sqrt(1.0 - rho * rho) * noise.along_persistent_std * unit(rng);
+    }
     Event e;
     e.is_imu = false;
     e.order = 1;
-    e.pose = lidar_pose(log, t, noise, rng, seq++);
+    e.pose = lidar_pose(log, t, noise, rng, seq++, along);
     e.arrival = t + from_seconds(delay(rng));
     s.events.push_back(std::move(e));
   }

@@ -3,18 +3,30 @@
 // (Sola, "Quaternion kinematics for the error-state Kalman filter", 2017, section 5, with the
 // attitude error on the right: R_true = R Exp(dtheta)).
 //
-// Nominal state: p, v (world, UTM ENU), R (body to world), gyro bias bg, accelerometer bias ba.
-// Error state (15): dp, dv, dtheta, dbg, dba, in that order. A bias switched off keeps zero
-// variance and zero correlations, so it is never corrected and the filter is exactly the 9-state
-// filter of the paper.
+// Nominal state: p, v (world, UTM ENU), R (body to world), gyro bias bg, accelerometer bias ba,
+// and z, the part of the LiDAR pose's along-road error that persists from scan to scan.
+// Error state (16): dp, dv, dtheta, dbg, dba, dz, in that order. A state switched off keeps zero
+// variance and zero correlations, so it is never corrected: with both biases and z off the filter
+// is exactly the 9-state filter of the paper.
+//
+// Why z: successive scans see the same road, so the localizer's errors along it are correlated
+// over about two seconds (autocorrelation 0.2-0.6 at lags of 0.1-1 s on every category's clips).
+// Taken as independent, ten poses a second average that error away in the velocity and the
+// accelerometer bias, which then carry it through a stretch without LiDAR information. z is a
+// first-order Gauss-Markov process of unit variance (time constant tau), and a pose whose
+// along-road variance is s^2 (along its heading u) measures p_m = p + [sqrt(f) s u z; 0] + white
+// noise (f the persistent share): each pose's persistent error is z in units of its own spread, so
+// a flat pose (metres) and a sharp one (centimetres) share z without one's scale leaking into the
+// other. Across the road z is left out: there the INS drifts with its heading error, and an offset
+// state free to absorb lateral innovations lets the filter lag the LiDAR by its spread.
 #include <Eigen/Core>
 
 #include "milepost/eskf/so3.hpp"
 
 namespace milepost::eskf {
 
-constexpr int kErrorDim = 15;
-constexpr int kP = 0, kV = 3, kTheta = 6, kBg = 9, kBa = 12;
+constexpr int kErrorDim = 16;
+constexpr int kP = 0, kV = 3, kTheta = 6, kBg = 9, kBa = 12, kZ = 15;
 
 using ErrorCovariance = Eigen::Matrix<double, kErrorDim, kErrorDim>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
@@ -26,6 +38,7 @@ struct NominalState {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d bg = Eigen::Vector3d::Zero();
   Eigen::Vector3d ba = Eigen::Vector3d::Zero();
+  double z = 0.0;  // LiDAR persistent along-road error, in units of the pose's spread
 };
 
 struct ProcessNoise {
@@ -34,20 +47,24 @@ struct ProcessNoise {
   double gyro_bias_walk = 0.0;       // rad/s/sqrt(s); 0 with the bias off
   double accel_bias_walk = 0.0;
   double gravity = 9.80665;
+  double lidar_correlation_time_s = 0.0;  // tau of z; 0: z off
 };
 
 // One strapdown step over dt with the body rate `gyro` and specific force `accel` (raw, the
 // bias is removed here):
-//   p += v dt + 1/2 (R a + g) dt^2,  v += (R a + g) dt,  R = R Exp(w dt),
-// and P = F P F^T + Q with F the Jacobian of exactly that step (the 1/2 dt^2 terms included).
+//   p += v dt + 1/2 (R a + g) dt^2,  v += (R a + g) dt,  R = R Exp(w dt),  z *= rho,
+// and P = F P F^T + Q with F the Jacobian of exactly that step (the 1/2 dt^2 terms included);
+// rho = exp(-dt / tau) (0 with z off) and z's noise 1 - rho^2.
 void propagate(NominalState& x, ErrorCovariance& P, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel,
                double dt, const ProcessNoise& q);
 // The nominal step alone (what propagate() does to x).
 void propagate_nominal(NominalState& x, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel, double dt,
-                       double gravity);
+                       double gravity, double correlation_time_s = 0.0);
 // F of that step at the state before it: dx' = F dx to first order.
 ErrorCovariance transition_jacobian(const NominalState& x, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel,
-                                    double dt);
+                                    double dt, double correlation_time_s = 0.0);
+// exp(-dt / tau), 0 for tau <= 0.
+double correlation_decay(double dt, double correlation_time_s);
 
 struct PoseUpdateResult {
   bool accepted = false;
@@ -57,14 +74,17 @@ struct PoseUpdateResult {
 
 // Update from a measured pose (p_m, R_m) with covariance `cov` over [dp (world), dtheta (right
 // perturbation at R_m)]. Residual y = [p_m - p; -theta], theta = Log(R_m^T R); Jacobian
-// H = [I 0 0 0 0; 0 0 Jr^-1(theta) 0 0]. When gate_nis > 0 an innovation with NIS above it
-// is rejected and the state is left untouched. Joseph-form covariance update, then the ESKF
-// reset Jacobian G = I - [dtheta/2]x on the attitude block.
+// H = [I 0 0 0 0 0; 0 0 Jr^-1(theta) 0 0 0]. With a persistent-error scale a (world x/y) the
+// pose also measures z: y = [p_m - p - [a z; 0]; -theta] and H's position rows gain [a; 0] at dz,
+// `cov` then being the white part alone (a = 0: the plain update). When gate_nis > 0 an innovation with NIS above it is rejected and the state
+// is left untouched. Joseph-form covariance update, then the ESKF reset Jacobian
+// G = I - [dtheta/2]x on the attitude block.
 PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Eigen::Vector3d& p_m,
-                             const Eigen::Matrix3d& R_m, const Matrix6d& cov, double gate_nis);
+                             const Eigen::Matrix3d& R_m, const Matrix6d& cov, double gate_nis,
+                             const Eigen::Vector2d& persistent_scale = Eigen::Vector2d::Zero());
 
 // The velocity along the body's z axis measured as zero with standard deviation `sigma`:
-// y = 0 - e_z^T R^T v, H = [0, e_z^T R^T, e_z^T [R^T v]x, 0, 0] (R_true^T = (I - [dtheta]x) R^T).
+// y = 0 - e_z^T R^T v, H = [0, e_z^T R^T, e_z^T [R^T v]x, 0, 0, 0] (R_true^T = (I - [dtheta]x) R^T).
 // Joseph form and the reset, as update_pose. Returns the innovation.
 double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma);
 

@@ -52,8 +52,11 @@ struct PosteriorConfig {
   // in (or beyond) the window the pose lies, and its spread over the grid (cut off by the window,
   // centred on the prior) would hand the prior back to the filter as a measurement. So it reports
   // the flat_*_std below, no correlation, and the grid's centre. A flat axis below this keeps
-  // its uncalibrated spread over the grid, the least its error can be.
-  double uninformative_fraction = 0.5;
+  // its uncalibrated spread over the grid, the least its error can be. The default is the flat
+  // threshold itself: at 0.5, poses with a spread of 0.4-0.5 of the half range (the window's cut
+  // of a likelihood wider than it) went to the ESKF as 0.45 m measurements at the prior, ten a
+  // second, and on urban_9 held a start 2 m ahead for the whole clip.
+  double uninformative_fraction = 0.4;
   double flat_longitudinal_std_m = 5.0;
   double flat_lateral_std_m = 5.0;
   double flat_yaw_std_deg = 5.0;
