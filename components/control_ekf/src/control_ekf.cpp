@@ -129,8 +129,11 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
   }
   predict_to(z.stamp);
   if (eskf_recovered || std::hypot(z.x - x_[kX], z.y - x_[kY]) > config_.reset_distance_m) {
+    // The yaw rate from the ESKF as at the first start: the model's own, integrated through the
+    // ESKF's unconfirmed start, was 0.19 rad/s off on urban_9 and turned the heading by 0.44 deg
+    // within 20 ms of the reset, with status OK.
     ++counters_.resets;
-    initialize(z, x_[kR], x_[kA]);
+    initialize(z, pva.angular_velocity().z(), x_[kA]);
     return true;
   }
   update(z);

@@ -208,6 +208,26 @@ TEST(ControlEkf, LargeJumpOfTheEskfReinitializes) {
   EXPECT_DOUBLE_EQ(ekf.state()[kX], 50.0);
 }
 
+// The ESKF reaching OK after its unconfirmed start moves its state: the filter starts over from
+// it, the yaw rate included. The rate the model integrated meanwhile (here started from a 0.2
+// rad/s ESKF sample of the start) would turn the heading by 0.1 deg per 10 ms after the reset.
+TEST(ControlEkf, AResetWhenTheEskfReachesOkTakesItsYawRate) {
+  ControlEkfConfig cfg;
+  cfg.heading_measurement = "yaw";
+  ControlEkf ekf(kModel, cfg);
+  msg::Pva start = pva(kT0, 0, 0, 20, 0);
+  start.status(msg::STATUS_DEGRADED);
+  start.angular_velocity().z(0.2);
+  ekf.on_eskf(start);
+  EXPECT_NEAR(ekf.state()[kR], 0.2, 1e-9);
+  msg::Pva ok = pva(kT0 + 10000000, 0.2, 0, 20, 0);
+  ok.angular_velocity().z(0.001);
+  ekf.on_eskf(ok);
+  EXPECT_EQ(ekf.counters().resets, 1u);
+  EXPECT_NEAR(ekf.state()[kR], 0.001, 1e-9);
+  EXPECT_NEAR(ekf.state()[kPsi], 0.0, 1e-9);
+}
+
 int run(const std::string& cmd) {
   const int rc = std::system((cmd + " > /dev/null 2>&1").c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
