@@ -164,6 +164,38 @@ INSTANTIATE_TEST_SUITE_P(PriorOff, RealHdl32ScanPair,
                                            Perturbation{"BehindRightCcw", -0.21, -0.21, 0.3}),
                          [](const ::testing::TestParamInfo<Perturbation>& i) { return std::string(i.param.name); });
 
+// A scan localized in a map made from itself: the answer is the scan's own pose (the identity),
+// whatever the prior inside the window. Today it lands within 2.3 cm and 0.17 deg, on one of two
+// points of a lon-yaw ridge (+2 cm with -0.12..-0.17 deg, or -1.5 cm with +0.09..+0.11 deg) that
+// the prior picks, two to three of the grid's 0.05 deg yaw steps off: the tempered posterior's
+// peak neighbourhood, not a refinement of the likelihood itself. The bounds hold that; 5 mm and
+// 0.01 deg need such a refinement.
+TEST(RealHdl32Scan, InAMapMadeFromItselfReturnsItsOwnPoseFromAnyPriorInTheWindow) {
+  if (!fs::exists(kDataDir + "/251370668.pcd")) GTEST_SKIP() << kDataDir << " is absent";
+  const std::string pcd = kDataDir + "/251370668.pcd";
+  const ScanMap map(pcd);
+  const RawScan scan = read_scan(pcd);
+  LidarLocalizer loc(car_config(), mapping::TileGrid(64.0), map.source());
+  double worst_m = 0.0, worst_deg = 0.0;
+  for (double lon : {-0.6, 0.0, 0.6}) {
+    for (double lat : {-0.3, 0.3}) {
+      for (double yaw_deg : {-0.3, 0.3}) {
+        Prior prior;
+        prior.position = Eigen::Vector3d(lon, lat, 0.0);
+        prior.yaw = yaw_deg * kDeg;
+        const LocalizationResult r = loc.localize(scan, prior, 1);
+        std::printf("prior %+.1f m %+.1f m %+.1f deg: error %+.4f %+.4f m, yaw %+.4f deg, %s\n", lon, lat, yaw_deg,
+                    r.position.x(), r.position.y(), r.yaw / kDeg, status_name(r.status));
+        worst_m = std::max(worst_m, r.position.head<2>().norm());
+        worst_deg = std::max(worst_deg, std::abs(r.yaw) / kDeg);
+      }
+    }
+  }
+  std::printf("self map: worst %.4f m, %.4f deg\n", worst_m, worst_deg);
+  EXPECT_LT(worst_m, 0.03);
+  EXPECT_LT(worst_deg, 0.2);
+}
+
 }  // namespace
 }  // namespace milepost::lidar_localizer
 
