@@ -64,6 +64,7 @@ std::vector<std::pair<std::string, uint64_t>> EskfCounters::named() const {
           {"lidar before start", lidar_before_start},
           {"lidar after apply time", lidar_after_apply_time},
           {"lidar recoveries", lidar_recoveries},
+          {"lidar accepted horizontal only", lidar_accepted_horizontal},
           {"delayed updates", delayed_updates},
           {"replayed imu steps", replayed_imu_steps},
           {"gnss received", gnss_received},
@@ -73,6 +74,7 @@ std::vector<std::pair<std::string, uint64_t>> EskfCounters::named() const {
 
 Eskf::Eskf(EskfConfig config) : config_(std::move(config)) {
   gate_nis_ = config_.lidar.gating ? chi_square_quantile(config_.lidar.gate_probability, 6) : 0.0;
+  gate_nis_horizontal_ = config_.lidar.gating ? chi_square_quantile(config_.lidar.gate_probability, 3) : 0.0;
   utm_zone_ = config_.bootstrap.utm_zone;
 }
 
@@ -250,10 +252,12 @@ Eskf::Step Eskf::advance(const Step& from, TimeNs t, const Vector3d& gyro, const
 
 void Eskf::set_outcome(PoseMeasurement& m, Outcome o) {
   if (m.outcome == o) return;
-  if (m.outcome == Outcome::Accepted) --counters_.lidar_accepted;
+  if (m.outcome == Outcome::Accepted || m.outcome == Outcome::AcceptedHorizontal) --counters_.lidar_accepted;
+  if (m.outcome == Outcome::AcceptedHorizontal) --counters_.lidar_accepted_horizontal;
   if (m.outcome == Outcome::Rejected) --counters_.lidar_rejected_gate;
   m.outcome = o;
-  if (o == Outcome::Accepted) ++counters_.lidar_accepted;
+  if (o == Outcome::Accepted || o == Outcome::AcceptedHorizontal) ++counters_.lidar_accepted;
+  if (o == Outcome::AcceptedHorizontal) ++counters_.lidar_accepted_horizontal;
   if (o == Outcome::Rejected) ++counters_.lidar_rejected_gate;
 }
 
@@ -292,8 +296,26 @@ void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
   }
   Matrix6d cov = m.cov;
   const Eigen::Vector2d a = persistent_scale(m, &cov);
-  const PoseUpdateResult r = update_pose(x, P, m.p, m.R, cov, *m.gated ? gate_nis_ : 0.0, a);
-  set_outcome(m, r.accepted ? Outcome::Accepted : Outcome::Rejected);
+  PoseUpdateResult r = update_pose(x, P, m.p, m.R, cov, *m.gated ? gate_nis_ : 0.0, a);
+  Outcome outcome = r.accepted ? Outcome::Accepted : Outcome::Rejected;
+  if (!r.accepted && *m.gated) {
+    // The height, roll and pitch come from the localizer's ground fit, the position and yaw from
+    // its search: a road whose verge changed (mown grass) tilts the fit by 0.2 deg while it
+    // reports 0.01, and gating the pose whole threw away its lateral for 10 s on terrain_mow_1
+    // (3 m off, across the road). So x/y/yaw are gated on their own (3 dof) and taken alone.
+    Matrix6d horizontal = cov;
+    for (int i : {2, 3, 4}) {
+      horizontal.row(i).setZero();
+      horizontal.col(i).setZero();
+      horizontal(i, i) = 1e6;  // no information on that axis
+    }
+    const PoseUpdateResult h = update_pose(x, P, m.p, m.R, horizontal, gate_nis_horizontal_, a);
+    if (h.accepted) {
+      r = h;
+      outcome = Outcome::AcceptedHorizontal;
+    }
+  }
+  set_outcome(m, outcome);
   if (r.accepted && m.confident) confirmed_ = true;
   if (first) {
     if (r.accepted) {
@@ -314,7 +336,7 @@ void Eskf::trim() {
   while (history_.size() > 1 && history_[1].t <= keep_from) history_.pop_front();
   // A pose at or before the oldest state can no longer be replayed: its outcome is final.
   while (!measurements_.empty() && measurements_.front().t <= history_.front().t) {
-    if (measurements_.front().outcome == Outcome::Accepted) {
+    if (measurements_.front().outcome == Outcome::Accepted || measurements_.front().outcome == Outcome::AcceptedHorizontal) {
       accepted_before_history_ = std::max(accepted_before_history_.value_or(measurements_.front().t),
                                           measurements_.front().t);
     }
@@ -584,7 +606,7 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
 TimeNs Eskf::last_accepted_time() const {
   std::optional<TimeNs> last = accepted_before_history_;
   for (const PoseMeasurement& m : measurements_) {
-    if (m.outcome == Outcome::Accepted) last = std::max(last.value_or(m.t), m.t);
+    if (m.outcome == Outcome::Accepted || m.outcome == Outcome::AcceptedHorizontal) last = std::max(last.value_or(m.t), m.t);
   }
   return last.value_or(start_t_);
 }

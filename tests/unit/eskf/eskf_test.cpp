@@ -189,7 +189,9 @@ TEST(Eskf, AgreeingRejectionsInARowRecoverAnOverconfidentFilter) {
   EXPECT_LT(error_on, 0.15);
   const auto [error_off, off] = run_with(0);
   EXPECT_EQ(off.lidar_recoveries, 0u);
-  EXPECT_EQ(off.lidar_accepted, 0u) << "every pose refused by the gate";
+  // Every pose refused whole by the gate; once the covariance has grown over the drift, x/y/yaw
+  // alone pass their own gate (the filter's attitude is what refuses the whole pose).
+  EXPECT_EQ(off.lidar_accepted - off.lidar_accepted_horizontal, 0u) << "every pose refused whole by the gate";
   EXPECT_GT(error_off, 0.5);
 }
 
@@ -212,7 +214,7 @@ TEST(Eskf, DegradedPosesThatDisagreeDoNotTriggerTheRecovery) {
           s.imu.front().specific_force);
   for (const Event& e : s.events) feed(f, e);
   EXPECT_EQ(f.counters().lidar_recoveries, 0u);
-  EXPECT_EQ(f.counters().lidar_accepted, 0u);
+  EXPECT_EQ(f.counters().lidar_accepted - f.counters().lidar_accepted_horizontal, 0u);
   EXPECT_GT(f.counters().lidar_rejected_gate, 50u);
 }
 
@@ -793,6 +795,47 @@ TEST(Eskf, APoseWhoseAlongRoadErrorCorrelatesWithItsYawKeepsTheCovariancePositiv
   }
   EXPECT_GT(worst, 0.0) << "smallest eigenvalue of the covariance over the updates";
   EXPECT_EQ(f.counters().lidar_accepted, 20u);
+}
+
+}  // namespace
+}  // namespace milepost::eskf
+
+namespace milepost::eskf {
+namespace {
+
+using namespace milepost::eskf::testing;
+
+// A pose whose roll, from the localizer's ground fit, is 0.2 deg off with 0.01 deg reported (a
+// verge that changed since the map) fails the 6-dof gate; its position and yaw are right and are
+// taken alone (3-dof gate), so the filter's lateral error does not grow while it lasts.
+TEST(Eskf, APoseWithAWrongRollIsTakenForItsPositionAndYaw) {
+  const sim::DriveLog log = drive(12.0);
+  const sim::ImuSpec imu;
+  Stream s = make_stream(log, imu, 5, 0.02, 0.04);
+  for (Event& e : s.events) {
+    if (e.is_imu) continue;
+    const auto& o = e.pose.pose().orientation();
+    const Eigen::Quaterniond q = Eigen::Quaterniond(o.w(), o.x(), o.y(), o.z()) *
+                                 Eigen::Quaterniond(Eigen::AngleAxisd(0.2 * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+    e.pose.pose().orientation().x(q.x());
+    e.pose.pose().orientation().y(q.y());
+    e.pose.pose().orientation().z(q.z());
+    e.pose.pose().orientation().w(q.w());
+    const double roll_var = std::pow(0.01 * M_PI / 180.0, 2);
+    e.pose.covariance()[21] = roll_var;
+  }
+  Eskf f(config_for(imu));
+  const RunErrors r = run(f, log, s, 2.0);
+  std::printf("wrong roll: %llu accepted, %llu of them horizontal only, %llu rejected; max horizontal %.3f m\n",
+              static_cast<unsigned long long>(f.counters().lidar_accepted),
+              static_cast<unsigned long long>(f.counters().lidar_accepted_horizontal),
+              static_cast<unsigned long long>(f.counters().lidar_rejected()), r.max_horizontal);
+  EXPECT_GT(f.counters().lidar_accepted_horizontal, 30u);
+  EXPECT_EQ(f.counters().lidar_rejected(), 0u);
+  EXPECT_LT(r.max_horizontal, 0.15);
+  msg::Pva out;
+  ASSERT_TRUE(f.output(&out));
+  EXPECT_EQ(out.status(), msg::STATUS_OK);
 }
 
 }  // namespace

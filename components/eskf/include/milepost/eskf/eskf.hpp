@@ -39,6 +39,7 @@ struct EskfCounters {
   uint64_t resets = 0;                     // steps longer than imu.reset_gap_s
   uint64_t lidar_received = 0;
   uint64_t lidar_accepted = 0;
+  uint64_t lidar_accepted_horizontal = 0;  // of those, x/y/yaw alone: z/roll/pitch failed the gate
   uint64_t lidar_rejected_gate = 0;        // chi-square gate
   uint64_t lidar_rejected_too_old = 0;     // older than the history
   uint64_t lidar_rejected_future = 0;      // further ahead of the IMU than lidar.max_future_s
@@ -119,7 +120,7 @@ class Eskf {
     NominalState x;
     ErrorCovariance P;
   };
-  enum class Outcome { Pending, Accepted, Rejected };
+  enum class Outcome { Pending, Accepted, AcceptedHorizontal, Rejected };
   struct PoseMeasurement {
     TimeNs t = 0;
     Eigen::Vector3d p;
@@ -152,6 +153,7 @@ class Eskf {
 
   EskfConfig config_;
   double gate_nis_ = 0.0;
+  double gate_nis_horizontal_ = 0.0;  // 3 dof
   EskfCounters counters_;
   std::deque<Step> history_;
   std::deque<PoseMeasurement> measurements_;  // by stamp, within the history (or pending)
