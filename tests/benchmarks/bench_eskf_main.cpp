@@ -63,8 +63,8 @@ void bench_costs(int drives, uint64_t seed) {
       const Eigen::Vector3d p(e.pose.pose().position().x(), e.pose.pose().position().y(), e.pose.pose().position().z());
       Matrix6d cov = Matrix6d::Zero();
       for (int i = 0; i < 6; ++i) cov(i, i) = e.pose.covariance()[static_cast<size_t>(i * 7)];
-      // With the persistent along-road share the filter splits off (f = 0.5 of the pose's variance).
-      const Eigen::Vector2d a = std::sqrt(0.5 * cov(0, 0)) * R.col(0).head<2>().normalized();
+      // With the persistent along-road share split off as the filter does.
+      const Eigen::Vector2d a = split_persistent(cov, R, f.config().lidar.correlated_fraction, &cov);
       const auto t1 = Clock::now();
       const PoseUpdateResult r = update_pose(x, P, p, R, cov, f.gate_nis(), a);
       update.push_back(micros(t1, Clock::now()));

@@ -25,7 +25,7 @@ void LidarUpdateConfig::describe(config::Schema<LidarUpdateConfig>& s) {
   s.field("covariance_frame", &C::covariance_frame, "frame of the position covariance").one_of({"body", "world"});
   s.field("covariance_scale", &C::covariance_scale, "factor on the localizer's covariance").range(0.01, 1000.0);
   s.field("correlated_fraction", &C::correlated_fraction,
-          "share of a confident pose's horizontal variance that persists from scan to scan (0: poses independent)")
+          "share of a pose's along-road variance that persists from scan to scan (0: poses independent)")
       .range(0.0, 0.95);
   s.field("correlation_time_s", &C::correlation_time_s, "time constant of that persistent error, s (0: off)")
       .range(0.0, 60.0);

@@ -132,6 +132,17 @@ PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Vector3d
   return out;
 }
 
+Eigen::Vector2d split_persistent(const Matrix6d& cov, const Matrix3d& R, double fraction, Matrix6d* white) {
+  if (white) *white = cov;
+  Vector6d w = Vector6d::Zero();
+  w.head<2>() = R.col(0).head<2>().normalized();
+  const double info = w.dot(cov.ldlt().solve(w));
+  if (!std::isfinite(info) || !(info > 0.0)) return Eigen::Vector2d::Zero();
+  const double persistent = fraction / info;
+  if (white) *white -= persistent * w * w.transpose();
+  return std::sqrt(persistent) * w.head<2>();
+}
+
 double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma) {
   const Vector3d u = x.R.transpose() * x.v;  // the velocity in the body frame
   Eigen::Matrix<double, 1, kErrorDim> H = Eigen::Matrix<double, 1, kErrorDim>::Zero();

@@ -78,23 +78,6 @@ Eskf::Eskf(EskfConfig config) : config_(std::move(config)) {
   utm_zone_ = config_.bootstrap.utm_zone;
 }
 
-Eigen::Vector2d Eskf::persistent_scale(const PoseMeasurement& m, Matrix6d* white) const {
-  // Along the pose's heading u the covariance C (6x6) holds v = 1 / (w^T C^-1 w), w = [u; 0],
-  // the variance left along u when every other axis of the pose is known (C's own lon axis if
-  // nothing correlates with it). Its share f persists, measured through z with a = sqrt(f v) u;
-  // the white rest C - f v w w^T stays positive semi-definite for f <= 1 (v from the horizontal
-  // block alone would not: the pose's yaw correlates with its position).
-  if (white) *white = m.cov;
-  if (!lidar_offset_on()) return Eigen::Vector2d::Zero();
-  Vector6d w = Vector6d::Zero();
-  w.head<2>() = m.R.col(0).head<2>().normalized();
-  const double info = w.dot(m.cov.ldlt().solve(w));
-  if (!std::isfinite(info) || !(info > 0.0)) return Eigen::Vector2d::Zero();
-  const double persistent = config_.lidar.correlated_fraction / info;
-  if (white) *white -= persistent * w * w.transpose();
-  return std::sqrt(persistent) * w.head<2>();
-}
-
 bool Eskf::lidar_offset_on() const {
   return config_.lidar.correlation_time_s > 0.0 && config_.lidar.correlated_fraction > 0.0;
 }
@@ -294,8 +277,10 @@ void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
       P(kTheta + i, kTheta + i) += theta(i) * theta(i);
     }
   }
+  // The pose's persistent along-road share is measured through z, the rest is white.
   Matrix6d cov = m.cov;
-  const Eigen::Vector2d a = persistent_scale(m, &cov);
+  const Eigen::Vector2d a =
+      lidar_offset_on() ? split_persistent(m.cov, m.R, config_.lidar.correlated_fraction, &cov) : Eigen::Vector2d::Zero();
   PoseUpdateResult r = update_pose(x, P, m.p, m.R, cov, *m.gated ? gate_nis_ : 0.0, a);
   Outcome outcome = r.accepted ? Outcome::Accepted : Outcome::Rejected;
   if (!r.accepted && *m.gated) {
@@ -551,7 +536,9 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
     P.block<3, 3>(kP, kTheta) = m.cov.block<3, 3>(0, 3);
     P.block<3, 3>(kTheta, kP) = m.cov.block<3, 3>(3, 0);
     // The pose's persistent error is in the start's position and in the poses that follow.
-    const Eigen::Vector2d a = persistent_scale(m, nullptr);
+    const Eigen::Vector2d a = lidar_offset_on()
+                                  ? split_persistent(m.cov, m.R, config_.lidar.correlated_fraction, nullptr)
+                                  : Eigen::Vector2d::Zero();
     if (!a.isZero()) {
       P(kZ, kZ) = 1.0;
       P.block<2, 1>(kP, kZ) = a;

@@ -753,12 +753,6 @@ TEST(Eskf, PersistentLidarErrorsAlongTheRoadLeaveTheDeadReckoningHonest) {
   EXPECT_GT(off_track, 3.0 * on_track);
 }
 
-}  // namespace
-}  // namespace milepost::eskf
-
-namespace milepost::eskf {
-namespace {
-
 // The persistent share is split off along the heading from the variance left there when every
 // other axis is known: a pose whose longitudinal error is correlated with its yaw (a diagonal
 // ridge of the likelihood) keeps a positive white part, and the filter's covariance stays
@@ -796,14 +790,6 @@ TEST(Eskf, APoseWhoseAlongRoadErrorCorrelatesWithItsYawKeepsTheCovariancePositiv
   EXPECT_GT(worst, 0.0) << "smallest eigenvalue of the covariance over the updates";
   EXPECT_EQ(f.counters().lidar_accepted, 20u);
 }
-
-}  // namespace
-}  // namespace milepost::eskf
-
-namespace milepost::eskf {
-namespace {
-
-using namespace milepost::eskf::testing;
 
 // A pose whose roll, from the localizer's ground fit, is 0.2 deg off with 0.01 deg reported (a
 // verge that changed since the map) fails the 6-dof gate; its position and yaw are right and are

@@ -34,9 +34,9 @@ struct LidarUpdateConfig {
   // perturbation at the reported pose) or "world" (x, y, z of UTM).
   std::string covariance_frame = "body";
   double covariance_scale = 1.0;       // multiplies the localizer's covariance
-  // The share of a confident pose's horizontal variance that persists from scan to scan, and its
-  // time constant (error_state.hpp, c): that share is a Gauss-Markov state the pose measures, the
-  // rest is white. 0 (either): every pose independent, as in the paper.
+  // The share of a pose's along-road variance that persists from scan to scan, and its time
+  // constant (error_state.hpp, z): that share is a Gauss-Markov state the pose measures, the rest
+  // is white. 0 (either): every pose independent, as in the paper.
   double correlated_fraction = 0.5;
   double correlation_time_s = 2.0;
   // Used for an axis whose variance the localizer left out (zero, negative or not finite); its

@@ -14,8 +14,9 @@
 // Taken as independent, ten poses a second average that error away in the velocity and the
 // accelerometer bias, which then carry it through a stretch without LiDAR information. z is a
 // first-order Gauss-Markov process of unit variance (time constant tau), and a pose whose
-// along-road variance is s^2 (along its heading u) measures p_m = p + [sqrt(f) s u z; 0] + white
-// noise (f the persistent share): each pose's persistent error is z in units of its own spread, so
+// along-road variance is v (along its heading u, split_persistent) measures
+// p_m = p + [sqrt(f v) u z; 0] + white noise (f the persistent share): each pose's persistent
+// error is z in units of its own spread, so
 // a flat pose (metres) and a sharp one (centimetres) share z without one's scale leaking into the
 // other. Across the road z is left out: there the INS drifts with its heading error, and an offset
 // state free to absorb lateral innovations lets the filter lag the LiDAR by its spread.
@@ -76,12 +77,21 @@ struct PoseUpdateResult {
 // perturbation at R_m)]. Residual y = [p_m - p; -theta], theta = Log(R_m^T R); Jacobian
 // H = [I 0 0 0 0 0; 0 0 Jr^-1(theta) 0 0 0]. With a persistent-error scale a (world x/y) the
 // pose also measures z: y = [p_m - p - [a z; 0]; -theta] and H's position rows gain [a; 0] at dz,
-// `cov` then being the white part alone (a = 0: the plain update). When gate_nis > 0 an innovation with NIS above it is rejected and the state
-// is left untouched. Joseph-form covariance update, then the ESKF reset Jacobian
-// G = I - [dtheta/2]x on the attitude block.
+// `cov` then being the white part alone (a = 0: the plain update). When gate_nis > 0 an
+// innovation with NIS above it is rejected and the state is left untouched. Joseph-form
+// covariance update, then the ESKF reset Jacobian G = I - [dtheta/2]x on the attitude block.
 PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Eigen::Vector3d& p_m,
                              const Eigen::Matrix3d& R_m, const Matrix6d& cov, double gate_nis,
                              const Eigen::Vector2d& persistent_scale = Eigen::Vector2d::Zero());
+
+// A pose's covariance C (6x6, [dp world, dtheta]) split into the persistent share `fraction` of
+// its along-heading variance and the white rest. Along the heading u (R's x axis, horizontal) C
+// holds v = 1 / (w^T C^-1 w), w = [u; 0], the variance left along u when every other axis is known
+// (C's own lon axis if nothing correlates with it). Returns a = sqrt(fraction v) u, the scale of
+// update_pose, and sets `white` (if given) to C - fraction v w w^T, positive semi-definite for
+// fraction <= 1 (v from the horizontal block alone would not be: the yaw correlates with the
+// position). a = 0 and `white` = C when C gives no v.
+Eigen::Vector2d split_persistent(const Matrix6d& cov, const Eigen::Matrix3d& R, double fraction, Matrix6d* white);
 
 // The velocity along the body's z axis measured as zero with standard deviation `sigma`:
 // y = 0 - e_z^T R^T v, H = [0, e_z^T R^T, e_z^T [R^T v]x, 0, 0, 0] (R_true^T = (I - [dtheta]x) R^T).

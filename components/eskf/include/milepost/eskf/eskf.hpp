@@ -148,8 +148,6 @@ class Eskf {
   TimeNs last_accepted_time() const;
   ProcessNoise noise() const;
   bool lidar_offset_on() const;  // the persistent LiDAR error z is modelled
-  // The pose's persistent scale a (error_state.hpp) and, in `white`, its covariance less that part.
-  Eigen::Vector2d persistent_scale(const PoseMeasurement& m, Matrix6d* white) const;
 
   EskfConfig config_;
   double gate_nis_ = 0.0;
