@@ -6,9 +6,10 @@
 model_file: ../components/control_ekf/models/sim_truck.yaml
 report_period_s: 5.0
 filter:
-  position_sigma_m: 0.05
-  speed_sigma_mps: 0.05
-  heading_sigma_rad: 0.002
+  position_sigma_m: 0.002
+  speed_sigma_mps: 0.01
+  heading_sigma_rad: 0.0001
+  yaw_rate_sigma_radps: 0.001
   steering_noise: 0.0015
   acceleration_noise: 0.3
   position_noise: 0.02
@@ -18,8 +19,10 @@ filter:
   acceleration_state_noise: 0.05
   initial_yaw_rate_sigma: 0.05
   initial_acceleration_sigma: 1.0
-  heading_measurement: yaw
   course_min_speed_mps: 3.0
+  course_sigma_rad: 0.0005
+  sideslip_noise: 0.003
+  initial_sideslip_sigma: 0.01
   max_step_s: 0.01
   command_timeout_s: 0.5
   reset_distance_m: 5.0

@@ -1,5 +1,6 @@
 // milepost-yaw-rate-experiment: the paper's yaw-rate comparison (raw ESKF yaw rate, a low-pass
 // of it tuned to the Control EKF's noise, the Control EKF) on a simulated highway drive.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -39,7 +40,10 @@ int run(int argc, char** argv) {
       .option("sindy-window", "S", "Savitzky-Golay window of the identification", "0.4")
       .flag("paper-terms", "identify with the paper's terms only (r/v, v*r, steer; a_cmd-a and a constant)")
       .option("ekf-config", "FILE", "Control EKF settings (the node's 'filter' section keys)")
-      .option("set", "KEY=VALUE", "override a Control EKF setting", std::nullopt, true)
+      .option("set", "KEY=VALUE",
+              "override a Control EKF setting (its measurement noises are the ESKF stand-in's, its yaw-rate noise "
+              "grows by --extra-gyro-noise)",
+              std::nullopt, true)
       .option("plot", "PNG", "plot to write", "yaw_rate_experiment.png")
       .option("extra-gyro-noise", "DEG_S", "white noise added to the raw yaw rate (IMU mount vibration), deg/s", "0")
       .option("high-pass", "HZ", "cutoff of the high-frequency noise figure", "0.5")

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace milepost::control_ekf {
@@ -21,9 +22,16 @@ bool finite(std::initializer_list<double> values) {
 }  // namespace
 
 void ControlEkfConfig::describe(config::Schema<ControlEkfConfig>& s) {
-  s.field("position_sigma_m", &ControlEkfConfig::position_sigma_m, "ESKF position noise, m").range(1e-4, 10.0);
-  s.field("speed_sigma_mps", &ControlEkfConfig::speed_sigma_mps, "ESKF speed noise, m/s").range(1e-4, 10.0);
-  s.field("heading_sigma_rad", &ControlEkfConfig::heading_sigma_rad, "ESKF heading noise, rad").range(1e-6, 1.0);
+  s.field("position_sigma_m", &ControlEkfConfig::position_sigma_m,
+          "white noise of one ESKF sample's position (its error itself is the ESKF's covariance), m")
+      .range(1e-4, 10.0);
+  s.field("speed_sigma_mps", &ControlEkfConfig::speed_sigma_mps, "white noise of one ESKF sample's speed, m/s")
+      .range(1e-4, 10.0);
+  s.field("heading_sigma_rad", &ControlEkfConfig::heading_sigma_rad, "white noise of one ESKF sample's heading, rad")
+      .range(1e-6, 1.0);
+  s.field("yaw_rate_sigma_radps", &ControlEkfConfig::yaw_rate_sigma_radps,
+          "noise of the ESKF's yaw rate as a measurement of r (0: not used), rad/s")
+      .range(0.0, 1.0);
   s.field("steering_noise", &ControlEkfConfig::steering_noise, "input noise on the steering command, rad/sqrt(s)")
       .range(0.0, 1.0);
   s.field("acceleration_noise", &ControlEkfConfig::acceleration_noise,
@@ -40,12 +48,17 @@ void ControlEkfConfig::describe(config::Schema<ControlEkfConfig>& s) {
   s.field("initial_acceleration_sigma", &ControlEkfConfig::initial_acceleration_sigma,
           "initial std dev of a, m/s^2")
       .range(1e-6, 100.0);
-  s.field("heading_measurement", &ControlEkfConfig::heading_measurement,
-          "psi measured by the ESKF velocity's direction (course) or its body yaw")
-      .one_of({"course", "yaw"});
   s.field("course_min_speed_mps", &ControlEkfConfig::course_min_speed_mps,
-          "below this speed the course falls back to the yaw, m/s")
+          "from this speed on the ESKF velocity's direction measures psi + beta, m/s")
       .range(0.1, 50.0);
+  s.field("course_sigma_rad", &ControlEkfConfig::course_sigma_rad,
+          "white noise of one ESKF sample's velocity direction, rad")
+      .range(1e-6, 1.0);
+  s.field("sideslip_noise", &ControlEkfConfig::sideslip_noise, "random-walk density of the sideslip, rad/sqrt(s)")
+      .range(0.0, 1.0);
+  s.field("initial_sideslip_sigma", &ControlEkfConfig::initial_sideslip_sigma,
+          "initial std dev of the sideslip when the first sample has no course, rad")
+      .range(1e-6, 1.0);
   s.field("max_step_s", &ControlEkfConfig::max_step_s, "longest prediction step, s").range(1e-4, 0.1);
   s.field("command_timeout_s", &ControlEkfConfig::command_timeout_s,
           "no command for this long: status DEGRADED, s")
@@ -75,15 +88,32 @@ msg::Quaternion rpy_to_quaternion(double roll, double pitch, double yaw) {
   return q;
 }
 
-Measurement measurement_from(const msg::Pva& pva, bool use_course, double course_min_speed) {
+Measurement measurement_from(const msg::Pva& pva, double course_min_speed) {
   Measurement z;
   z.stamp = stamp_of(pva.header());
   z.x = pva.pose().position().x();
   z.y = pva.pose().position().y();
-  z.speed = std::hypot(pva.velocity().x(), pva.velocity().y());
+  const double vx = pva.velocity().x(), vy = pva.velocity().y();
+  z.speed = std::hypot(vx, vy);
   double roll, pitch;
   quaternion_to_rpy(pva.pose().orientation(), &roll, &pitch, &z.heading);
-  if (use_course && z.speed >= course_min_speed) z.heading = std::atan2(pva.velocity().y(), pva.velocity().x());
+  z.has_course = z.speed >= course_min_speed;
+  if (z.has_course) z.course = std::atan2(vy, vx);
+  // psi_dot = (sin(roll) w_y + cos(roll) w_z) / cos(pitch) for ZYX angles.
+  const msg::Vector3& w = pva.angular_velocity();
+  z.yaw_rate = (std::sin(roll) * w.y() + std::cos(roll) * w.z()) / std::cos(pitch);
+  z.has_yaw_rate = true;
+  // (x, y, v, psi) = J (position, velocity, attitude) to first order.
+  Eigen::Matrix<double, 9, 9> P;
+  for (int i = 0; i < 81; ++i) P(i / 9, i % 9) = pva.covariance()[static_cast<size_t>(i)];
+  const Eigen::Vector2d u = z.speed > 1e-6 ? Eigen::Vector2d(vx / z.speed, vy / z.speed)
+                                           : Eigen::Vector2d(std::cos(z.heading), std::sin(z.heading));
+  Eigen::Matrix<double, 4, 9> J = Eigen::Matrix<double, 4, 9>::Zero();
+  J(0, 0) = J(1, 1) = 1.0;
+  J(2, 3) = u.x();
+  J(2, 4) = u.y();
+  J(3, 8) = 1.0;
+  z.covariance = J * (0.5 * (P + P.transpose())) * J.transpose();
   return z;
 }
 
@@ -105,8 +135,7 @@ bool ControlEkf::on_command(const msg::VehicleCommand& command) {
 }
 
 bool ControlEkf::on_eskf(const msg::Pva& pva) {
-  const Measurement z =
-      measurement_from(pva, config_.heading_measurement == "course", config_.course_min_speed_mps);
+  const Measurement z = measurement_from(pva, config_.course_min_speed_mps);
   const msg::Quaternion& q = pva.pose().orientation();
   if (!finite({z.x, z.y, z.speed, z.heading, pva.pose().position().z(), q.x(), q.y(), q.z(), q.w(),
                pva.angular_velocity().z()}) ||
@@ -121,10 +150,11 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
   // metres and degrees: start over from it rather than converge slowly through the truck model.
   const bool eskf_recovered = initialized_ && eskf_status_ != msg::STATUS_OK && pva.status() == msg::STATUS_OK;
   eskf_status_ = pva.status();
+  eskf_covariance_ = z.covariance;
   frame_id_ = pva.header().frame_id();
   ++counters_.measurements;
   if (!initialized_) {
-    initialize(z, pva.angular_velocity().z(), 0.0);
+    initialize(z, z.yaw_rate, 0.0);
     return true;
   }
   predict_to(z.stamp);
@@ -133,7 +163,7 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
     // ESKF's unconfirmed start, was 0.19 rad/s off on urban_9 and turned the heading by 0.44 deg
     // within 20 ms of the reset, with status OK.
     ++counters_.resets;
-    initialize(z, pva.angular_velocity().z(), x_[kA]);
+    initialize(z, z.yaw_rate, x_[kA]);
     return true;
   }
   update(z);
@@ -163,8 +193,11 @@ void ControlEkf::predict_to(TimeNs t) {
 }
 
 void ControlEkf::initialize(const Measurement& z, double yaw_rate, double acceleration) {
-  x_ << z.x, z.y, z.speed, wrap_angle(z.heading), yaw_rate, acceleration;
+  const double beta = z.has_course ? wrap_angle(z.course - z.heading) : 0.0;
+  x_ << z.x, z.y, z.speed, wrap_angle(z.heading), yaw_rate, acceleration, beta;
   P_.setZero();
+  P_(kBeta, kBeta) = z.has_course ? 2.0 * config_.course_sigma_rad * config_.course_sigma_rad
+                                  : config_.initial_sideslip_sigma * config_.initial_sideslip_sigma;
   P_(kX, kX) = P_(kY, kY) = config_.position_sigma_m * config_.position_sigma_m;
   P_(kV, kV) = config_.speed_sigma_mps * config_.speed_sigma_mps;
   P_(kPsi, kPsi) = config_.heading_sigma_rad * config_.heading_sigma_rad;
@@ -175,13 +208,13 @@ void ControlEkf::initialize(const Measurement& z, double yaw_rate, double accele
 }
 
 State propagate(const TruckModel& model, const State& x, const Inputs& u, double dt, Covariance* F,
-                Eigen::Matrix<double, 6, 2>* G) {
+                InputJacobian* G) {
   const double v = x[kV], psi = x[kPsi], r = x[kR], a = x[kA];
   const TermInputs in{v, r, a, u.steer, u.a_cmd};
   TermGradient gr, ga;
   const double r_dot = model.yaw_rate.value(in, model.min_speed_mps, &gr);
   const double a_dot = model.acceleration.value(in, model.min_speed_mps, &ga);
-  const double c = std::cos(psi), s = std::sin(psi);
+  const double c = std::cos(psi + x[kBeta]), s = std::sin(psi + x[kBeta]);
   State next = x;
   next[kX] += v * c * dt;
   next[kY] += v * s * dt;
@@ -193,9 +226,9 @@ State propagate(const TruckModel& model, const State& x, const Inputs& u, double
     // F = I + A dt, A the continuous Jacobian at x.
     F->setIdentity();
     (*F)(kX, kV) = c * dt;
-    (*F)(kX, kPsi) = -v * s * dt;
+    (*F)(kX, kPsi) = (*F)(kX, kBeta) = -v * s * dt;
     (*F)(kY, kV) = s * dt;
-    (*F)(kY, kPsi) = v * c * dt;
+    (*F)(kY, kPsi) = (*F)(kY, kBeta) = v * c * dt;
     (*F)(kV, kA) = dt;
     (*F)(kPsi, kR) = dt;
     (*F)(kR, kV) = gr.v * dt;
@@ -217,7 +250,7 @@ State propagate(const TruckModel& model, const State& x, const Inputs& u, double
 
 void ControlEkf::predict(double dt, const Inputs& u) {
   Covariance F;
-  Eigen::Matrix<double, 6, 2> G;
+  InputJacobian G;
   x_ = propagate(model_, x_, u, dt, &F, &G);
   // Q = (B Qu B^T + Qs) dt with B = G / dt the continuous input Jacobian: the inputs' white noise
   // through the model, plus the small state noise.
@@ -231,27 +264,60 @@ void ControlEkf::predict(double dt, const Inputs& u) {
   Q(kPsi, kPsi) += config_.heading_noise * config_.heading_noise * dt;
   Q(kR, kR) += config_.yaw_rate_noise * config_.yaw_rate_noise * dt;
   Q(kA, kA) += config_.acceleration_state_noise * config_.acceleration_state_noise * dt;
+  Q(kBeta, kBeta) += config_.sideslip_noise * config_.sideslip_noise * dt;
   P_ = F * P_ * F.transpose() + Q;
 }
 
 void ControlEkf::update(const Measurement& z) {
-  Eigen::Matrix<double, 4, 6> H = Eigen::Matrix<double, 4, 6>::Zero();
-  H(0, kX) = H(1, kY) = H(2, kV) = H(3, kPsi) = 1.0;
-  const Eigen::Vector4d innovation(z.x - x_[kX], z.y - x_[kY], z.speed - x_[kV], wrap_angle(z.heading - x_[kPsi]));
-  Eigen::Vector4d r_diag(config_.position_sigma_m, config_.position_sigma_m, config_.speed_sigma_mps,
-                         config_.heading_sigma_rad);
-  r_diag = r_diag.cwiseProduct(r_diag);
-  // H selects the first four states, so P H^T and H P H^T are blocks of P.
-  const Eigen::Matrix<double, 6, 4> PHt = P_.leftCols<4>();
-  Eigen::Matrix4d S = P_.topLeftCorner<4, 4>();
-  S.diagonal() += r_diag;
-  const Eigen::Matrix<double, 6, 4> K = S.llt().solve(PHt.transpose()).transpose();
+  // H has one 1 per row: z_i measures state rows[i], or psi + beta for the course.
+  constexpr int kMax = 6;
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1>;
+  std::array<int, kMax> rows{};
+  Vec innovation(kMax), variance(kMax);
+  int n = 0;
+  auto add = [&](int row, double residual, double sigma) {
+    rows[static_cast<size_t>(n)] = row;
+    innovation[n] = residual;
+    variance[n] = sigma * sigma;
+    ++n;
+  };
+  add(kX, z.x - x_[kX], config_.position_sigma_m);
+  add(kY, z.y - x_[kY], config_.position_sigma_m);
+  add(kV, z.speed - x_[kV], config_.speed_sigma_mps);
+  add(kPsi, wrap_angle(z.heading - x_[kPsi]), config_.heading_sigma_rad);
+  if (z.has_yaw_rate && config_.yaw_rate_sigma_radps > 0.0) {
+    add(kR, z.yaw_rate - x_[kR], config_.yaw_rate_sigma_radps);
+  }
+  constexpr int kCourse = -1;
+  if (z.has_course) add(kCourse, wrap_angle(z.course - x_[kPsi] - x_[kBeta]), config_.course_sigma_rad);
+  innovation.conservativeResize(n);
+  variance.conservativeResize(n);
+  Eigen::Matrix<double, Eigen::Dynamic, kStates, 0, kMax, kStates> H(n, kStates);
+  H.setZero();
+  for (int i = 0; i < n; ++i) {
+    if (rows[static_cast<size_t>(i)] == kCourse) {
+      H(i, kPsi) = H(i, kBeta) = 1.0;
+    } else {
+      H(i, rows[static_cast<size_t>(i)]) = 1.0;
+    }
+  }
+  const Eigen::Matrix<double, kStates, Eigen::Dynamic, 0, kStates, kMax> PHt = P_ * H.transpose();
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax> S = H * PHt;
+  S.diagonal() += variance;
+  const Eigen::Matrix<double, kStates, Eigen::Dynamic, 0, kStates, kMax> K = S.llt().solve(PHt.transpose()).transpose();
   x_ += K * innovation;
   x_[kPsi] = wrap_angle(x_[kPsi]);
+  x_[kBeta] = wrap_angle(x_[kBeta]);
   // Joseph form keeps P symmetric and positive definite.
   const Covariance IKH = Covariance::Identity() - K * H;
-  P_ = IKH * P_ * IKH.transpose() + K * r_diag.asDiagonal() * K.transpose();
+  P_ = IKH * P_ * IKH.transpose() + K * variance.asDiagonal() * K.transpose();
   P_ = 0.5 * (P_ + P_.transpose()).eval();
+}
+
+OutputCovariance ControlEkf::published_covariance() const {
+  OutputCovariance C = P_.topLeftCorner<6, 6>();
+  C.topLeftCorner<4, 4>() += eskf_covariance_;
+  return C;
 }
 
 bool ControlEkf::output(msg::LocalizationOutput* out) const {
@@ -269,8 +335,9 @@ bool ControlEkf::output(msg::LocalizationOutput* out) const {
   o.heading(x_[kPsi]);
   o.yaw_rate(x_[kR]);
   o.acceleration(x_[kA]);
+  const OutputCovariance C = published_covariance();
   for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) o.covariance()[static_cast<size_t>(i * 6 + j)] = P_(i, j);
+    for (int j = 0; j < 6; ++j) o.covariance()[static_cast<size_t>(i * 6 + j)] = C(i, j);
   }
   const bool stale = !have_command_ || static_cast<double>(t_ - last_command_stamp_) * 1e-9 > config_.command_timeout_s;
   msg::LocalizationStatus status = eskf_status_;

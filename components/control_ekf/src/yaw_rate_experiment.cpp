@@ -207,7 +207,14 @@ YawRateResult run_yaw_rate_experiment(const sim::DriveLog& log, const std::vecto
   std::mt19937_64 vibration_rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
   std::normal_distribution<double> vibration(0.0, 1.0);
 
-  ControlEkf ekf(model, options.ekf);
+  // The filter is told what it measures: the stand-in's errors (one LiDAR period of correlation is
+  // short against the truck's dynamics, so they count as white) and the gyro with its vibration.
+  ControlEkfConfig told = options.ekf;
+  told.position_sigma_m = en.position_sigma_m;
+  told.speed_sigma_mps = en.speed_sigma_mps;
+  told.heading_sigma_rad = told.course_sigma_rad = en.heading_sigma_rad;
+  told.yaw_rate_sigma_radps = std::hypot(options.ekf.yaw_rate_sigma_radps, options.extra_gyro_noise);
+  ControlEkf ekf(model, told);
   size_t c = 0, k = 0;
   uint64_t seq = 0;
   for (const sim::TruthState& s : log.truth) {

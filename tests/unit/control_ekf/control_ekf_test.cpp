@@ -2,6 +2,8 @@
 // rejection of bad input, what the output carries, the command delay, and the node's exits.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 #include <cstdlib>
 #include <random>
@@ -31,7 +33,7 @@ msg::VehicleCommand command(TimeNs t, double steer, double a_cmd) {
 }
 
 msg::Pva pva(TimeNs t, double x, double y, double speed, double heading, double z = 0.0, double roll = 0.0,
-             double pitch = 0.0) {
+             double pitch = 0.0, double yaw_rate = 0.0) {
   msg::Pva p;
   p.header(header(t));
   p.pose().position().x(x);
@@ -40,6 +42,7 @@ msg::Pva pva(TimeNs t, double x, double y, double speed, double heading, double 
   p.pose().orientation(rpy_to_quaternion(roll, pitch, heading));
   p.velocity().x(speed * std::cos(heading));
   p.velocity().y(speed * std::sin(heading));
+  p.angular_velocity().z(yaw_rate);
   p.status(msg::STATUS_OK);
   return p;
 }
@@ -48,38 +51,37 @@ const TruckModel kModel = TruckModel::paper(-40.0, -0.03, 2.0, 2.0);
 
 TEST(ControlEkfModel, JacobianMatchesNumericalDifferentiation) {
   State x;
-  x << 10.0, 20.0, 25.0, 0.7, 0.02, 0.3;  // small x, y: the differences keep their digits
+  x << 10.0, 20.0, 25.0, 0.7, 0.02, 0.3, 0.004;  // small x, y: the differences keep their digits
   const Inputs u{0.01, 0.5};
   Covariance F;
-  Eigen::Matrix<double, 6, 2> G;
+  InputJacobian G;
   propagate(kModel, x, u, 0.01, &F, &G);
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < kStates; ++j) {
     const double h = 1e-6;
     State p = x, m = x;
     p[j] += h;
     m[j] -= h;
     const State d = (propagate(kModel, p, u, 0.01) - propagate(kModel, m, u, 0.01)) / (2 * h);
-    for (int i = 0; i < 6; ++i) EXPECT_NEAR(F(i, j), d[i], 1e-7) << i << "," << j;
+    for (int i = 0; i < kStates; ++i) EXPECT_NEAR(F(i, j), d[i], 1e-7) << i << "," << j;
   }
   for (int j = 0; j < 2; ++j) {
     Inputs p = u, m = u;
     (j == 0 ? p.steer : p.a_cmd) += 1e-6;
     (j == 0 ? m.steer : m.a_cmd) -= 1e-6;
     const State d = (propagate(kModel, x, p, 0.01) - propagate(kModel, x, m, 0.01)) / 2e-6;
-    for (int i = 0; i < 6; ++i) EXPECT_NEAR(G(i, j), d[i], 1e-7);
+    for (int i = 0; i < kStates; ++i) EXPECT_NEAR(G(i, j), d[i], 1e-7);
   }
 }
 
 // Drives the filter's own model with weaving steering and speed changes; the filter sees the
-// commands and noisy position, speed and heading.
+// commands and noisy position, speed, heading and yaw rate.
 TEST(ControlEkf, TracksDataOfItsOwnModel) {
   ControlEkfConfig cfg;
-  cfg.heading_measurement = "yaw";
   ControlEkf ekf(kModel, cfg);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> n(0.0, 1.0);
   State truth;
-  truth << 620000.0, 3460000.0, 25.0, 0.3, 0.0, 0.0;
+  truth << 620000.0, 3460000.0, 25.0, 0.3, 0.0, 0.0, 0.0;
   double sq_r = 0.0, sq_pos = 0.0, sq_r_meas = 0.0;
   int count = 0;
   double prev_heading = truth[kPsi];
@@ -90,7 +92,7 @@ TEST(ControlEkf, TracksDataOfItsOwnModel) {
     if (k % 2 == 0) ekf.on_command(command(t, u.steer, u.a_cmd));
     const double heading = truth[kPsi] + 0.001 * n(rng);
     ASSERT_TRUE(ekf.on_eskf(pva(t, truth[kX] + 0.03 * n(rng), truth[kY] + 0.03 * n(rng), truth[kV] + 0.02 * n(rng),
-                                heading)));
+                                heading, 0.0, 0.0, 0.0, truth[kR] + 0.001 * n(rng))));
     if (k > 500) {
       sq_r += std::pow(ekf.state()[kR] - truth[kR], 2);
       sq_pos += std::pow(ekf.state()[kX] - truth[kX], 2) + std::pow(ekf.state()[kY] - truth[kY], 2);
@@ -106,16 +108,94 @@ TEST(ControlEkf, TracksDataOfItsOwnModel) {
   EXPECT_LT(std::sqrt(sq_pos / count), 0.04);
 }
 
+// The ESKF's error changes over seconds, not from sample to sample: here a Gauss-Markov error
+// of 5 s (0.05 m, 0.01 m/s, 0.03 deg) that the samples report in their covariance. Averaging a
+// hundred samples a second does not reduce it; the published covariance must still cover it.
+// A filter that took the samples as independent measurements reported 1-2 cm and a NEES of 12-760
+// on the benchmark's clips.
+TEST(ControlEkf, ThePublishedCovarianceCoversTheEskfsSlowError) {
+  ControlEkf ekf(kModel);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  State truth;
+  truth << 620000.0, 3460000.0, 25.0, 0.3, 0.0, 0.0, 0.0;
+  const double tau = 5.0, dt = 0.01, phi = std::exp(-dt / tau), w = std::sqrt(1.0 - phi * phi);
+  const double sp = 0.05, sv = 0.01, sh = 0.03 * M_PI / 180.0;
+  double ex = sp * n(rng), ey = sp * n(rng), ev = sv * n(rng), eh = sh * n(rng);
+  double nees = 0.0, dev_sq = 0.0;
+  int count = 0;
+  for (int k = 0; k < 30000; ++k) {
+    const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
+    const Inputs u{0.01 * std::sin(0.5 * k * dt), 0.5 * std::sin(0.1 * k * dt)};
+    if (k % 2 == 0) ekf.on_command(command(t, u.steer, u.a_cmd));
+    ex = phi * ex + w * sp * n(rng), ey = phi * ey + w * sp * n(rng);
+    ev = phi * ev + w * sv * n(rng), eh = phi * eh + w * sh * n(rng);
+    const double heading = truth[kPsi] + eh;
+    msg::Pva p = pva(t, truth[kX] + ex, truth[kY] + ey, truth[kV] + ev, heading, 0.0, 0.0, 0.0,
+                     truth[kR] + 0.0005 * n(rng));
+    p.covariance()[0] = p.covariance()[10] = sp * sp;
+    const double c = std::cos(heading), s = std::sin(heading);
+    p.covariance()[3 * 9 + 3] = sv * sv * c * c;
+    p.covariance()[3 * 9 + 4] = p.covariance()[4 * 9 + 3] = sv * sv * c * s;
+    p.covariance()[4 * 9 + 4] = sv * sv * s * s;
+    p.covariance()[80] = sh * sh;
+    ASSERT_TRUE(ekf.on_eskf(p));
+    if (k > 500) {
+      const OutputCovariance C = ekf.published_covariance();
+      Eigen::Matrix3d c3;
+      c3 << C(kX, kX), C(kX, kY), C(kX, kPsi), C(kY, kX), C(kY, kY), C(kY, kPsi), C(kPsi, kX), C(kPsi, kY),
+          C(kPsi, kPsi);
+      const Eigen::Vector3d e(ekf.state()[kX] - truth[kX], ekf.state()[kY] - truth[kY],
+                              wrap_angle(ekf.state()[kPsi] - truth[kPsi]));
+      nees += e.dot(c3.ldlt().solve(e));
+      dev_sq += std::pow(ekf.state()[kX] - p.pose().position().x(), 2) +
+                std::pow(ekf.state()[kY] - p.pose().position().y(), 2);
+      ++count;
+    }
+    truth = propagate(kModel, truth, u, dt);
+  }
+  const double nees_per_dof = nees / count / 3.0;
+  EXPECT_GT(nees_per_dof, 0.5) << nees_per_dof;
+  EXPECT_LT(nees_per_dof, 2.0) << nees_per_dof;
+  // It stays on the ESKF: within 1 cm RMS while the ESKF itself is 5 cm off (its speed and
+  // heading errors here do not fit its position's, so the truck model cannot follow it exactly).
+  EXPECT_LT(std::sqrt(dev_sq / count), 0.01) << std::sqrt(dev_sq / count);
+}
+
+// A loaded truck's course is not its body's yaw: here 0.5 deg of sideslip in a steady curve. The
+// filter moves along psi + beta and measures beta by the ESKF velocity's direction, so its
+// position stays on the ESKF's and its heading on the yaw.
+TEST(ControlEkf, ItMovesAlongTheCourseNotTheBody) {
+  ControlEkf ekf(TruckModel::paper(-40.0, 0.0, 2.0, 2.0));
+  const double v = 25.0, r = 0.02, beta = 0.5 * M_PI / 180.0, dt = 0.01;
+  double x = 620000.0, y = 3460000.0, psi = 0.2;
+  double worst = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
+    if (k % 2 == 0) ekf.on_command(command(t, r * 40.0 / v / 2.0, 0.0));  // r_dot = 0 at this r
+    msg::Pva p = pva(t, x, y, v, psi, 0.0, 0.0, 0.0, r);
+    p.velocity().x(v * std::cos(psi + beta));
+    p.velocity().y(v * std::sin(psi + beta));
+    ASSERT_TRUE(ekf.on_eskf(p));
+    if (k > 200) worst = std::max(worst, std::hypot(ekf.state()[kX] - x, ekf.state()[kY] - y));
+    x += v * std::cos(psi + beta + 0.5 * r * dt) * dt;
+    y += v * std::sin(psi + beta + 0.5 * r * dt) * dt;
+    psi += r * dt;
+  }
+  EXPECT_NEAR(ekf.state()[kBeta], beta, 2e-4);
+  EXPECT_NEAR(wrap_angle(ekf.state()[kPsi] - (psi - r * dt)), 0.0, 1e-4);
+  EXPECT_LT(worst, 0.002);
+}
+
 TEST(ControlEkf, HeadingAcrossPlusMinusPiStaysContinuous) {
   ControlEkfConfig cfg;
-  cfg.heading_measurement = "yaw";
   ControlEkf ekf(TruckModel::paper(-40.0, 0.0, 2.0, 2.0), cfg);
   // Driving west, turning left at 0.05 rad/s across the +-pi seam.
   double psi = M_PI - 0.05, x = 0, y = 0;
   for (int k = 0; k < 300; ++k) {
     const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
     if (k % 2 == 0) ekf.on_command(command(t, 0.05 * 40.0 / 20.0 / 2.0, 0.0));
-    ekf.on_eskf(pva(t, x, y, 20.0, wrap_angle(psi)));
+    ekf.on_eskf(pva(t, x, y, 20.0, wrap_angle(psi), 0.0, 0.0, 0.0, 0.05));
     if (k > 50) {
       EXPECT_NEAR(ekf.state()[kR], 0.05, 0.01) << k;
     }
@@ -188,7 +268,7 @@ TEST(ControlEkf, CommandActsOnlyAfterTheModelsDelay) {
   TruckModel m = kModel;
   m.command_delay_s = 0.1;
   ControlEkfConfig cfg;
-  cfg.heading_measurement = "yaw";
+  cfg.yaw_rate_sigma_radps = 0.0;  // r from the model alone: the ESKF samples here do not turn
   ControlEkf ekf(m, cfg);
   ekf.on_command(command(kT0, 0.0, 0.0));
   ekf.on_eskf(pva(kT0, 0, 0, 20, 0));
@@ -213,7 +293,6 @@ TEST(ControlEkf, LargeJumpOfTheEskfReinitializes) {
 // rad/s ESKF sample of the start) would turn the heading by 0.1 deg per 10 ms after the reset.
 TEST(ControlEkf, AResetWhenTheEskfReachesOkTakesItsYawRate) {
   ControlEkfConfig cfg;
-  cfg.heading_measurement = "yaw";
   ControlEkf ekf(kModel, cfg);
   msg::Pva start = pva(kT0, 0, 0, 20, 0);
   start.status(msg::STATUS_DEGRADED);

@@ -96,7 +96,7 @@ std::vector<DriveSample> own_model_drive(const TruckModel& model, double seconds
   std::uniform_real_distribution<double> phase(0.0, 2 * M_PI);
   const double p1 = phase(rng), p2 = phase(rng), p3 = phase(rng);
   State x;
-  x << 0.0, 0.0, 20.0, 0.0, 0.0, 0.0;
+  x << 0.0, 0.0, 20.0, 0.0, 0.0, 0.0, 0.0;
   std::vector<DriveSample> out;
   Inputs u;
   for (int k = 0; k <= static_cast<int>(seconds * 1000); ++k) {

@@ -90,9 +90,9 @@ TEST(SindyOnSimulatedDrives, HeldOutFitExplainsPartOfTheYawDynamics) {
 }
 
 // The paper's experiment at 120 km/h with the model identified on other drives (the committed
-// model file). Measured: raw 0.029 deg/s noise at 0 ms, low-pass 0.018 deg/s at 10 ms, Control
-// EKF 0.13 deg/s at 117 ms: the paper's result (Control EKF quieter and 100 ms earlier) is not
-// reproduced here, see the README; this test holds what the experiment does measure.
+// model file). Measured: raw 0.029 deg/s noise at 0 ms, low-pass matched at 0.0156 deg/s and
+// 14.7 ms, Control EKF 0.0158 deg/s at 6.7 ms (it measures r by the gyro and predicts it by the
+// model and the commands).
 TEST(YawRateExperiment, ScoresThreeSignalsOnAHighwayDriveAt120Kph) {
   sim::ClipOptions co;
   const sim::DriveData d = sim::prepare_drive(highway(120.0), sim::DriveKind::Test, co);
@@ -105,9 +105,13 @@ TEST(YawRateExperiment, ScoresThreeSignalsOnAHighwayDriveAt120Kph) {
   // The low-pass is never noisier than the raw signal and lags it.
   EXPECT_LE(r.low_pass_score.noise_rms, r.raw_score.noise_rms);
   EXPECT_GT(r.low_pass_score.delay_s, r.raw_score.delay_s);
-  // The Control EKF follows the truth's lane changes and curves (up to 3.8 deg/s) within a bound.
-  EXPECT_LT(r.ekf_score.error_rms, 0.35 * M_PI / 180.0);
-  EXPECT_LT(r.ekf_score.delay_s, 0.3);
+  // The Control EKF is quieter than the raw gyro, under 30 ms late, and earlier than the
+  // low-pass that is as quiet as it.
+  EXPECT_LT(r.ekf_score.noise_rms, 0.7 * r.raw_score.noise_rms);
+  EXPECT_LT(r.ekf_score.error_rms, r.raw_score.error_rms);
+  EXPECT_LT(r.ekf_score.delay_s, 0.03);
+  ASSERT_TRUE(r.low_pass_matched);
+  EXPECT_LT(r.ekf_score.delay_s, r.low_pass_score.delay_s);
   const std::string png = "/tmp/cekf_yaw_" + std::to_string(::getpid()) + ".png";
   plot_yaw_rate(r, png, "test");
   EXPECT_GT(std::filesystem::file_size(png), 10000u);
@@ -115,8 +119,8 @@ TEST(YawRateExperiment, ScoresThreeSignalsOnAHighwayDriveAt120Kph) {
 }
 
 // The paper's regime: a raw yaw rate as noisy as a vibrating truck's IMU (1 deg/s white noise
-// added). Measured: low-pass matched at 0.87 Hz, 0.130 deg/s at 269 ms; Control EKF 0.131 deg/s
-// at 117 ms, 152 ms earlier. The test holds 80 ms less delay at matched noise.
+// added), the filter told so. Measured: low-pass matched at 0.125 deg/s and 291 ms, Control EKF
+// 0.126 deg/s at 74 ms, 217 ms earlier. The test holds 80 ms less delay at matched noise.
 TEST(YawRateExperiment, WithANoisyGyroTheControlEkfLeadsTheMatchedLowPass) {
   sim::ClipOptions co;
   const sim::DriveData d = sim::prepare_drive(highway(120.0), sim::DriveKind::Test, co);
@@ -128,6 +132,7 @@ TEST(YawRateExperiment, WithANoisyGyroTheControlEkfLeadsTheMatchedLowPass) {
   EXPECT_LE(r.low_pass_score.noise_rms, r.ekf_score.noise_rms);
   EXPECT_LE(r.ekf_score.noise_rms, 1.02 * r.low_pass_score.noise_rms);
   EXPECT_GE(r.low_pass_score.delay_s - r.ekf_score.delay_s, 0.08);
+  EXPECT_LT(r.ekf_score.delay_s, 0.1);
 }
 
 }  // namespace

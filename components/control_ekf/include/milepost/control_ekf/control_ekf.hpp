@@ -4,13 +4,24 @@
 // measurement, so downstream control gets a smooth estimate that does not lag the truck: the
 // commands say what the truck is about to do before the sensors see it.
 //
-// State (x, y, v, psi, r, a): world position (UTM ENU, m), speed (m/s), heading (rad,
-// counter-clockwise from east), yaw rate (rad/s), longitudinal acceleration (m/s^2).
+// State (x, y, v, psi, r, a, beta): world position (UTM ENU, m), speed (m/s), heading (the body's
+// yaw, rad, counter-clockwise from east), yaw rate (rad/s), longitudinal acceleration (m/s^2), and
+// the sideslip (rad): the truck moves along its course psi + beta, not along its body, and a
+// loaded truck's course differs from its yaw by tenths of a degree in a curve or a lane change.
 // Discrete model, Euler steps of at most max_step_s:
-//   x += v cos(psi) dt, y += v sin(psi) dt, v += a dt, psi += r dt,
-//   r += r_dot(v, r, a, steer, a_cmd) dt,  a += a_dot(...) dt      (TruckModel)
+//   x += v cos(psi + beta) dt, y += v sin(psi + beta) dt, v += a dt, psi += r dt,
+//   r += r_dot(v, r, a, steer, a_cmd) dt,  a += a_dot(...) dt      (TruckModel),  beta a random walk
 // Process noise enters through the inputs (white noise on the steering and acceleration
 // commands, mapped by the model's input Jacobian), plus a small noise on every state.
+// Measurements, per ESKF sample: position, speed, yaw, its yaw rate and (above course_min_speed_mps)
+// the direction of its velocity, psi + beta.
+//
+// The ESKF's samples are not independent measurements of the truth: their error changes over
+// seconds (shared LiDAR fixes, INS drift), so a hundred a second average nothing away. The filter
+// tracks the ESKF with the noise of its sample-to-sample jitter (small: its output stays on the
+// ESKF's in curves and lane changes) and publishes its own covariance, which describes how far it
+// may be from the ESKF's track, plus the ESKF's covariance of (x, y, v, psi), which describes how
+// far that track is from the truth.
 //
 // Pure: no DDS, no threads, no wall clock. The node and the offline runner feed it messages in
 // stamp order: on_command() for /vehicle/command, on_eskf() for /localization/eskf (predict to
@@ -28,15 +39,26 @@
 namespace milepost::control_ekf {
 
 using TimeNs = int64_t;
-using State = Eigen::Matrix<double, 6, 1>;
-using Covariance = Eigen::Matrix<double, 6, 6>;
-enum StateIndex { kX = 0, kY, kV, kPsi, kR, kA };
+constexpr int kStates = 7;
+using State = Eigen::Matrix<double, kStates, 1>;
+using Covariance = Eigen::Matrix<double, kStates, kStates>;
+using InputJacobian = Eigen::Matrix<double, kStates, 2>;
+// The published covariance: (x, y, v, psi, r, a), as in LocalizationOutput.
+using OutputCovariance = Eigen::Matrix<double, 6, 6>;
+enum StateIndex { kX = 0, kY, kV, kPsi, kR, kA, kBeta };
 
 struct ControlEkfConfig {
-  // Measurement noise (std dev) of the ESKF's output as the Control EKF sees it.
-  double position_sigma_m = 0.05;
-  double speed_sigma_mps = 0.05;
-  double heading_sigma_rad = 0.002;
+  // Measurement noise (std dev) of one ESKF sample: its white part only, the jitter from sample
+  // to sample. The ESKF's error itself changes over seconds (successive samples share their LiDAR
+  // fixes and their INS drift) and averaging a hundred samples a second does not reduce it: the
+  // filter tracks the ESKF with this noise and adds the ESKF's covariance to its own in what it
+  // publishes (see output()).
+  double position_sigma_m = 0.002;
+  double speed_sigma_mps = 0.01;
+  double heading_sigma_rad = 0.0001;
+  // The ESKF's yaw rate (its bias-corrected gyro, turned into the heading's rate) is a measurement
+  // of r with this noise; 0: not used (r from the model and the heading alone).
+  double yaw_rate_sigma_radps = 0.001;
   // Input noise densities: the model's error, as if the commands were off by white noise.
   double steering_noise = 0.0015;     // rad / sqrt(s)
   double acceleration_noise = 0.3;    // m/s^2 / sqrt(s)
@@ -49,13 +71,12 @@ struct ControlEkfConfig {
   // Initial std devs of the states the first measurement does not give.
   double initial_yaw_rate_sigma = 0.05;
   double initial_acceleration_sigma = 1.0;
-  // What the model's psi is measured by: "yaw", the ESKF's body yaw (the heading control wants),
-  // or "course", the direction of the ESKF's velocity (falling back to the yaw below
-  // course_min_speed_mps), which is what the model's x += v cos(psi) dt moves along. They differ by
-  // the sideslip, about 0.5 deg for a loaded truck in a highway curve. On the simulated 120 km/h
-  // drive "yaw" gives the better yaw rate (see the README's yaw-rate experiment).
-  std::string heading_measurement = "yaw";
+  // The ESKF velocity's direction (psi + beta) as a measurement from this speed up, its white
+  // noise, and the sideslip's random-walk density and initial std dev.
   double course_min_speed_mps = 3.0;
+  double course_sigma_rad = 0.0005;
+  double sideslip_noise = 0.003;  // rad / sqrt(s)
+  double initial_sideslip_sigma = 0.01;
   double max_step_s = 0.01;
   // No command for this long: inputs are held, status DEGRADED (REASON_MEASUREMENT_TIMEOUT).
   double command_timeout_s = 0.5;
@@ -72,10 +93,15 @@ struct ControlEkfCounters {
   uint64_t resets = 0;
 };
 
-// The measurement z = (x, y, v, psi).
+// The measurement z = (x, y, v, psi[, r][, course]) and the ESKF's own covariance of (x, y, v, psi).
 struct Measurement {
   TimeNs stamp = 0;
   double x = 0, y = 0, speed = 0, heading = 0;
+  double yaw_rate = 0.0;
+  bool has_yaw_rate = false;
+  double course = 0.0;  // direction of the horizontal velocity
+  bool has_course = false;
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();
 };
 
 struct Inputs {
@@ -93,10 +119,14 @@ class ControlEkf {
   // Predicts to the sample's stamp and updates with it; false (counted) when the stamp is not
   // after the previous one or a value is not finite. The first accepted sample initializes.
   bool on_eskf(const msg::Pva& pva);
-  // The estimate at the last ESKF stamp; false before the first ESKF sample.
+  // The estimate at the last ESKF stamp; false before the first ESKF sample. Its covariance is
+  // the filter's (its error about the ESKF's track) plus the ESKF's own on (x, y, v, psi).
   bool output(msg::LocalizationOutput* out) const;
+  // What output() publishes as the covariance.
+  OutputCovariance published_covariance() const;
 
   // The steps themselves (the benchmark and tests call them directly).
+  // The state from a measurement: beta from its course, when it has one.
   void initialize(const Measurement& z, double yaw_rate = 0.0, double acceleration = 0.0);
   void predict(double dt, const Inputs& u);
   void update(const Measurement& z);
@@ -128,6 +158,7 @@ class ControlEkf {
   ControlEkfCounters counters_;
   // Carried from the latest ESKF sample into the output.
   double z_ = 0.0, roll_ = 0.0, pitch_ = 0.0;
+  Eigen::Matrix4d eskf_covariance_ = Eigen::Matrix4d::Zero();
   msg::LocalizationStatus eskf_status_ = msg::STATUS_OK;
   std::string frame_id_ = "utm";
 };
@@ -135,15 +166,16 @@ class ControlEkf {
 // One Euler step of the discrete model from `x` with inputs `u`; `F` (optional) receives the
 // state Jacobian and `G` (optional) the Jacobian by the inputs (steer, a_cmd).
 State propagate(const TruckModel& model, const State& x, const Inputs& u, double dt, Covariance* F = nullptr,
-                Eigen::Matrix<double, 6, 2>* G = nullptr);
+                InputJacobian* G = nullptr);
 
 // Heading (yaw, counter-clockwise from east) and roll, pitch of a body-to-world quaternion (ZYX).
 void quaternion_to_rpy(const msg::Quaternion& q, double* roll, double* pitch, double* yaw);
 msg::Quaternion rpy_to_quaternion(double roll, double pitch, double yaw);
-// The ESKF sample as the measurement: position, horizontal speed, heading.
-// With use_course, the heading is the direction of the horizontal velocity when the speed is at
-// least course_min_speed.
-Measurement measurement_from(const msg::Pva& pva, bool use_course = false, double course_min_speed = 3.0);
+// The ESKF sample as the measurement: position, horizontal speed, yaw, the yaw's rate from the
+// body angular velocity, the velocity's direction from course_min_speed on, and the ESKF's
+// covariance of (x, y, v, psi) from its 9x9 (position, velocity, attitude in the world frame:
+// psi's error is the attitude error about up).
+Measurement measurement_from(const msg::Pva& pva, double course_min_speed = 3.0);
 using milepost::wrap_angle;
 
 }  // namespace milepost::control_ekf

@@ -78,7 +78,9 @@ struct YawRateOptions {
   ScoreOptions score;
   uint64_t seed = 1;
   // White noise added to the raw yaw rate (rad/s): vibration of a real truck's IMU mount, which
-  // the simulated IMU does not have. The Control EKF does not use the gyro.
+  // the simulated IMU does not have. The Control EKF measures r by the raw yaw rate and is told
+  // so: its yaw_rate_sigma_radps grows by this noise, and its position, speed, heading and course
+  // noises are eskf_noise's (see run_yaw_rate_experiment).
   double extra_gyro_noise = 0.0;
   // Low-pass cutoffs searched (log-spaced) for the one that matches the Control EKF's noise.
   double min_cutoff_hz = 0.05, max_cutoff_hz = 20.0;
