@@ -34,6 +34,8 @@ lidar:
   apply_delay_s: 0.0             # 0: a pose is applied on arrival; replay.yaml sets 0.05 (reproducible)
   recover_after_rejections: 5    # agreeing gate rejections in a row that widen the covariance (0: never)
   recover_spread_m: 0.3
+  start_agreement_poses: 3       # confident poses in a row that agree before a GNSS start is confirmed
+  start_agreement_floor_m: 0.1
 
 bootstrap:
   utm_zone: 0                   # 0: the standard zone of the first fix

@@ -42,6 +42,12 @@ void LidarUpdateConfig::describe(config::Schema<LidarUpdateConfig>& s) {
           "gate rejections in a row (agreeing) after which the filter widens its covariance and stops gating (0: never)")
       .range(0, 1000);
   s.field("recover_spread_m", &C::recover_spread_m, "how closely those rejected innovations must agree, m").range(0.01, 100.0);
+  s.field("start_agreement_poses", &C::start_agreement_poses,
+          "confident poses in a row that must agree to confirm a start from the GNSS course (1: the first confirms)")
+      .range(1, 50);
+  s.field("start_agreement_floor_m", &C::start_agreement_floor_m,
+          "offsets of those poses this close agree whatever their covariance, m")
+      .range(0.0, 10.0);
   s.field("apply_delay_s", &C::apply_delay_s,
           "apply a pose with the IMU sample at its stamp plus this, s (0: on arrival; for reproducible replays)")
       .range(0.0, 1.0);

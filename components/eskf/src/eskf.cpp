@@ -64,6 +64,7 @@ std::vector<std::pair<std::string, uint64_t>> EskfCounters::named() const {
           {"lidar before start", lidar_before_start},
           {"lidar after apply time", lidar_after_apply_time},
           {"lidar recoveries", lidar_recoveries},
+          {"lidar held for the start", lidar_held_for_start},
           {"lidar accepted horizontal only", lidar_accepted_horizontal},
           {"delayed updates", delayed_updates},
           {"replayed imu steps", replayed_imu_steps},
@@ -100,6 +101,7 @@ void Eskf::reset() {
   start_poses_.clear();
   held_.clear();
   rejected_innovations_.clear();
+  start_offsets_.clear();
   ungated_left_ = 0;
   accepted_before_history_.reset();
   bootstrap_source_ = BootstrapSource::None;
@@ -144,6 +146,7 @@ void Eskf::start(TimeNs t, const NominalState& x, const ErrorCovariance& P, cons
   history_.push_back(s);
   start_t_ = t;
   confirmed_ = false;
+  start_offsets_.clear();
   last_imu_t_ = t;
   accepted_before_history_.reset();
 }
@@ -238,15 +241,40 @@ void Eskf::set_outcome(PoseMeasurement& m, Outcome o) {
   if (m.outcome == Outcome::Accepted || m.outcome == Outcome::AcceptedHorizontal) --counters_.lidar_accepted;
   if (m.outcome == Outcome::AcceptedHorizontal) --counters_.lidar_accepted_horizontal;
   if (m.outcome == Outcome::Rejected) --counters_.lidar_rejected_gate;
+  if (m.outcome == Outcome::Held) --counters_.lidar_held_for_start;
   m.outcome = o;
   if (o == Outcome::Accepted || o == Outcome::AcceptedHorizontal) ++counters_.lidar_accepted;
   if (o == Outcome::AcceptedHorizontal) ++counters_.lidar_accepted_horizontal;
   if (o == Outcome::Rejected) ++counters_.lidar_rejected_gate;
+  if (o == Outcome::Held) ++counters_.lidar_held_for_start;
+}
+
+// The offsets of poses of the same place differ by their own errors and by the filter's drift
+// between them: the velocity's uncertainty times the time apart (a GNSS course leaves the velocity
+// off by speed times its error, 0.5 m/s across the road at 2 deg and 14 m/s).
+bool Eskf::hold_for_start_agreement(const PoseMeasurement& m, const NominalState& x, const ErrorCovariance& P) {
+  const size_t k = static_cast<size_t>(std::max(1, config_.lidar.start_agreement_poses));
+  if (k <= 1 || confirmed_ || bootstrap_source_ != BootstrapSource::GnssCourse || !m.confident) return false;
+  start_offsets_.push_back({m.t, m.p.head<2>() - x.p.head<2>(), m.cov.block<2, 2>(0, 0), P.block<2, 2>(kV, kV)});
+  while (start_offsets_.size() > k) start_offsets_.pop_front();
+  if (start_offsets_.size() < k) return true;
+  constexpr double kChi2TwoDof99 = 9.2103;
+  for (size_t i = 0; i < k; ++i) {
+    for (size_t j = i + 1; j < k; ++j) {
+      const Eigen::Vector2d diff = start_offsets_[i].d - start_offsets_[j].d;
+      if (diff.norm() <= config_.lidar.start_agreement_floor_m) continue;
+      const double dt = to_seconds(start_offsets_[j].t - start_offsets_[i].t);
+      const Eigen::Matrix2d c = start_offsets_[i].cov + start_offsets_[j].cov + start_offsets_[j].velocity_cov * dt * dt;
+      if (diff.dot(c.ldlt().solve(diff)) > kChi2TwoDof99) return true;
+    }
+  }
+  return false;
 }
 
 void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
   const bool first = !m.gated.has_value();  // later calls replay the history: same decisions
-  if (first) {
+  if (first) m.held = hold_for_start_agreement(m, x, P);
+  if (first && !m.held) {
     m.gated = counters_.lidar_accepted >= static_cast<uint64_t>(std::max(0, config_.lidar.ungated_updates_after_start));
     const int k = config_.lidar.recover_after_rejections;
     // A run of rejected poses is taken as the filter's error only when each was confident: a flat or
@@ -266,6 +294,11 @@ void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
       m.gated = false;
       --ungated_left_;
     }
+  }
+  if (m.held) {
+    m.gated = true;  // decided: a replay holds it again
+    set_outcome(m, Outcome::Held);
+    return;
   }
   if (m.recovery) {
     // Widen position, velocity and attitude by the innovation (a diagonal: P stays positive).

@@ -657,6 +657,68 @@ TEST(Eskf, APoseThatCorrectsTheGnssCourseTurnsTheVelocityWithIt) {
   EXPECT_LT(after_pose, 0.1 * at_start);
 }
 
+// The wide search of one scan at a GNSS start can settle on a wrong mode metres along the road and
+// call it OK (urban_8 seed 2: 1.8 m ahead with 0.15 m reported; the filter took it and the
+// following scans, searched around it, agreed). Here the first scans' poses are 1.8 m ahead,
+// 1.8 m behind and right, in turn, all OK with 0.15 m along the road: the start is confirmed only
+// by three confident poses in a row that agree, and none of the wrong ones moves the filter.
+// With start_agreement_poses 1 the first wrong pose confirms the start.
+TEST(Eskf, AGnssStartIsConfirmedOnlyByConfidentPosesThatAgree) {
+  const sim::DriveLog log = drive(8.0);
+  const sim::ImuSpec imu;
+  // Returns the largest error while the status said OK.
+  auto run = [&](int agreement, double* worst_ok, double* at_end, uint64_t* held) {
+    EskfConfig cfg = config_for(imu);
+    cfg.bootstrap.use_lidar_pose = false;
+    cfg.lidar.start_agreement_poses = agreement;
+    Eskf f(cfg);
+    PoseNoise noise;
+    noise.xy_std = 0.01;
+    Stream s = make_stream(log, imu, 21, 0.05, 0.1, 1e9, noise);
+    const TimeNs t0 = s.imu.front().t;
+    int pose = 0;
+    for (Event& e : s.events) {
+      if (e.is_imu) continue;
+      const TimeNs t = from_msg_time(e.pose.header().stamp());
+      if (t < t0 + 1'000'000'000) continue;
+      const double shift = pose == 0 ? 1.8 : pose == 2 ? -1.8 : 0.0;  // scans 1 and 3 of the start
+      ++pose;
+      const sim::TruthState truth = sim::interpolate(log.truth, t);
+      const Vector3d along = truth.orientation * Vector3d::UnitX();
+      e.pose.pose().position().x(e.pose.pose().position().x() + shift * along.x());
+      e.pose.pose().position().y(e.pose.pose().position().y() + shift * along.y());
+      e.pose.covariance()[0] = 0.15 * 0.15;  // along the body x axis
+    }
+    const std::vector<sim::GnssSample> fixes = sim::simulate_gnss(log.truth, sim::GnssSpec{}, 21);
+    size_t next_fix = 0;
+    bool ok = false;
+    *worst_ok = 0.0;
+    for (const Event& e : s.events) {
+      while (next_fix < fixes.size() && fixes[next_fix].t <= e.arrival) f.on_gnss(fix_message(fixes[next_fix++]));
+      feed(f, e);
+      if (!e.is_imu || !f.started()) continue;
+      const double err = (f.state().p - sim::interpolate(log.truth, f.time()).position).head<2>().norm();
+      if (f.status().status != msg::STATUS_OK) continue;
+      ok = true;
+      *worst_ok = std::max(*worst_ok, err);
+    }
+    *at_end = (f.state().p - sim::interpolate(log.truth, f.time()).position).head<2>().norm();
+    *held = f.counters().lidar_held_for_start;
+    return ok;
+  };
+  double worst = 0.0, end = 0.0;
+  uint64_t held = 0;
+  ASSERT_TRUE(run(3, &worst, &end, &held));
+  EXPECT_EQ(held, 5u);  // scans 1-5: the wrong ones break every run of three until scans 4-6
+  EXPECT_LT(end, 0.05);
+  EXPECT_LT(worst, 0.2);  // never OK on a wrong mode
+  double worst_one = 0.0, end_one = 0.0;
+  uint64_t held_one = 0;
+  ASSERT_TRUE(run(1, &worst_one, &end_one, &held_one));
+  EXPECT_EQ(held_one, 0u);
+  EXPECT_GT(worst_one, 1.0) << "the first wrong pose confirmed the start: OK while 1.8 m off";
+}
+
 // The start does not settle with status OK on what flat or multi-modal poses gave it: a filter fed
 // DEGRADED poses only says DEGRADED (not initialized) however small its covariance has become,
 // and OK from the first confident pose on.

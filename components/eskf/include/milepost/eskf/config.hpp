@@ -61,6 +61,15 @@ struct LidarUpdateConfig {
   // the innovation and the next poses are applied without the gate, as after a start. 0: never.
   int recover_after_rejections = 5;
   double recover_spread_m = 0.3;
+  // A start from the GNSS course is confirmed by this many confident poses in a row whose offsets
+  // from the filter agree (their difference within the 99 % ellipse of their covariances, or
+  // within start_agreement_floor_m); until then they are held, not applied, and the filter says
+  // DEGRADED. Its covariance stays the GNSS's, so the localizer keeps searching wide: the wide
+  // search of one scan can settle on a wrong mode metres along the road (urban_8 seed 2: 1.8 m
+  // with 0.15 m reported, status OK), several scans in a row rarely agree on one. 1: the first
+  // confident pose confirms.
+  int start_agreement_poses = 3;
+  double start_agreement_floor_m = 0.1;
 
   static void describe(config::Schema<LidarUpdateConfig>& s);
 };

@@ -49,6 +49,7 @@ struct EskfCounters {
   uint64_t lidar_before_start = 0;         // before the start (kept for it if use_lidar_pose)
   uint64_t lidar_after_apply_time = 0;     // arrived after its stamp + lidar.apply_delay_s (applied at once)
   uint64_t lidar_recoveries = 0;           // covariance widened after agreeing gate rejections in a row
+  uint64_t lidar_held_for_start = 0;       // confident poses of a GNSS start held until enough agreed
   uint64_t delayed_updates = 0;            // updates that rewound the history
   uint64_t replayed_imu_steps = 0;
   uint64_t gnss_received = 0;
@@ -120,7 +121,8 @@ class Eskf {
     NominalState x;
     ErrorCovariance P;
   };
-  enum class Outcome { Pending, Accepted, AcceptedHorizontal, Rejected };
+  // Held: a confident pose of an unconfirmed GNSS start, kept out until enough agree.
+  enum class Outcome { Pending, Accepted, AcceptedHorizontal, Rejected, Held };
   struct PoseMeasurement {
     TimeNs t = 0;
     Eigen::Vector3d p;
@@ -130,6 +132,13 @@ class Eskf {
     Outcome outcome = Outcome::Pending;
     std::optional<bool> gated;  // decided when first applied, kept when the history replays it
     bool recovery = false;      // the first pose after agreeing rejections: widens the covariance
+    bool held = false;          // decided when first applied: waits for the start's agreement
+  };
+  struct StartOffset {
+    TimeNs t = 0;
+    Eigen::Vector2d d;          // horizontal pose minus the filter's position at its stamp
+    Eigen::Matrix2d cov;        // the pose's horizontal covariance
+    Eigen::Matrix2d velocity_cov;  // the filter's horizontal velocity covariance then
   };
   struct Fix {
     TimeNs t = 0;
@@ -140,6 +149,7 @@ class Eskf {
   Step advance(const Step& from, TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
   void apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P);
   void set_outcome(PoseMeasurement& m, Outcome o);
+  bool hold_for_start_agreement(const PoseMeasurement& m, const NominalState& x, const ErrorCovariance& P);
   void trim();
   bool use_pose(const PoseMeasurement& m);
   void release_held_poses(TimeNs t);
@@ -170,6 +180,7 @@ class Eskf {
   std::deque<PoseMeasurement> start_poses_;
   std::deque<PoseMeasurement> held_;  // waiting for their apply time, by stamp
   std::deque<Eigen::Vector3d> rejected_innovations_;  // position innovations of the rejections in a row
+  std::deque<StartOffset> start_offsets_;             // the last confident poses of an unconfirmed GNSS start
   int ungated_left_ = 0;                              // poses still applied without the gate after a recovery
 };
 
