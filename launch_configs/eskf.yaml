@@ -50,9 +50,10 @@ bootstrap:
 status:
   degraded_after_s: 0.5
   lost_after_s: 3.0
-  degraded_position_std_m: 0.3
+  degraded_longitudinal_std_m: 0.167   # a third of the pass/fail thresholds: OK promises 3 sigma within them
+  degraded_lateral_std_m: 0.067
   lost_position_std_m: 2.0
-  degraded_yaw_std_deg: 0.5
+  degraded_yaw_std_deg: 0.1
   lost_yaw_std_deg: 3.0
 
 road:                           # the road as a measurement: no velocity along the body's vertical

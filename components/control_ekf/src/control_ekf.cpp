@@ -146,9 +146,11 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
   double yaw;
   quaternion_to_rpy(q, &roll_, &pitch_, &yaw);
   z_ = pva.pose().position().z();
-  // The ESKF reaching OK after a start from GNSS (its first LiDAR fixes) moves its state by up to
-  // metres and degrees: start over from it rather than converge slowly through the truck model.
-  const bool eskf_recovered = initialized_ && eskf_status_ != msg::STATUS_OK && pva.status() == msg::STATUS_OK;
+  // The ESKF reaching OK for the first time since this filter started (its start from GNSS
+  // confirmed by LiDAR fixes) moves its state by up to metres and degrees: start over from it
+  // rather than converge slowly through the truck model. Later returns to OK (a covariance that
+  // grew over a stretch without structure and shrank again) are tracked, not reset.
+  const bool eskf_recovered = initialized_ && !eskf_ok_since_start_ && pva.status() == msg::STATUS_OK;
   eskf_status_ = pva.status();
   eskf_covariance_ = z.covariance;
   frame_id_ = pva.header().frame_id();
@@ -167,6 +169,7 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
     return true;
   }
   update(z);
+  if (eskf_status_ == msg::STATUS_OK) eskf_ok_since_start_ = true;
   return true;
 }
 
@@ -205,6 +208,7 @@ void ControlEkf::initialize(const Measurement& z, double yaw_rate, double accele
   P_(kA, kA) = config_.initial_acceleration_sigma * config_.initial_acceleration_sigma;
   t_ = z.stamp;
   initialized_ = true;
+  eskf_ok_since_start_ = eskf_status_ == msg::STATUS_OK;
 }
 
 State propagate(const TruckModel& model, const State& x, const Inputs& u, double dt, Covariance* F,

@@ -1,5 +1,7 @@
 #include "milepost/eskf/config.hpp"
 
+#include <algorithm>
+
 namespace milepost::eskf {
 
 void ImuNoiseConfig::describe(config::Schema<ImuNoiseConfig>& s) {
@@ -69,13 +71,18 @@ void StatusConfig::describe(config::Schema<StatusConfig>& s) {
   using C = StatusConfig;
   s.field("degraded_after_s", &C::degraded_after_s, "DEGRADED after this long without an accepted LiDAR pose, s").range(0.01, 3600.0);
   s.field("lost_after_s", &C::lost_after_s, "LOST after this long without an accepted LiDAR pose, s").range(0.01, 3600.0);
-  s.field("degraded_position_std_m", &C::degraded_position_std_m, "DEGRADED above this horizontal std dev, m").range(0.001, 1000.0);
+  s.field("degraded_longitudinal_std_m", &C::degraded_longitudinal_std_m, "DEGRADED above this std dev along the heading, m")
+      .range(0.001, 1000.0);
+  s.field("degraded_lateral_std_m", &C::degraded_lateral_std_m, "DEGRADED above this std dev across the heading, m")
+      .range(0.001, 1000.0);
   s.field("lost_position_std_m", &C::lost_position_std_m, "LOST above this horizontal std dev, m").range(0.001, 1000.0);
   s.field("degraded_yaw_std_deg", &C::degraded_yaw_std_deg, "DEGRADED above this yaw std dev, deg").range(0.001, 180.0);
   s.field("lost_yaw_std_deg", &C::lost_yaw_std_deg, "LOST above this yaw std dev, deg").range(0.001, 180.0);
   s.rule([](const C& c) -> std::string {
     if (c.lost_after_s <= c.degraded_after_s) return "status.lost_after_s must exceed status.degraded_after_s";
-    if (c.lost_position_std_m <= c.degraded_position_std_m) return "status.lost_position_std_m must exceed status.degraded_position_std_m";
+    if (c.lost_position_std_m <= std::max(c.degraded_longitudinal_std_m, c.degraded_lateral_std_m)) {
+      return "status.lost_position_std_m must exceed status.degraded_longitudinal_std_m and degraded_lateral_std_m";
+    }
     if (c.lost_yaw_std_deg <= c.degraded_yaw_std_deg) return "status.lost_yaw_std_deg must exceed status.degraded_yaw_std_deg";
     return "";
   });

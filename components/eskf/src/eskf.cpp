@@ -642,10 +642,17 @@ EskfStatus Eskf::status() const {
                                                  .eigenvalues()
                                                  .maxCoeff()));
   s.yaw_std_deg = std::sqrt(std::max(0.0, P(kTheta + 2, kTheta + 2))) / kDeg;
+  const Eigen::Vector3d forward = state().R.col(0);
+  const Eigen::Vector2d along = Eigen::Vector2d(forward.x(), forward.y()).normalized();
+  const Eigen::Vector2d across(-along.y(), along.x());
+  const Eigen::Matrix2d Pxy = P.block<2, 2>(kP, kP);
+  s.longitudinal_std_m = std::sqrt(std::max(0.0, along.dot(Pxy * along)));
+  s.lateral_std_m = std::sqrt(std::max(0.0, across.dot(Pxy * across)));
   s.status = msg::STATUS_OK;
   s.reason = msg::REASON_NONE;
   const bool cov_lost = s.position_std_m > c.lost_position_std_m || s.yaw_std_deg > c.lost_yaw_std_deg;
-  const bool cov_degraded = s.position_std_m > c.degraded_position_std_m || s.yaw_std_deg > c.degraded_yaw_std_deg;
+  const bool cov_degraded = s.longitudinal_std_m > c.degraded_longitudinal_std_m ||
+                            s.lateral_std_m > c.degraded_lateral_std_m || s.yaw_std_deg > c.degraded_yaw_std_deg;
   if (s.time_since_lidar_s > c.lost_after_s) {
     s.status = msg::STATUS_LOST;
     s.reason = msg::REASON_MEASUREMENT_TIMEOUT;

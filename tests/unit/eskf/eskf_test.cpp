@@ -719,6 +719,44 @@ TEST(Eskf, AGnssStartIsConfirmedOnlyByConfidentPosesThatAgree) {
   EXPECT_GT(worst_one, 1.0) << "the first wrong pose confirmed the start: OK while 1.8 m off";
 }
 
+// OK promises that the filter's own 3-sigma bound lies within the benchmark's thresholds: over a
+// stretch where the poses say nothing along the road (flat, 5 m, DEGRADED) the along-road std
+// grows while the lateral stays at centimetres, and the status turns DEGRADED
+// (COVARIANCE_TOO_LARGE) once it passes a third of 0.5 m, long before the largest axis reaches
+// 0.3 m, the old threshold (a dead-reckoned state 0.6 m off with 0.21 m reported said OK).
+TEST(Eskf, StatusTurnsDegradedWhenThreeSigmaAlongTheRoadPassesTheThreshold) {
+  const sim::DriveLog log = drive(60.0);
+  const sim::ImuSpec imu;
+  Eskf f(config_for(imu));
+  Stream s = make_stream(log, imu, 31, 0.05, 0.1);
+  const TimeNs t0 = s.imu.front().t;
+  for (Event& e : s.events) {
+    if (e.is_imu || from_msg_time(e.pose.header().stamp()) < t0 + 10'000'000'000) continue;
+    e.pose.status(msg::STATUS_DEGRADED);
+    e.pose.covariance()[0] = 25.0;  // body x: 5 m, the flat axis
+    for (int i = 1; i < 6; ++i) e.pose.covariance()[i] = e.pose.covariance()[i * 6] = 0.0;
+  }
+  start_at_truth(f, log, s.imu.front());
+  bool ok_below = true, degraded_above = true, crossed = false;
+  double largest_at_cross = 0.0;
+  for (const Event& e : s.events) {
+    feed(f, e);
+    if (!e.is_imu || to_seconds(f.time() - t0) < 2.0) continue;
+    const EskfStatus st = f.status();
+    if (st.longitudinal_std_m < 0.16) ok_below = ok_below && st.status == msg::STATUS_OK;
+    if (st.longitudinal_std_m > 0.17) {
+      degraded_above = degraded_above && st.status == msg::STATUS_DEGRADED && st.reason == msg::REASON_COVARIANCE_TOO_LARGE;
+      if (!crossed) largest_at_cross = st.position_std_m;
+      crossed = true;
+    }
+    EXPECT_LT(st.lateral_std_m, 0.067);
+  }
+  ASSERT_TRUE(crossed) << "the along-road std never grew past 0.17 m";
+  EXPECT_TRUE(ok_below);
+  EXPECT_TRUE(degraded_above);
+  EXPECT_LT(largest_at_cross, 0.3);
+}
+
 // The start does not settle with status OK on what flat or multi-modal poses gave it: a filter fed
 // DEGRADED poses only says DEGRADED (not initialized) however small its covariance has become,
 // and OK from the first confident pose on.

@@ -160,6 +160,7 @@ class ControlEkf {
   double z_ = 0.0, roll_ = 0.0, pitch_ = 0.0;
   Eigen::Matrix4d eskf_covariance_ = Eigen::Matrix4d::Zero();
   msg::LocalizationStatus eskf_status_ = msg::STATUS_OK;
+  bool eskf_ok_since_start_ = false;  // the ESKF has said OK since initialize()
   std::string frame_id_ = "utm";
 };
 

@@ -89,13 +89,17 @@ struct BootstrapConfig {
 };
 
 // OK / DEGRADED / LOST from sensor time since the last accepted LiDAR update and from the
-// covariance (horizontal position: largest eigenvalue; yaw: attitude error about z).
+// covariance (along and across the heading; yaw: attitude error about z; LOST: the horizontal
+// position's largest axis). The DEGRADED thresholds are a third of the benchmark's pass/fail
+// thresholds (0.5 m along, 0.2 m across, 0.3 deg): OK promises that the filter's own 3-sigma
+// bound lies within them.
 struct StatusConfig {
   double degraded_after_s = 0.5;
   double lost_after_s = 3.0;
-  double degraded_position_std_m = 0.3;
+  double degraded_longitudinal_std_m = 0.167;
+  double degraded_lateral_std_m = 0.067;
   double lost_position_std_m = 2.0;
-  double degraded_yaw_std_deg = 0.5;
+  double degraded_yaw_std_deg = 0.1;
   double lost_yaw_std_deg = 3.0;
 
   static void describe(config::Schema<StatusConfig>& s);

@@ -69,6 +69,8 @@ struct EskfStatus {
   msg::StatusReason reason = msg::REASON_NOT_INITIALIZED;
   double time_since_lidar_s = 0.0;   // since the last accepted update (or the start)
   double position_std_m = 0.0;       // horizontal, largest axis
+  double longitudinal_std_m = 0.0;   // along the heading
+  double lateral_std_m = 0.0;        // across it
   double yaw_std_deg = 0.0;
 };
 
