@@ -21,7 +21,7 @@ lidar:
   ungated_updates_after_start: 5  # the first poses after a start correct the GNSS course
   covariance_frame: body        # body (right perturbation, the IDL) or world
   covariance_scale: 1.0
-  correlated_fraction: 0.5      # of a confident pose's horizontal variance, persisting from scan to scan
+  correlated_fraction: 0.5      # of every pose's along-road variance, persisting from scan to scan
   correlation_time_s: 2.0       # its time constant (0: every pose independent)
   default_xy_std_m: 0.2         # for axes the localizer leaves out
   default_z_std_m: 0.1

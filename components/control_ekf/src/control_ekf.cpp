@@ -2,7 +2,6 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
-#include <array>
 #include <cmath>
 
 namespace milepost::control_ekf {
@@ -95,13 +94,12 @@ Measurement measurement_from(const msg::Pva& pva, double course_min_speed) {
   z.y = pva.pose().position().y();
   const double vx = pva.velocity().x(), vy = pva.velocity().y();
   z.speed = std::hypot(vx, vy);
-  double roll, pitch;
-  quaternion_to_rpy(pva.pose().orientation(), &roll, &pitch, &z.heading);
+  quaternion_to_rpy(pva.pose().orientation(), &z.roll, &z.pitch, &z.heading);
   z.has_course = z.speed >= course_min_speed;
   if (z.has_course) z.course = std::atan2(vy, vx);
   // psi_dot = (sin(roll) w_y + cos(roll) w_z) / cos(pitch) for ZYX angles.
   const msg::Vector3& w = pva.angular_velocity();
-  z.yaw_rate = (std::sin(roll) * w.y() + std::cos(roll) * w.z()) / std::cos(pitch);
+  z.yaw_rate = (std::sin(z.roll) * w.y() + std::cos(z.roll) * w.z()) / std::cos(z.pitch);
   z.has_yaw_rate = true;
   // (x, y, v, psi) = J (position, velocity, attitude) to first order.
   Eigen::Matrix<double, 9, 9> P;
@@ -143,8 +141,8 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
     ++counters_.measurements_rejected;
     return false;
   }
-  double yaw;
-  quaternion_to_rpy(q, &roll_, &pitch_, &yaw);
+  roll_ = z.roll;
+  pitch_ = z.pitch;
   z_ = pva.pose().position().z();
   // The ESKF reaching OK for the first time since this filter started (its start from GNSS
   // confirmed by LiDAR fixes) moves its state by up to metres and degrees: start over from it
@@ -155,8 +153,10 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
   eskf_covariance_ = z.covariance;
   frame_id_ = pva.header().frame_id();
   ++counters_.measurements;
+  const bool ok = eskf_status_ == msg::STATUS_OK;
   if (!initialized_) {
     initialize(z, z.yaw_rate, 0.0);
+    eskf_ok_since_start_ = ok;
     return true;
   }
   predict_to(z.stamp);
@@ -166,10 +166,11 @@ bool ControlEkf::on_eskf(const msg::Pva& pva) {
     // within 20 ms of the reset, with status OK.
     ++counters_.resets;
     initialize(z, z.yaw_rate, x_[kA]);
+    eskf_ok_since_start_ = ok;
     return true;
   }
   update(z);
-  if (eskf_status_ == msg::STATUS_OK) eskf_ok_since_start_ = true;
+  eskf_ok_since_start_ = eskf_ok_since_start_ || ok;
   return true;
 }
 
@@ -208,7 +209,6 @@ void ControlEkf::initialize(const Measurement& z, double yaw_rate, double accele
   P_(kA, kA) = config_.initial_acceleration_sigma * config_.initial_acceleration_sigma;
   t_ = z.stamp;
   initialized_ = true;
-  eskf_ok_since_start_ = eskf_status_ == msg::STATUS_OK;
 }
 
 State propagate(const TruckModel& model, const State& x, const Inputs& u, double dt, Covariance* F,
@@ -273,38 +273,27 @@ void ControlEkf::predict(double dt, const Inputs& u) {
 }
 
 void ControlEkf::update(const Measurement& z) {
-  // H has one 1 per row: z_i measures state rows[i], or psi + beta for the course.
+  // One row per measured quantity: z_i measures state `row`, or psi + beta for the course.
   constexpr int kMax = 6;
-  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1>;
-  std::array<int, kMax> rows{};
-  Vec innovation(kMax), variance(kMax);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1> innovation(kMax), variance(kMax);
+  Eigen::Matrix<double, Eigen::Dynamic, kStates, 0, kMax, kStates> H = Eigen::MatrixXd::Zero(kMax, kStates);
   int n = 0;
-  auto add = [&](int row, double residual, double sigma) {
-    rows[static_cast<size_t>(n)] = row;
+  auto add = [&](double residual, double sigma, int row, int also = -1) {
     innovation[n] = residual;
     variance[n] = sigma * sigma;
+    H(n, row) = 1.0;
+    if (also >= 0) H(n, also) = 1.0;
     ++n;
   };
-  add(kX, z.x - x_[kX], config_.position_sigma_m);
-  add(kY, z.y - x_[kY], config_.position_sigma_m);
-  add(kV, z.speed - x_[kV], config_.speed_sigma_mps);
-  add(kPsi, wrap_angle(z.heading - x_[kPsi]), config_.heading_sigma_rad);
-  if (z.has_yaw_rate && config_.yaw_rate_sigma_radps > 0.0) {
-    add(kR, z.yaw_rate - x_[kR], config_.yaw_rate_sigma_radps);
-  }
-  constexpr int kCourse = -1;
-  if (z.has_course) add(kCourse, wrap_angle(z.course - x_[kPsi] - x_[kBeta]), config_.course_sigma_rad);
+  add(z.x - x_[kX], config_.position_sigma_m, kX);
+  add(z.y - x_[kY], config_.position_sigma_m, kY);
+  add(z.speed - x_[kV], config_.speed_sigma_mps, kV);
+  add(wrap_angle(z.heading - x_[kPsi]), config_.heading_sigma_rad, kPsi);
+  if (z.has_yaw_rate && config_.yaw_rate_sigma_radps > 0.0) add(z.yaw_rate - x_[kR], config_.yaw_rate_sigma_radps, kR);
+  if (z.has_course) add(wrap_angle(z.course - x_[kPsi] - x_[kBeta]), config_.course_sigma_rad, kPsi, kBeta);
   innovation.conservativeResize(n);
   variance.conservativeResize(n);
-  Eigen::Matrix<double, Eigen::Dynamic, kStates, 0, kMax, kStates> H(n, kStates);
-  H.setZero();
-  for (int i = 0; i < n; ++i) {
-    if (rows[static_cast<size_t>(i)] == kCourse) {
-      H(i, kPsi) = H(i, kBeta) = 1.0;
-    } else {
-      H(i, rows[static_cast<size_t>(i)]) = 1.0;
-    }
-  }
+  H.conservativeResize(n, kStates);
   const Eigen::Matrix<double, kStates, Eigen::Dynamic, 0, kStates, kMax> PHt = P_ * H.transpose();
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax> S = H * PHt;
   S.diagonal() += variance;

@@ -238,12 +238,12 @@ Eskf::Step Eskf::advance(const Step& from, TimeNs t, const Vector3d& gyro, const
 
 void Eskf::set_outcome(PoseMeasurement& m, Outcome o) {
   if (m.outcome == o) return;
-  if (m.outcome == Outcome::Accepted || m.outcome == Outcome::AcceptedHorizontal) --counters_.lidar_accepted;
+  if (accepted(m.outcome)) --counters_.lidar_accepted;
   if (m.outcome == Outcome::AcceptedHorizontal) --counters_.lidar_accepted_horizontal;
   if (m.outcome == Outcome::Rejected) --counters_.lidar_rejected_gate;
   if (m.outcome == Outcome::Held) --counters_.lidar_held_for_start;
   m.outcome = o;
-  if (o == Outcome::Accepted || o == Outcome::AcceptedHorizontal) ++counters_.lidar_accepted;
+  if (accepted(o)) ++counters_.lidar_accepted;
   if (o == Outcome::AcceptedHorizontal) ++counters_.lidar_accepted_horizontal;
   if (o == Outcome::Rejected) ++counters_.lidar_rejected_gate;
   if (o == Outcome::Held) ++counters_.lidar_held_for_start;
@@ -354,7 +354,7 @@ void Eskf::trim() {
   while (history_.size() > 1 && history_[1].t <= keep_from) history_.pop_front();
   // A pose at or before the oldest state can no longer be replayed: its outcome is final.
   while (!measurements_.empty() && measurements_.front().t <= history_.front().t) {
-    if (measurements_.front().outcome == Outcome::Accepted || measurements_.front().outcome == Outcome::AcceptedHorizontal) {
+    if (accepted(measurements_.front().outcome)) {
       accepted_before_history_ = std::max(accepted_before_history_.value_or(measurements_.front().t),
                                           measurements_.front().t);
     }
@@ -626,7 +626,7 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
 TimeNs Eskf::last_accepted_time() const {
   std::optional<TimeNs> last = accepted_before_history_;
   for (const PoseMeasurement& m : measurements_) {
-    if (m.outcome == Outcome::Accepted || m.outcome == Outcome::AcceptedHorizontal) last = std::max(last.value_or(m.t), m.t);
+    if (accepted(m.outcome)) last = std::max(last.value_or(m.t), m.t);
   }
   return last.value_or(start_t_);
 }

@@ -102,6 +102,7 @@ struct Measurement {
   double course = 0.0;  // direction of the horizontal velocity
   bool has_course = false;
   Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();
+  double roll = 0.0, pitch = 0.0;  // not measured: carried into the output
 };
 
 struct Inputs {
@@ -160,7 +161,7 @@ class ControlEkf {
   double z_ = 0.0, roll_ = 0.0, pitch_ = 0.0;
   Eigen::Matrix4d eskf_covariance_ = Eigen::Matrix4d::Zero();
   msg::LocalizationStatus eskf_status_ = msg::STATUS_OK;
-  bool eskf_ok_since_start_ = false;  // the ESKF has said OK since initialize()
+  bool eskf_ok_since_start_ = false;  // the ESKF has said OK since on_eskf() last (re)initialized
   std::string frame_id_ = "utm";
 };
 

@@ -125,6 +125,7 @@ class Eskf {
   };
   // Held: a confident pose of an unconfirmed GNSS start, kept out until enough agree.
   enum class Outcome { Pending, Accepted, AcceptedHorizontal, Rejected, Held };
+  static bool accepted(Outcome o) { return o == Outcome::Accepted || o == Outcome::AcceptedHorizontal; }
   struct PoseMeasurement {
     TimeNs t = 0;
     Eigen::Vector3d p;
