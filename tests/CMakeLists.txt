@@ -15,6 +15,7 @@ function(milepost_gtest name)
 endfunction()
 
 if(MILEPOST_BUILD_TESTS)
+  add_subdirectory(unit/support)
   add_subdirectory(unit/common)
   add_subdirectory(unit/launch)
   add_subdirectory(unit/mcap)

@@ -9,6 +9,7 @@
 
 #include "milepost/common/node.hpp"
 #include "process_util.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::testing {
 namespace {
@@ -18,9 +19,9 @@ const std::string kBin = MILEPOST_BIN_DIR;
 // Runs a command to completion; returns exit code and fills `output` (stdout + stderr).
 int run(const std::vector<std::string>& argv, const std::vector<std::string>& env, std::string& output,
         std::chrono::seconds timeout = std::chrono::seconds(30)) {
+  static const ::milepost::test::ScratchDir dir("milepost_node_tools");  // removed at exit
   static int n = 0;
-  const std::string log = ::testing::TempDir() + "node_tools_" + std::to_string(getpid()) + "_" +
-                          std::to_string(n++) + ".log";
+  const std::string log = dir.file(std::to_string(n++) + ".log");
   pid_t pid = spawn(argv, env, log);
   const int rc = wait_exit(pid, timeout);
   output = read_file(log);

@@ -8,6 +8,7 @@
 #include "milepost/mcap/indexed_reader.hpp"
 #include "milepost/sim/clip.hpp"
 #include "process_util.hpp"
+#include "scratch_dir.hpp"
 
 #include <milepost/msg/serialization.hpp>
 #include <milepost/msg/types.hpp>
@@ -21,6 +22,7 @@
 #include <filesystem>
 #include <cstdio>
 #include <map>
+#include <memory>
 
 namespace milepost {
 namespace {
@@ -82,8 +84,8 @@ int run(const std::vector<std::string>& argv, const std::string& log, int timeou
 class ReplayPipelineTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("milepost-replay-pipeline-" + std::to_string(getpid()));
-    fs::create_directories(dir_);
+    scratch_ = std::make_unique<::milepost::test::ScratchDir>("milepost_replay_pipeline");
+    dir_ = scratch_->path();
     sim::ClipOptions o;
     o.length_m = 200.0;
     o.out_dir = dir_.string();
@@ -92,7 +94,7 @@ class ReplayPipelineTest : public ::testing::Test {
     mapping::add_drive(builder, (dir_ / "mapping.mcap").string(), mapping::DriveMapOptions{});
     mapping::write_map((dir_ / "map").string(), builder.build(), mapping::ManifestInfo{14, mapping::Hemisphere::North, "unknown", {"mapping.mcap"}, {}});
   }
-  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static void TearDownTestSuite() { scratch_.reset(); }
   static std::string path(const std::string& name) { return (dir_ / name).string(); }
   static std::vector<std::string> offline(const std::string& out) {
     return {kBin + "/milepost-offline", "--input", path("test.mcap"), "--map", path("map"), "--out", out,
@@ -100,8 +102,10 @@ class ReplayPipelineTest : public ::testing::Test {
             kSrc + "/launch_configs/eskf.yaml", "--control-ekf-config", kSrc + "/launch_configs/control_ekf.yaml",
             "--set", "eskf.lidar.apply_delay_s=0.05"};  // as launch_configs/replay.yaml runs the ESKF
   }
+  static std::unique_ptr<::milepost::test::ScratchDir> scratch_;
   static fs::path dir_;
 };
+std::unique_ptr<::milepost::test::ScratchDir> ReplayPipelineTest::scratch_;
 fs::path ReplayPipelineTest::dir_;
 
 TEST_F(ReplayPipelineTest, OfflineRunnerIsDeterministicAndPassesTheMetrics) {

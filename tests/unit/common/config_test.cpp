@@ -3,8 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <string>
 
-#include <unistd.h>
+#include "scratch_dir.hpp"
 
 namespace milepost::config {
 namespace {
@@ -39,11 +40,14 @@ struct SampleConfig {
   }
 };
 
-// ctest runs each test as its own process, two at a time: every file name is the test's own.
+// One directory per test program, removed when it exits.
+const ::milepost::test::ScratchDir& scratch() {
+  static const ::milepost::test::ScratchDir dir("milepost_config_test");
+  return dir;
+}
+
 std::string write_file(const std::string& name, const std::string& text) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::string path = ::testing::TempDir() + std::to_string(::getpid()) + "_" +
-                           (info != nullptr ? std::string(info->name()) + "_" : std::string()) + name;
+  const std::string path = scratch().file(name);
   std::ofstream(path) << text;
   return path;
 }
@@ -177,7 +181,7 @@ struct WithList {
 };
 
 TEST(Config, ListsOfSectionsAreReadAndValidatedPerElement) {
-  const std::string path = ::testing::TempDir() + std::to_string(::getpid()) + "_cfg_list.yaml";
+  const std::string path = scratch().file("cfg_list.yaml");
   std::ofstream(path) << "items:\n  - kind: b\n    start: 5\n  - kind: a\n";
   const auto cfg = load<WithList>(path);
   ASSERT_EQ(cfg.items.size(), 2u);

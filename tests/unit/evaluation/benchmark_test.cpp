@@ -2,17 +2,18 @@
 // report's pooling, and the Kubernetes Indexed Job manifest's command line run for its shards
 // locally on short clips, then merged into one report.
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
 #include "milepost/evaluation/benchmark.hpp"
+#include "scratch_dir.hpp"
 #include "tool_run.hpp"
 
 namespace milepost::evaluation::benchmark {
@@ -133,9 +134,8 @@ TEST(BenchmarkJob, TheKubernetesManifestsCommandRunsItsShardsAndTheyMerge) {
   ASSERT_EQ(command[0], "sh");
   ASSERT_EQ(command[1], "-c");
 
-  const fs::path dir = fs::temp_directory_path() / ("milepost_benchmark_job_test_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const ::milepost::test::ScratchDir scratch("milepost_benchmark_job_test");
+  const fs::path& dir = scratch.path();
   // The manifest's environment with a small plan: two clips of 80 m, one per shard.
   env["SHARDS"] = "2";
   env["SCENARIOS"] = "urban_1";
@@ -152,8 +152,10 @@ TEST(BenchmarkJob, TheKubernetesManifestsCommandRunsItsShardsAndTheyMerge) {
     std::string cmd = "cd " + quote(MILEPOST_SOURCE_DIR) + " && env PATH=" + quote(std::string(MILEPOST_BIN_DIR) + ":" + std::getenv("PATH")) +
                       " JOB_COMPLETION_INDEX=" + std::to_string(shard);
     for (const auto& [k, v] : env) cmd += " " + k + "=" + quote(v);
-    cmd += " sh -c " + quote(command[2]) + " > " + quote((dir / ("shard" + std::to_string(shard) + ".log")).string()) + " 2>&1";
-    EXPECT_EQ(std::system(cmd.c_str()), 0) << "shard " << shard << ": see " << (dir / ("shard" + std::to_string(shard) + ".log"));
+    const fs::path log = dir / ("shard" + std::to_string(shard) + ".log");
+    cmd += " sh -c " + quote(command[2]) + " > " + quote(log.string()) + " 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << "shard " << shard << ":\n"
+                                           << std::string(std::istreambuf_iterator<char>(std::ifstream(log).rdbuf()), {});
     EXPECT_TRUE(fs::exists(dir / "results" / ("shard-" + std::to_string(shard)) / "report.md"));
   }
   const test_tools::ToolRun merge = test_tools::run_tool(
@@ -194,7 +196,6 @@ TEST(BenchmarkJob, TheKubernetesManifestsCommandRunsItsShardsAndTheyMerge) {
   }
   EXPECT_EQ(default_maps, 2u);
   EXPECT_EQ(sample_maps, 1u);
-  fs::remove_all(dir);
 }
 
 }  // namespace

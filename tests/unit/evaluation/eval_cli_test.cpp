@@ -1,6 +1,5 @@
 // The milepost-eval executable on small recordings written here: table, JSON, plot, exit codes.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <milepost/msg/serialization.hpp>
 
@@ -17,6 +16,7 @@
 #include "milepost/common/topics.hpp"
 #include "milepost/mcap/writer.hpp"
 #include "milepost/record/recording.hpp"
+#include "scratch_dir.hpp"
 #include "synthetic_truth.hpp"
 #include "tool_run.hpp"
 
@@ -154,17 +154,11 @@ void write_run(const fs::path& path, const RunSpec& spec) {
 
 class EvalCliTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("milepost_eval_cli_test_" + std::to_string(getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   ToolRun run(const std::string& args) const { return test_tools::run_tool("milepost-eval", args, dir_ / "stderr.txt"); }
   std::string q(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_eval_cli_test"};
+  const fs::path dir_ = scratch_.path();
 };
 
 TEST_F(EvalCliTest, PassingRunPrintsTheTableWritesJsonAndPlotAndExitsZero) {

@@ -1,6 +1,5 @@
 // Reading truth and estimates from MCAP: how the type is told, and what is refused.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <milepost/msg/serialization.hpp>
 
@@ -12,6 +11,7 @@
 #include "milepost/mcap/writer.hpp"
 #include "milepost/record/recording.hpp"
 #include "synthetic_truth.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::evaluation {
 namespace {
@@ -20,13 +20,6 @@ namespace fs = std::filesystem;
 
 class RecordingInputTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    path_ = (fs::temp_directory_path() /
-             ("milepost_eval_input_test_" + std::to_string(getpid()) + "_" +
-              ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".mcap"))
-                .string();
-  }
-  void TearDown() override { fs::remove(path_); }
 
   // Ten LidarPose messages on `topic`, stamped 0.1 s apart.
   void write_lidar_poses(uint16_t schema_choice, const mcap::KeyValueMap& metadata, const std::string& topic,
@@ -51,7 +44,8 @@ class RecordingInputTest : public ::testing::Test {
     }
     w.close();
   }
-  std::string path_;
+  ::milepost::test::ScratchDir scratch_{"milepost_eval_input_test"};
+  const std::string path_ = scratch_.file("estimates.mcap");
 };
 
 TEST_F(RecordingInputTest, TheSchemaNameTellsTheType) {

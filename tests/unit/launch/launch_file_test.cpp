@@ -10,6 +10,7 @@
 #include <string>
 
 #include "milepost/common/config.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::launch {
 namespace {
@@ -20,12 +21,6 @@ using ::testing::HasSubstr;
 
 class LaunchFileTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "milepost_launch_file_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   std::string write(const std::string& rel, const std::string& text) {
     const fs::path p = dir_ / rel;
@@ -56,7 +51,8 @@ class LaunchFileTest : public ::testing::Test {
     return -1;
   }
 
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_launch_file"};
+  const fs::path dir_ = scratch_.path();
 };
 
 TEST_F(LaunchFileTest, GoodFileRoundTripsIntoTheModel) {

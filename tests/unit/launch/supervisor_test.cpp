@@ -7,7 +7,6 @@
 #include <signal.h>
 #include <sys/syscall.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -20,6 +19,7 @@
 #include <vector>
 
 #include "milepost/launch/launch_file.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::launch {
 namespace {
@@ -94,12 +94,6 @@ bool group_gone(pid_t pgid) {
 
 class SupervisorTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "milepost_supervisor_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   std::string path(const std::string& rel) const { return (dir_ / rel).string(); }
   std::string write_launch(const std::string& text, const std::string& name = "graph.yaml") {
@@ -120,7 +114,8 @@ class SupervisorTest : public ::testing::Test {
     return pid;
   }
 
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_supervisor"};
+  const fs::path dir_ = scratch_.path();
 };
 
 TEST_F(SupervisorTest, OutputLinesArePrefixedWithTheProcessName) {

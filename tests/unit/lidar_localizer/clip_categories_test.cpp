@@ -10,10 +10,10 @@
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
+#include "scratch_dir.hpp"
 #include "tool_run.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -43,11 +43,9 @@ std::string scenario_with_early_change(const std::string& name) {
 }
 
 struct Clip {
-  fs::path dir;
+  ::milepost::test::ScratchDir scratch{"milepost_clip_categories"};
+  const fs::path dir = scratch.path();
   explicit Clip(const std::string& scenario) {
-    char tmpl[] = "/tmp/milepost-clip-test-XXXXXX";
-    if (mkdtemp(tmpl) == nullptr) throw std::runtime_error("mkdtemp failed");
-    dir = tmpl;
     const fs::path file = dir / (scenario + ".yaml");  // the category must match the file's name
     std::ofstream(file) << scenario_with_early_change(scenario);
     const auto sim = test_tools::run_tool("milepost-sim", "generate --scenario " + test_tools::quoted(file) +
@@ -58,12 +56,6 @@ struct Clip {
                                                               " --out " + test_tools::quoted(dir / "map"));
     if (map.code != 0) throw std::runtime_error("milepost-map build failed:\n" + map.out);
   }
-  ~Clip() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  Clip(const Clip&) = delete;
-  Clip& operator=(const Clip&) = delete;
 
   struct Run {
     DriveSummary summary;

@@ -1,10 +1,10 @@
 // `milepost-localize --scan` through the executable: a map imported with `milepost-map import` from
 // a synthetic road written as a PCD, one scan file localized in it, the JSON and the plot checked.
+#include "scratch_dir.hpp"
 #include "synthetic_scene.hpp"
 #include "tool_run.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <Eigen/Geometry>
 
@@ -79,14 +79,6 @@ constexpr double kDeg = M_PI / 180.0;
 
 class LocalizeCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("milepost_localize_cli_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   // Writes the road as map.pcd (local coordinates) and imports it into dir_/map.
   void import_map() {
@@ -123,7 +115,8 @@ class LocalizeCli : public ::testing::Test {
     return buf;
   }
 
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_localize_cli"};
+  const fs::path dir_ = scratch_.path();
 };
 
 TEST_F(LocalizeCli, ScanModeReportsThePoseAndCovarianceAsJsonAndDrawsTheMarginals) {

@@ -2,13 +2,13 @@
 #include "milepost/mapping/drive_map.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <limits>
 #include <string>
 
+#include "scratch_dir.hpp"
 #include "synthetic_drive.hpp"
 
 namespace milepost::mapping {
@@ -18,16 +18,9 @@ namespace fs = std::filesystem;
 
 class DriveMapTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("milepost_drive_map_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_drive_map_test"};
+  const fs::path dir_ = scratch_.path();
 };
 
 struct WorldVoxel {

@@ -3,13 +3,13 @@
 #include "milepost/mapping/tile_format.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <map>
 #include <string>
 #include <tuple>
 
+#include "scratch_dir.hpp"
 #include "synthetic_drive.hpp"
 
 namespace milepost::mapping {
@@ -20,11 +20,6 @@ namespace fs = std::filesystem;
 class DriveMergeTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("milepost_drive_merge_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
     // Drive A passes a parked truck; drive B, 40 m further east, finds the shoulder empty. The
     // ground east of 500160 up to 500222 and the wall are seen by both.
     test::SyntheticDrive a;
@@ -35,7 +30,6 @@ class DriveMergeTest : public ::testing::Test {
     write_synthetic_drive(path("b.mcap"), b);
     truck_ = a;
   }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
   struct Built {
@@ -56,7 +50,8 @@ class DriveMergeTest : public ::testing::Test {
            w.y() > truck_.truck_north0 - margin && w.y() < truck_.truck_north1 + margin &&
            w.z() > truck_.truck_bottom - margin && w.z() < truck_.truck_top + margin;
   }
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_drive_merge_test"};
+  const fs::path dir_ = scratch_.path();
   test::SyntheticDrive truck_;
 };
 

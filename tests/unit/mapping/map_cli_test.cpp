@@ -1,12 +1,12 @@
 // The milepost-map executable: build and info --verify on a synthetic drive, exit codes.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "milepost/mapping/manifest.hpp"
+#include "scratch_dir.hpp"
 #include "synthetic_drive.hpp"
 #include "tool_run.hpp"
 
@@ -23,19 +23,14 @@ const auto q = test_tools::quoted;
 class MapCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("milepost_map_cli_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
     write_synthetic_drive((dir_ / "drive.mcap").string(), test::SyntheticDrive{});
   }
-  void TearDown() override { fs::remove_all(dir_); }
   ToolRun build() const {
     return run_tool("build --drive " + q(dir_ / "drive.mcap") + " --out " + q(dir_ / "map") +
                     " --build-time 2026-01-01T00:00:00Z");
   }
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_map_cli_test"};
+  const fs::path dir_ = scratch_.path();
 };
 
 TEST_F(MapCliTest, BuildThenInfoVerifyExitsZero) {

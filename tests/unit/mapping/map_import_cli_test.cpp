@@ -1,6 +1,5 @@
 // `milepost-map import` and `milepost-map diff` through the executable.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -9,6 +8,7 @@
 
 #include "milepost/mapping/manifest.hpp"
 #include "point_cloud_test_files.hpp"
+#include "scratch_dir.hpp"
 #include "tool_run.hpp"
 
 namespace milepost::mapping {
@@ -62,14 +62,6 @@ constexpr const char* kOrigin = "640000,5000000,0";  // tile (10000, 78125) at 6
 
 class MapImportCliTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("milepost_map_import_cli_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   // Writes `pts` as a binary PCD and imports it with `extra` options.
   std::string import(const std::string& name, const std::vector<CloudPoint>& pts, const std::string& extra = std::string("--origin ") + kOrigin) {
     test::write_pcd((dir_ / (name + ".pcd")).string(), "binary", kXyzi, pts);
@@ -80,7 +72,8 @@ class MapImportCliTest : public ::testing::Test {
   ToolRun diff(const std::string& a, const std::string& b, const std::string& extra = "") const {
     return run_tool("diff " + q(a) + " " + q(b) + " " + extra);
   }
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_map_import_cli_test"};
+  const fs::path dir_ = scratch_.path();
 };
 
 std::vector<Tile> tiles_of(const std::string& dir) {

@@ -13,7 +13,6 @@
 #include <pcl/filters/voxel_grid_covariance.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
-#include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <array>
@@ -26,6 +25,7 @@
 #include "milepost/mapping/manifest.hpp"
 #include "milepost/mapping/map_builder.hpp"
 #include "milepost/mapping/point_cloud_file.hpp"
+#include "scratch_dir.hpp"
 #include "tool_run.hpp"
 
 namespace milepost::mapping {
@@ -135,17 +135,10 @@ class NdtPclAgreementTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!fs::exists(scan_path())) GTEST_SKIP() << scan_path() << " is not present";
-    dir_ = fs::temp_directory_path() /
-           ("milepost_ndt_pcl_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
     scan_ = read_point_cloud_file(scan_path());
   }
-  void TearDown() override {
-    if (!dir_.empty()) fs::remove_all(dir_);
-  }
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_ndt_pcl_test"};
+  const fs::path dir_ = scratch_.path();
   PointCloudData scan_;
 };
 

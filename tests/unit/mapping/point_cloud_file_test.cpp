@@ -3,7 +3,6 @@
 #include "milepost/mapping/point_cloud_file.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,6 +12,7 @@
 #include <vector>
 
 #include "point_cloud_test_files.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::mapping {
 namespace {
@@ -23,16 +23,9 @@ using test::FieldSpec;
 
 class PointCloudFileTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("milepost_point_cloud_file_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_point_cloud_file_test"};
+  const fs::path dir_ = scratch_.path();
 };
 
 void expect_points(const PointCloudData& d, const std::vector<CloudPoint>& pts, bool intensity, const std::string& what) {

@@ -2,13 +2,13 @@
 #include "milepost/mapping/point_cloud_import.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "point_cloud_test_files.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::mapping {
 namespace {
@@ -19,16 +19,9 @@ using test::FieldSpec;
 
 class PointCloudImportTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("milepost_point_cloud_import_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
+  ::milepost::test::ScratchDir scratch_{"milepost_point_cloud_import_test"};
+  const fs::path dir_ = scratch_.path();
 };
 
 const std::vector<FieldSpec> kXyz = {{"x", 'F', 4, 1}, {"y", 'F', 4, 1}, {"z", 'F', 4, 1}};

@@ -2,6 +2,7 @@
 
 #include "milepost/mapping/map_builder.hpp"
 #include "milepost/mapping/tile_format.hpp"
+#include "scratch_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +12,6 @@
 #include <random>
 #include <string>
 #include <thread>
-#include <unistd.h>
 
 namespace milepost::mapping {
 namespace {
@@ -32,10 +32,9 @@ ManifestInfo strip_info() {
 
 // A straight 4 km road along east, 16 m wide, ~3000 points per 64 m tile.
 const std::string& strip_map_dir() {
+  static const ::milepost::test::ScratchDir scratch("milepost_tile_cache_strip");  // removed at exit
   static const std::string dir = [] {
-    const std::string d =
-        ::testing::TempDir() + "milepost_tile_cache_" + std::to_string(::getpid()) + "_strip";
-    fs::remove_all(d);
+    const std::string d = scratch.file("map");
     MapBuilder builder;
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -121,10 +120,8 @@ TEST(TileCache, PrefetchKeepsUpWith120KmhAndEvictionBoundsTheCache) {
 }
 
 TEST(TileCache, MissingTileIsAFailedLoadNotACrash) {
-  const std::string dir =
-      ::testing::TempDir() + "milepost_tile_cache_" + std::to_string(::getpid()) + "_missing";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const ::milepost::test::ScratchDir scratch("milepost_tile_cache_missing");
+  const std::string dir = scratch.path().string();
   for (const auto& entry : fs::directory_iterator(strip_map_dir())) {
     fs::copy_file(entry.path(), fs::path(dir) / entry.path().filename());
   }
@@ -141,7 +138,6 @@ TEST(TileCache, MissingTileIsAFailedLoadNotACrash) {
   EXPECT_EQ(cache.stats().load_failures, 1u);
   EXPECT_NE(cache.last_error().find(tile_file_name(first)), std::string::npos);
   EXPECT_EQ(cache.find(first), nullptr);
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 add_library(milepost_mcap_test_support STATIC test_support.cpp)
 target_link_libraries(milepost_mcap_test_support PUBLIC milepost_mcap)
+target_include_directories(milepost_mcap_test_support PUBLIC ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(milepost_mcap_test_support PRIVATE MILEPOST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 milepost_warnings(milepost_mcap_test_support)
 

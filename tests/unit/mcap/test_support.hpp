@@ -1,6 +1,6 @@
 #pragma once
 // Shared by the MCAP tests: where the shared data lives, a small JSON reader for the conformance
-// files, the conformance suite's way of writing a record as strings, and scratch files.
+// files, the conformance suite's way of writing a record as strings, and scratch directories.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "milepost/mcap/records.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::mcap::test {
 
@@ -22,19 +23,8 @@ std::vector<std::filesystem::path> mcap_files(const std::filesystem::path& dir);
 Bytes read_file(const std::filesystem::path& path);
 void write_file(const std::filesystem::path& path, const Bytes& bytes);
 
-// A fresh directory removed when the object dies.
-class ScratchDir {
- public:
-  ScratchDir();
-  ~ScratchDir();
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+// A fresh directory removed when the object dies (tests/support).
+using milepost::test::ScratchDir;
 
 // JSON as the conformance files use it: numbers are kept as their text.
 struct Json {

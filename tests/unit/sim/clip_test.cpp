@@ -10,13 +10,13 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
-#include <unistd.h>
 
 #include "milepost/common/topics.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 #include "milepost/record/recording.hpp"
 #include "milepost/sim/clip.hpp"
 #include "milepost/sim/pictures.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::sim {
 namespace {
@@ -26,13 +26,6 @@ namespace fs = std::filesystem;
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("milepost_clip_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
 }
 
 TEST(ScenarioYaml, ReadsBackWithTheChanges) {
@@ -55,7 +48,8 @@ TEST(ScenarioYaml, ReadsBackWithTheChanges) {
   o.start_m = 10;
   o.end_m = 400;
   s.mapping_changes = {o};
-  const fs::path dir = temp_dir("yaml");
+  const ::milepost::test::ScratchDir scratch("milepost_clip_test_yaml");
+  const fs::path& dir = scratch.path();
   const fs::path file = dir / "repavement_test.yaml";
   std::ofstream(file) << scenario_yaml(s);
   const Scenario back = load_scenario(file.string());
@@ -71,7 +65,6 @@ TEST(ScenarioYaml, ReadsBackWithTheChanges) {
   EXPECT_EQ(back.changes[0].lateral_shift_m, 0.45);
   ASSERT_EQ(back.mapping_changes.size(), 1u);
   EXPECT_EQ(back.mapping_changes[0].side, "left");
-  fs::remove_all(dir);
 }
 
 TEST(ClipMessages, CloudsKeepTheContractLimit) {
@@ -166,7 +159,8 @@ TEST(ClipPair, ShortClipIsDeterministicAndHasEveryTopicAtItsRate) {
   const std::string file = highway_scenario();
   if (file.empty()) GTEST_SKIP() << "no highway_ scenario in " << MILEPOST_SCENARIOS_DIR;
   const Scenario scenario = load_scenario(file);
-  const fs::path a = temp_dir("a"), b = temp_dir("b");
+  const ::milepost::test::ScratchDir scratch_a("milepost_clip_test_a"), scratch_b("milepost_clip_test_b");
+  const fs::path &a = scratch_a.path(), &b = scratch_b.path();
   ClipOptions o;
   o.seed = 5;
   o.length_m = 200.0;
@@ -204,8 +198,6 @@ TEST(ClipPair, ShortClipIsDeterministicAndHasEveryTopicAtItsRate) {
   EXPECT_GT(points, 1000u);
   EXPECT_EQ(rows, points);
   EXPECT_THROW(export_pcd((a / "test.mcap").string(), 100000, (a / "none.pcd").string()), std::runtime_error);
-  fs::remove_all(a);
-  fs::remove_all(b);
 }
 
 }  // namespace

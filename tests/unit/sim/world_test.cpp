@@ -12,6 +12,7 @@
 
 #include "milepost/sim/scenario.hpp"
 #include "milepost/sim/world.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::sim {
 namespace {
@@ -31,10 +32,10 @@ std::unique_ptr<World> build(Scenario sc, DriveKind drive, double length = 1000.
 
 Eigen::Vector2d xy(const World& w, double s, double d) { return w.path().frame_at(s, d).position.head<2>(); }
 
+// In one directory for the whole test program, removed when it exits.
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "milepost_world_test";
-  std::filesystem::create_directories(dir);
-  const auto path = (dir / name).string();
+  static const ::milepost::test::ScratchDir dir("milepost_world_test");
+  const auto path = dir.file(name);
   std::ofstream(path) << text;
   return path;
 }
