@@ -102,12 +102,6 @@ void EvaluationConfig::describe(config::Schema<EvaluationConfig>& s) {
   s.field("from_first_ok", &EvaluationConfig::from_first_ok, "score from the first estimate with status OK on");
 }
 
-double wrap_angle(double rad) {
-  double a = std::remainder(rad, 2.0 * M_PI);  // [-pi, pi]
-  if (a <= -M_PI) a += 2.0 * M_PI;
-  return a;
-}
-
 double yaw_of(const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
   return std::atan2(r(1, 0), r(0, 0));

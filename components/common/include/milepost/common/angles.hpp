@@ -4,7 +4,10 @@
 
 namespace milepost {
 
-// An angle (rad) wrapped to [-pi, pi].
-inline double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
+// An angle (rad) wrapped to (-pi, pi].
+inline double wrap_angle(double a) {
+  const double w = std::remainder(a, 2.0 * M_PI);  // [-pi, pi]
+  return w <= -M_PI ? w + 2.0 * M_PI : w;
+}
 
 }  // namespace milepost

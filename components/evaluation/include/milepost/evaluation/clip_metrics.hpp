@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "milepost/common/angles.hpp"
 #include "milepost/common/config.hpp"
 #include "milepost/evaluation/estimate.hpp"
 #include "milepost/evaluation/truth.hpp"
@@ -46,8 +47,7 @@ struct EvaluationConfig {
   static void describe(config::Schema<EvaluationConfig>& s);
 };
 
-// wrap to (-pi, pi]
-double wrap_angle(double rad);
+using milepost::wrap_angle;  // to (-pi, pi]
 // heading counter-clockwise from east of the body x axis
 double yaw_of(const Eigen::Quaterniond& q);
 
