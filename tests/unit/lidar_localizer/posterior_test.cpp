@@ -203,6 +203,43 @@ TEST(Posterior, BesideAFlatLikelihoodTheFusionFollowsTheConfidentOne) {
   EXPECT_NEAR(post.fused.mean.z(), 0.2 * kDeg, 0.02 * kDeg);
 }
 
+// Two likelihoods that each say nothing along the road (spread above the uninformative fraction of
+// the half range) multiply into a spread just below it: the fusion is flat there too (DEGRADED,
+// its spread uncalibrated), not a confident pose beside the prior.
+TEST(Posterior, WhereNeitherLikelihoodInformsTheFusionIsFlatToo) {
+  const PoseGrid g = default_grid();
+  const PosteriorConfig config;
+  const uint32_t n = 1000;
+  const double t = config.ndt_temperature_per_point * n;
+  auto broad_along = [&](double nominal) {
+    return [=](double lon, double lat, double yaw) {
+      const double u = lon / 0.7, v = lat / 0.1, w = yaw / (0.1 * kDeg);
+      return n * nominal + t * (u * u + v * v + w * w);
+    };
+  };
+  const CostVolume c{costs(g, broad_along(config.ndt_nominal_cost_per_point)),
+                     costs(g, broad_along(config.intensity_nominal_cost_per_point))};
+  const PointCounts counts{n, n, 0, 0};
+  PosteriorConfig off = config;
+  off.fused_needs_an_informative_likelihood = false;
+  const Posterior before = decide(g, c, counts, Mode::Fused, off);
+  ASSERT_TRUE(before.ndt.uninformative_axis[0] && before.intensity.uninformative_axis[0]);
+  ASSERT_FALSE(before.fused.flat_axis[0]) << "spread " << before.fused.spread.x();
+  EXPECT_EQ(before.status, Status::Ok);
+
+  const Posterior post = decide(g, c, counts, Mode::Fused, config);
+  EXPECT_TRUE(post.fused.flat_axis[0]);
+  EXPECT_FALSE(post.fused.flat_axis[1] || post.fused.flat_axis[2]);
+  EXPECT_EQ(post.status, Status::Degraded);
+  EXPECT_EQ(post.reason, Reason::FlatDistribution);
+  const double floor = config.resolution_floor * g.lon_step();
+  EXPECT_NEAR(post.fused.covariance(0, 0), post.fused.spread.x() * post.fused.spread.x() + floor * floor, 1e-12);
+  EXPECT_GT(post.fused.covariance(0, 0), before.fused.covariance(0, 0) * 2.0);
+  // The other axes are as before.
+  EXPECT_NEAR(post.fused.covariance(1, 1), before.fused.covariance(1, 1), 1e-15);
+  EXPECT_NEAR(post.fused.estimate.y(), before.fused.estimate.y(), 1e-12);
+}
+
 // Two confident likelihoods 0.8 m apart laterally: the one that fits worse than usual (here the
 // intensity, as on repainted lanes; then the NDT, as on mown grass) is the fooled one.
 TEST(Posterior, WhenConfidentLikelihoodsDisagreeTheBetterFitDecides) {

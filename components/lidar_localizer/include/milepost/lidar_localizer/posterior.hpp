@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -57,6 +58,14 @@ struct PosteriorConfig {
   // of a likelihood wider than it) went to the ESKF as 0.45 m measurements at the prior, ten a
   // second, and on urban_9 held a start 2 m ahead for the whole clip.
   double uninformative_fraction = 0.4;
+  // The fusion is flat on an axis where neither likelihood informs (both spreads above the
+  // uninformative fraction) and its own peak lies inside the grid (a peak on the edge is a mode
+  // beyond the window, for the grid's growth to find): status DEGRADED, spread uncalibrated.
+  // Two such likelihoods multiply into a spread just below the threshold, and the calibration
+  // then shrank it to a confident 0.23 m beside a drifting prior: on occlusion_1 seed 1 such
+  // poses, OK through a 9 s occlusion, kept the ESKF at OK while it drifted 0.8 m, with 23 % of
+  // its failed frames flagged.
+  bool fused_needs_an_informative_likelihood = true;
   double flat_longitudinal_std_m = 5.0;
   double flat_lateral_std_m = 5.0;
   double flat_yaw_std_deg = 5.0;
@@ -91,6 +100,8 @@ struct PosteriorConfig {
     s.field("flat_fraction", &C::flat_fraction, "std over half range beyond which a distribution is flat").range(0.01, 1.0);
     s.field("uninformative_fraction", &C::uninformative_fraction,
             "std over half range beyond which an axis says nothing (reports flat_*_std)").range(0.01, 1.0);
+    s.field("fused_needs_an_informative_likelihood", &C::fused_needs_an_informative_likelihood,
+            "the fusion is flat on an axis where neither likelihood informs");
     s.field("flat_longitudinal_std_m", &C::flat_longitudinal_std_m, "std a flat longitudinal axis reports, m").range(0.01, 1e4);
     s.field("flat_lateral_std_m", &C::flat_lateral_std_m, "std a flat lateral axis reports, m").range(0.01, 1e4);
     s.field("flat_yaw_std_deg", &C::flat_yaw_std_deg, "std a flat yaw axis reports, deg").range(0.01, 180.0);
@@ -128,9 +139,11 @@ struct Distribution {
 // exp(-(cost - min) / temperature), normalized; the statistics above.
 Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost, double temperature,
                           const PosteriorConfig& config);
-// The same for a sum of two costs with their temperatures (the fusion).
+// The same for a sum of two costs with their temperatures (the fusion); an axis of `flat_anyway`
+// counts as flat whatever its spread.
 Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost_a, double temperature_a,
-                          const std::vector<double>& cost_b, double temperature_b, const PosteriorConfig& config);
+                          const std::vector<double>& cost_b, double temperature_b, const PosteriorConfig& config,
+                          const std::array<bool, 3>& flat_anyway = {false, false, false});
 
 struct Posterior {
   Distribution ndt, intensity, fused;
