@@ -123,7 +123,8 @@ TEST_F(RunningGraph, TopicListEchoAndHz) {
   // A rate floor the topic cannot meet fails.
   EXPECT_EQ(run({kBin + "/milepost-topic", "hz", "/sensors/imu", "--duration", "2", "--min-rate", "1000"}, env_, out), 1)
       << out;
-  EXPECT_EQ(run({kBin + "/milepost-topic", "bw", "/sensors/imu", "--duration", "2"}, env_, out), 0) << out;
+  // As long as hz's window: a fresh reader's discovery can take most of 2 s on a loaded machine.
+  EXPECT_EQ(run({kBin + "/milepost-topic", "bw", "/sensors/imu", "--duration", "5"}, env_, out), 0) << out;
   EXPECT_NE(out.find("MB/s"), std::string::npos) << out;
 }
 
