@@ -34,13 +34,12 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 // Such a mode may lie beyond the grid.
 std::array<int, 3> edge_peaks(const Distribution& d) {
   std::array<int, 3> edge{-1, -1, -1};
-  const std::vector<float>* pdfs[3] = {&d.lon_pdf, &d.lat_pdf, &d.yaw_pdf};
+  const size_t bins[3] = {d.lon_pdf.size(), d.lat_pdf.size(), d.yaw_pdf.size()};
+  const std::array<size_t, 3> peak = marginal_peaks(d);
   for (int axis = 0; axis < 3; ++axis) {
-    const std::vector<float>& pdf = *pdfs[axis];
-    const size_t n = pdf.size();
+    const size_t n = bins[axis];
     if (n < 2 || d.flat_axis[axis]) continue;
-    const size_t peak = static_cast<size_t>(std::max_element(pdf.begin(), pdf.end()) - pdf.begin());
-    if (peak == 0 || peak + 1 == n) edge[axis] = static_cast<int>(peak);
+    if (peak[axis] == 0 || peak[axis] + 1 == n) edge[axis] = static_cast<int>(peak[axis]);
   }
   return edge;
 }

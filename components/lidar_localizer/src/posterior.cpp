@@ -49,6 +49,16 @@ const char* reason_name(Reason r) {
   return "?";
 }
 
+std::array<size_t, 3> marginal_peaks(const Distribution& d) {
+  const std::vector<float>* pdfs[3] = {&d.lon_pdf, &d.lat_pdf, &d.yaw_pdf};
+  std::array<size_t, 3> peak{0, 0, 0};
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::vector<float>& pdf = *pdfs[axis];
+    peak[axis] = static_cast<size_t>(std::max_element(pdf.begin(), pdf.end()) - pdf.begin());
+  }
+  return peak;
+}
+
 namespace {
 
 // The mean over the box of hypotheses within `half[axis]` steps of the best one (clipped to the grid).
@@ -78,7 +88,8 @@ Eigen::Vector3d box_mean(const PoseGrid& grid, const std::vector<double>& p, siz
 }
 
 Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy, const std::vector<double>& cost,
-                         const PosteriorConfig& config, const std::array<bool, 3>& flat_anyway = {false, false, false}) {
+                         const PosteriorConfig& config,
+                         const std::array<bool, 3>& flat_unless_edge_peaked = {false, false, false}) {
   Distribution d;
   const size_t n = energy.size();
   d.p.resize(n);
@@ -120,9 +131,12 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
   const Eigen::Vector3d step(grid.lon_step(), grid.lat_step(), grid.yaw_step());
   const Eigen::Vector3d flat_std(config.flat_longitudinal_std_m, config.flat_lateral_std_m,
                                  config.flat_yaw_std_deg * M_PI / 180.0);
+  const std::array<size_t, 3> peaks = marginal_peaks(d);
   for (int axis = 0; axis < 3; ++axis) {
     d.spread[axis] = std::sqrt(cov(axis, axis));
-    d.flat_axis[axis] = flat_anyway[axis] || (half[axis] > 0.0 && d.spread[axis] > config.flat_fraction * half[axis]);
+    const bool edge_peaked = peaks[axis] == 0 || peaks[axis] + 1 == static_cast<size_t>(grid.steps(axis));
+    d.flat_axis[axis] = (flat_unless_edge_peaked[axis] && !edge_peaked) ||
+                        (half[axis] > 0.0 && d.spread[axis] > config.flat_fraction * half[axis]);
     d.uninformative_axis[axis] = half[axis] > 0.0 && d.spread[axis] > config.uninformative_fraction * half[axis];
     d.flat = d.flat || d.flat_axis[axis];
     if (d.flat_axis[axis]) scale[axis] = std::max(1.0, scale[axis]);  // the calibration is of peaked axes
@@ -223,13 +237,13 @@ Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost,
 
 Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost_a, double temperature_a,
                           const std::vector<double>& cost_b, double temperature_b, const PosteriorConfig& config,
-                          const std::array<bool, 3>& flat_anyway) {
+                          const std::array<bool, 3>& flat_unless_edge_peaked) {
   std::vector<double> energy(cost_a.size()), cost(cost_a.size());
   for (size_t h = 0; h < cost_a.size(); ++h) {
     energy[h] = cost_a[h] / temperature_a + cost_b[h] / temperature_b;
     cost[h] = cost_a[h] + cost_b[h];
   }
-  return from_energy(grid, energy, cost, config, flat_anyway);
+  return from_energy(grid, energy, cost, config, flat_unless_edge_peaked);
 }
 
 Temperatures temperatures(const CostVolume& costs, const PointCounts& counts, const PosteriorConfig& config) {
@@ -255,22 +269,14 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
   const double t_ndt = temps.ndt, t_int = temps.intensity;
   post.ndt = distribution(grid, costs.ndt, t_ndt, config);
   post.intensity = distribution(grid, costs.intensity, t_int, config);
-  post.fused = distribution(grid, costs.ndt, t_ndt, costs.intensity, t_int, config);
   // The fusion is flat on an axis where neither likelihood informs (fused_needs_an_informative_likelihood),
   // unless it peaks on the grid's edge: a mode beyond the window, which the grid grows to find.
-  if (config.fused_needs_an_informative_likelihood) {
-    std::array<bool, 3> neither_informs{false, false, false};
-    const std::vector<float>* pdfs[3] = {&post.fused.lon_pdf, &post.fused.lat_pdf, &post.fused.yaw_pdf};
-    bool any = false;
-    for (int axis = 0; axis < 3; ++axis) {
-      const std::vector<float>& pdf = *pdfs[axis];
-      const size_t peak = static_cast<size_t>(std::max_element(pdf.begin(), pdf.end()) - pdf.begin());
-      const bool inside = peak > 0 && peak + 1 < pdf.size();
-      neither_informs[axis] = inside && post.ndt.uninformative_axis[axis] && post.intensity.uninformative_axis[axis];
-      any = any || neither_informs[axis];
-    }
-    if (any) post.fused = distribution(grid, costs.ndt, t_ndt, costs.intensity, t_int, config, neither_informs);
+  std::array<bool, 3> neither_informs{false, false, false};
+  for (int axis = 0; axis < 3; ++axis) {
+    neither_informs[axis] = config.fused_needs_an_informative_likelihood && post.ndt.uninformative_axis[axis] &&
+                            post.intensity.uninformative_axis[axis];
   }
+  post.fused = distribution(grid, costs.ndt, t_ndt, costs.intensity, t_int, config, neither_informs);
   post.disagreement = chi2_between(post.ndt, post.intensity);
 
   const bool use_ndt = mode != Mode::IntensityOnly, use_int = mode != Mode::NdtOnly;

@@ -31,11 +31,12 @@ std::vector<double> costs(const PoseGrid& g, const std::function<double(double, 
 }
 
 // n points at `per_point` each at the peak (lon0, lat0, yaw0), rising by `depth` temperatures at
-// 0.1 m, 0.1 m and 0.1 deg from it: a likelihood as peaked as a highway scan's.
+// 0.1 m (or lon_scale_m along the road), 0.1 m and 0.1 deg from it: a likelihood as peaked as a
+// highway scan's.
 std::function<double(double, double, double)> peak(uint32_t n, double per_point, double lon0, double lat0, double yaw0,
-                                                   double temperature, double depth = 1.0) {
+                                                   double temperature, double depth = 1.0, double lon_scale_m = 0.1) {
   return [=](double lon, double lat, double yaw) {
-    const double u = (lon - lon0) / 0.1, v = (lat - lat0) / 0.1, w = (yaw - yaw0) / (0.1 * kDeg);
+    const double u = (lon - lon0) / lon_scale_m, v = (lat - lat0) / 0.1, w = (yaw - yaw0) / (0.1 * kDeg);
     return n * per_point + depth * temperature * (u * u + v * v + w * w);
   };
 }
@@ -211,14 +212,9 @@ TEST(Posterior, WhereNeitherLikelihoodInformsTheFusionIsFlatToo) {
   const PosteriorConfig config;
   const uint32_t n = 1000;
   const double t = config.ndt_temperature_per_point * n;
-  auto broad_along = [&](double nominal) {
-    return [=](double lon, double lat, double yaw) {
-      const double u = lon / 0.7, v = lat / 0.1, w = yaw / (0.1 * kDeg);
-      return n * nominal + t * (u * u + v * v + w * w);
-    };
-  };
-  const CostVolume c{costs(g, broad_along(config.ndt_nominal_cost_per_point)),
-                     costs(g, broad_along(config.intensity_nominal_cost_per_point))};
+  // Each 0.7 m wide along the road, peaked across it and in yaw.
+  const CostVolume c{costs(g, peak(n, config.ndt_nominal_cost_per_point, 0.0, 0.0, 0.0, t, 1.0, 0.7)),
+                     costs(g, peak(n, config.intensity_nominal_cost_per_point, 0.0, 0.0, 0.0, t, 1.0, 0.7))};
   const PointCounts counts{n, n, 0, 0};
   PosteriorConfig off = config;
   off.fused_needs_an_informative_likelihood = false;

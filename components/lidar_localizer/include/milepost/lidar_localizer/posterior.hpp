@@ -139,11 +139,14 @@ struct Distribution {
 // exp(-(cost - min) / temperature), normalized; the statistics above.
 Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost, double temperature,
                           const PosteriorConfig& config);
-// The same for a sum of two costs with their temperatures (the fusion); an axis of `flat_anyway`
-// counts as flat whatever its spread.
+// The same for a sum of two costs with their temperatures (the fusion); an axis of
+// `flat_unless_edge_peaked` counts as flat whatever its spread, unless its marginal peaks on the
+// grid's first or last hypothesis.
 Distribution distribution(const PoseGrid& grid, const std::vector<double>& cost_a, double temperature_a,
                           const std::vector<double>& cost_b, double temperature_b, const PosteriorConfig& config,
-                          const std::array<bool, 3>& flat_anyway = {false, false, false});
+                          const std::array<bool, 3>& flat_unless_edge_peaked = {false, false, false});
+// Per axis (longitudinal, lateral, yaw): the hypothesis index where the marginal peaks.
+std::array<size_t, 3> marginal_peaks(const Distribution& d);
 
 struct Posterior {
   Distribution ndt, intensity, fused;
