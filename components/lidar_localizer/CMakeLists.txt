@@ -9,6 +9,7 @@ add_library(milepost_lidar_localizer STATIC
   src/preprocessing.cpp
   src/initial_optimization.cpp
   src/posterior.cpp
+  src/refinement.cpp
   src/localizer.cpp
   src/pose_scoring.cpp
   src/scoring_kernels_portable.cpp

@@ -369,12 +369,12 @@ int run(int argc, char** argv) {
   variants[2].config.sampler.intensity_points = 10000;
   for (const auto& var : variants) {
     std::vector<Row> rows{{"preprocess", {}}, {"map window", {}}, {"initial optimization (LM)", {}},
-                          {"pose sampling", {}}, {"posterior", {}}, {"total", {}},
+                          {"pose sampling", {}}, {"posterior", {}}, {"refinement", {}}, {"total", {}},
                           {"  sampling: placement", {}}, {"  sampling: lattice", {}}, {"  sampling: kernels", {}}};
     DriveEvaluationOptions opt = deployed_priors();
     opt.max_scans = scans;
     size_t windows[4] = {0, 0, 0, 0};
-    size_t grown = 0, recentred = 0, coarse = 0;
+    size_t grown = 0, recentred = 0, coarse = 0, refined = 0;
     std::vector<double> ndt_used, intensity_used;
     auto pace = pacer();
     const auto frames = evaluate_drive(drive, map, var.config, opt, [&](const FrameError& f, const LocalizationResult& r) {
@@ -390,10 +390,12 @@ int run(int argc, char** argv) {
       rows[2].v.push_back(f.times.optimization_ms);
       rows[3].v.push_back(f.times.sampling_ms);
       rows[4].v.push_back(f.times.posterior_ms);
-      rows[5].v.push_back(f.times.total_ms);
-      rows[6].v.push_back(f.times.sampling.placement_ms);
-      rows[7].v.push_back(f.times.sampling.lattice_ms);
-      rows[8].v.push_back(f.times.sampling.kernels_ms);
+      rows[5].v.push_back(f.times.refinement_ms);
+      rows[6].v.push_back(f.times.total_ms);
+      rows[7].v.push_back(f.times.sampling.placement_ms);
+      rows[8].v.push_back(f.times.sampling.lattice_ms);
+      rows[9].v.push_back(f.times.sampling.kernels_ms);
+      refined += r.refined ? 1 : 0;
     });
     const DriveSummary s = summarize(frames);
     std::printf("\n%s (%zu scans)\n", var.name.c_str(), frames.size());
@@ -406,6 +408,7 @@ int run(int argc, char** argv) {
                 windows[1] + windows[2], windows[2], windows[3]);
     std::printf("  grid grown beyond an edge peak (the added hypotheses scored, in the times above): %zu scans\n", grown);
     std::printf("  re-centred on a peak far from the prior: %zu scans; coarse pass for a wide prior: %zu scans\n", recentred, coarse);
+    std::printf("  refined below the grid step: %zu scans\n", refined);
   }
   std::cout << "\ntarget (paper configuration): total median <= 46 ms, p99 <= 60 ms" << std::endl;
 

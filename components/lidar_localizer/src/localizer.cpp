@@ -503,6 +503,54 @@ std::optional<Distribution> LidarLocalizer::coarse_search(const LocalMap& map, c
   return first;
 }
 
+// The sampled pose refined below the grid step (refinement.hpp) on the axes the chosen
+// distribution is peaked on; nullopt where there is nothing to refine (a LOST scan, the pose from
+// the intensity likelihood alone, every axis flat) or the refined pose left the peak.
+std::optional<RefinementResult> LidarLocalizer::refine(const LocalMap& map, const PoseGrid& grid, const CostVolume& costs,
+                                                       const LocalPose& start, const BodyPoints& ndt_points,
+                                                       const LocalizationResult& out) const {
+  const RefinementConfig& rc = config_.refinement;
+  const Posterior& post = out.posterior;
+  if (!rc.enabled || post.status == Status::Lost || mode_ == Mode::IntensityOnly ||
+      post.source == Posterior::Source::Intensity || ndt_points.size() < 6) {
+    return std::nullopt;
+  }
+  const Distribution& d = post.chosen();
+  RefinementProblem problem;
+  problem.start = start;
+  problem.heading = grid.heading();
+  for (int axis = 0; axis < 3; ++axis) problem.free[axis] = !d.flat_axis[axis];
+  if (!problem.free[0] && !problem.free[1] && !problem.free[2]) return std::nullopt;
+  // The temperature of the whole NDT sample, for the share of it the refinement uses.
+  const Temperatures temps = temperatures(costs, out.counts, config_.posterior);
+  const size_t used = rc.points == 0 ? ndt_points.size() : std::min<size_t>(rc.points, ndt_points.size());
+  problem.ndt_temperature = temps.ndt * static_cast<double>(used) / static_cast<double>(ndt_points.size());
+  const double steps[3] = {grid.lon_step(), grid.lat_step(), grid.yaw_step()};
+  if (mode_ == Mode::Fused && post.source == Posterior::Source::Fused) {
+    // The intensity likelihood as the Gaussian of its distribution, per axis: its estimate and
+    // spread, the spread no finer than half a grid step (the lattice snaps its lookups to the
+    // hypotheses: it resolves nothing below one), none on an axis it says nothing about.
+    for (int axis = 0; axis < 3; ++axis) {
+      if (post.intensity.uninformative_axis[axis]) continue;
+      const double sigma = std::max(post.intensity.spread[axis], 0.5 * steps[axis]);
+      problem.intensity_mean[axis] = post.intensity.estimate[axis] - d.estimate[axis];
+      problem.intensity_information(axis, axis) = 1.0 / (sigma * sigma);
+    }
+  }
+  const RefinementResult r = refine_pose(map, problem, ndt_points, config_.scoring, rc);
+  // Within the peak's neighbourhood, and inside the grid: beyond it the likelihood was not
+  // sampled (the edge growth looks there).
+  const double first[3] = {grid.lon_offset(0), grid.lat_offset(0), grid.yaw_offset(0)};
+  const double last[3] = {grid.lon_offset(grid.n_lon() - 1), grid.lat_offset(grid.n_lat() - 1),
+                          grid.yaw_offset(grid.n_yaw() - 1)};
+  for (int axis = 0; axis < 3; ++axis) {
+    const double limit = std::max(rc.min_shift_steps * steps[axis], rc.max_shift_sigmas * d.spread[axis]);
+    const double at = d.estimate[axis] + r.offset[axis];
+    if (std::abs(r.offset[axis]) > limit || at < first[axis] || at > last[axis]) return std::nullopt;
+  }
+  return r;
+}
+
 LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, uint64_t seed, bool wide_search) {
   const auto t0 = Clock::now();
   struct Scanning {  // the window prefetcher waits until this scan is done
@@ -589,7 +637,16 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   t = Clock::now();
   const PoseGrid& grid = pass.grid;
   const Distribution& d = out.posterior.chosen();
-  const LocalPose pose = pose_at(grid, out.optimization.attitude, config_.scoring, d.estimate);
+  LocalPose pose = pose_at(grid, out.optimization.attitude, config_.scoring, d.estimate);
+  Eigen::Vector3d offsets = d.estimate;
+  if (const std::optional<RefinementResult> refined = refine(map, grid, pass.costs, pose, ndt_points, out)) {
+    pose = refined->pose;
+    offsets += refined->offset;
+    out.refinement = *refined;
+    out.refined = true;
+  }
+  out.times.refinement_ms = ms_since(t);
+  t = Clock::now();
   out.position = map.origin() + Eigen::Vector3d(pose.x, pose.y, pose.z);
   out.yaw = wrap_angle(pose.yaw);
   out.roll = pose.roll;
@@ -607,7 +664,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   }
   // Translation offsets were along the centre's axes; the right perturbation is along the reported
   // pose's, turned by the yaw offset.
-  const double c = std::cos(-d.estimate.z()), sn = std::sin(-d.estimate.z());
+  const double c = std::cos(-offsets.z()), sn = std::sin(-offsets.z());
   Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
   J.topLeftCorner<2, 2>() << c, -sn, sn, c;
   const Eigen::Matrix3d planar = J * cov * J.transpose();

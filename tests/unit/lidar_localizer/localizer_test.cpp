@@ -13,9 +13,10 @@ namespace {
 const Eigen::Vector3d kUtm(512345.0, 3460123.0, 150.0);
 
 struct Scene {
-  std::vector<testing::ScenePoint> points = testing::scene_points(kUtm, -120.0, 120.0, 0.1, 11);
+  std::vector<testing::ScenePoint> points;
   std::map<mapping::TileIndex, std::shared_ptr<const mapping::Tile>> tiles;
-  explicit Scene(bool road_planes = true) {
+  explicit Scene(bool road_planes = true, double horizontal_jitter = 0.0)
+      : points(testing::scene_points(kUtm, -120.0, 120.0, 0.1, 11, horizontal_jitter)) {
     for (auto& t : testing::build_tiles(points, 64.0, road_planes)) tiles[t.info.index] = std::make_shared<mapping::Tile>(std::move(t));
   }
   TileSource source() const {
@@ -170,8 +171,11 @@ TEST(LidarLocalizer, APeakOnTheGridsEdgeGrowsTheGrid) {
 // Inside its window the answer is a function of the scan and the map: the same scan localized
 // from priors up to 0.6 m along, 0.3 m across and 0.3 deg off lands on the same pose. The height,
 // roll and pitch held for every hypothesis are optimized where the peak is, not at the prior.
+// The scene's points are off its sampling lattice (synthetic_scene.hpp): on it the NDT cost has two
+// minima 2.5 cm either side of the truth, and the refinement below the grid step lands on either.
 TEST(LidarLocalizer, TheAnswerDoesNotDependOnThePriorInsideTheWindow) {
-  const Scene& s = scene();
+  static const Scene jittered(true, 0.05);
+  const Scene& s = jittered;
   const Eigen::Vector3d truth = kUtm + Eigen::Vector3d(8.0, 1.8, 0.02 * 1.8 + 0.001 * 8.0);
   const BodyPoints scan = testing::scan_at(s.points, truth, 0.0, 60.0, 200000, 9);
   LidarLocalizer loc(light_config(), mapping::TileGrid(64.0), s.source());

@@ -165,11 +165,11 @@ INSTANTIATE_TEST_SUITE_P(PriorOff, RealHdl32ScanPair,
                          [](const ::testing::TestParamInfo<Perturbation>& i) { return std::string(i.param.name); });
 
 // A scan localized in a map made from itself: the answer is the scan's own pose (the identity),
-// whatever the prior inside the window. Today it lands within 2.3 cm and 0.17 deg, on one of two
-// points of a lon-yaw ridge (+2 cm with -0.12..-0.17 deg, or -1.5 cm with +0.09..+0.11 deg) that
-// the prior picks, two to three of the grid's 0.05 deg yaw steps off: the tempered posterior's
-// peak neighbourhood, not a refinement of the likelihood itself. The bounds hold that; 5 mm and
-// 0.01 deg need such a refinement.
+// whatever the prior inside the window. The pose sampling alone lands within 2.3 cm and 0.17 deg,
+// on one of two points of a lon-yaw ridge that the prior picks (two to three of the grid's
+// 0.05 deg yaw steps); the refinement below the grid step brings every prior's answer within
+// 1.5 mm and 0.019 deg. The remaining yaw (all below zero, -0.004 to -0.019 deg) is the 1080-point
+// NDT sample's: its points are not the ones whose means the map's voxels hold.
 TEST(RealHdl32Scan, InAMapMadeFromItselfReturnsItsOwnPoseFromAnyPriorInTheWindow) {
   if (!fs::exists(kDataDir + "/251370668.pcd")) GTEST_SKIP() << kDataDir << " is absent";
   const std::string pcd = kDataDir + "/251370668.pcd";
@@ -184,16 +184,19 @@ TEST(RealHdl32Scan, InAMapMadeFromItselfReturnsItsOwnPoseFromAnyPriorInTheWindow
         prior.position = Eigen::Vector3d(lon, lat, 0.0);
         prior.yaw = yaw_deg * kDeg;
         const LocalizationResult r = loc.localize(scan, prior, 1);
-        std::printf("prior %+.1f m %+.1f m %+.1f deg: error %+.4f %+.4f m, yaw %+.4f deg, %s\n", lon, lat, yaw_deg,
-                    r.position.x(), r.position.y(), r.yaw / kDeg, status_name(r.status));
+        std::printf("prior %+.1f m %+.1f m %+.1f deg: error %+.4f %+.4f m, yaw %+.4f deg, %s; refined %d by %+.4f %+.4f m "
+                    "%+.4f deg\n",
+                    lon, lat, yaw_deg, r.position.x(), r.position.y(), r.yaw / kDeg, status_name(r.status), r.refined,
+                    r.refinement.offset.x(), r.refinement.offset.y(), r.refinement.offset.z() / kDeg);
+        EXPECT_TRUE(r.refined);
         worst_m = std::max(worst_m, r.position.head<2>().norm());
         worst_deg = std::max(worst_deg, std::abs(r.yaw) / kDeg);
       }
     }
   }
   std::printf("self map: worst %.4f m, %.4f deg\n", worst_m, worst_deg);
-  EXPECT_LT(worst_m, 0.03);
-  EXPECT_LT(worst_deg, 0.2);
+  EXPECT_LT(worst_m, 0.005);
+  EXPECT_LT(worst_deg, 0.025);
 }
 
 }  // namespace

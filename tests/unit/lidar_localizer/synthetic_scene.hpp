@@ -20,9 +20,13 @@ struct ScenePoint {
 };
 
 // World points of the scene within [x0, x1] along the road (east), at UTM-like coordinates
-// offset by `origin`. `spacing` is the sampling step on surfaces.
+// offset by `origin`. `spacing` is the sampling step on surfaces. The surfaces are sampled on a
+// lattice that the 0.8 m voxels' faces share: a scan of the scene's own points then has them on
+// those faces at the true pose, and the NDT cost below a lattice step is periodic with it (minima
+// half a step either side of the truth). `horizontal_jitter` (m) moves each point by up to that
+// much in x and y, as real surfaces are sampled.
 inline std::vector<ScenePoint> scene_points(const Eigen::Vector3d& origin, double x0, double x1, double spacing,
-                                            uint32_t seed) {
+                                            uint32_t seed, double horizontal_jitter = 0.0) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> jitter(0.0, 0.01);
   std::normal_distribution<float> inoise(0.0f, 3.0f);
@@ -52,6 +56,10 @@ inline std::vector<ScenePoint> scene_points(const Eigen::Vector3d& origin, doubl
         out.push_back({origin + Eigen::Vector3d(x + 0.1 * std::cos(a), y + 0.1 * std::sin(a), z), 90.0f});
       }
     }
+  }
+  if (horizontal_jitter > 0.0) {
+    std::uniform_real_distribution<double> u(-horizontal_jitter, horizontal_jitter);
+    for (auto& p : out) p.p += Eigen::Vector3d(u(rng), u(rng), 0.0);
   }
   return out;
 }

@@ -8,6 +8,7 @@
 #include "milepost/lidar_localizer/pose_scoring.hpp"
 #include "milepost/lidar_localizer/posterior.hpp"
 #include "milepost/lidar_localizer/preprocessing.hpp"
+#include "milepost/lidar_localizer/refinement.hpp"
 #include "milepost/mapping/tile.hpp"
 
 #include <Eigen/Core>
@@ -88,6 +89,7 @@ struct LocalizerConfig {
   SearchWindowConfig search;
   ScoringConfig scoring;
   PosteriorConfig posterior;
+  RefinementConfig refinement;
   LocalMapConfig local_map;
 
   // Describes every key for the YAML loader (config::Schema); templated so the library does not
@@ -112,7 +114,8 @@ struct Prior {
 };
 
 struct StageTimes {
-  double preprocess_ms = 0.0, map_ms = 0.0, optimization_ms = 0.0, sampling_ms = 0.0, posterior_ms = 0.0, total_ms = 0.0;
+  double preprocess_ms = 0.0, map_ms = 0.0, optimization_ms = 0.0, sampling_ms = 0.0, posterior_ms = 0.0,
+         refinement_ms = 0.0, total_ms = 0.0;
   PoseScorer::PhaseTimes sampling;  // the pose sampling's own phases
 };
 
@@ -129,6 +132,9 @@ struct LocalizationResult {
   PointCounts counts;
   PreprocessStats preprocess;
   InitialOptimizationResult optimization;
+  // The refinement below the grid step, where it ran and was kept (refined).
+  RefinementResult refinement;
+  bool refined = false;
   StageTimes times;
   uint32_t input_points = 0;
   bool wide_search = false;
@@ -180,6 +186,9 @@ class LidarLocalizer {
                                             const BodyPoints& intensity, Eigen::Vector2d* center, double* heading,
                                             LocalizationResult* out);
   const LocalMap& window_for(const Prior& prior, LocalizationResult::Window* how);
+  std::optional<RefinementResult> refine(const LocalMap& map, const PoseGrid& grid, const CostVolume& costs,
+                                         const LocalPose& start, const BodyPoints& ndt_points,
+                                         const LocalizationResult& out) const;
 
   LocalizerConfig config_;
   Mode mode_;
@@ -230,6 +239,7 @@ void LocalizerConfig::describe(S& s) {
   s.section("search", &LocalizerConfig::search, "the search window: following the prior's uncertainty, re-centring");
   s.section("scoring", &LocalizerConfig::scoring, "likelihood costs");
   s.section("posterior", &LocalizerConfig::posterior, "probabilities, covariance and status");
+  s.section("refinement", &LocalizerConfig::refinement, "the sampled pose refined below the grid step (NDT Gauss-Newton)");
   s.section("local_map", &LocalizerConfig::local_map, "the map window around the vehicle");
 }
 
