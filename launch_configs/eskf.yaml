@@ -55,6 +55,7 @@ status:
   lost_position_std_m: 2.0
   degraded_yaw_std_deg: 0.1
   lost_yaw_std_deg: 3.0
+  reconfirm_poses: 2              # after a covariance too large: confident poses accepted before OK again
 
 road:                           # the road as a measurement: no velocity along the body's vertical
   zero_vertical_velocity: true

@@ -78,6 +78,8 @@ void StatusConfig::describe(config::Schema<StatusConfig>& s) {
   s.field("lost_position_std_m", &C::lost_position_std_m, "LOST above this horizontal std dev, m").range(0.001, 1000.0);
   s.field("degraded_yaw_std_deg", &C::degraded_yaw_std_deg, "DEGRADED above this yaw std dev, deg").range(0.001, 180.0);
   s.field("lost_yaw_std_deg", &C::lost_yaw_std_deg, "LOST above this yaw std dev, deg").range(0.001, 180.0);
+  s.field("reconfirm_poses", &C::reconfirm_poses,
+          "after a covariance too large, confident LiDAR poses accepted before OK again (0: at once)").range(0, 100);
   s.rule([](const C& c) -> std::string {
     if (c.lost_after_s <= c.degraded_after_s) return "status.lost_after_s must exceed status.degraded_after_s";
     if (c.lost_position_std_m <= std::max(c.degraded_longitudinal_std_m, c.degraded_lateral_std_m)) {

@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace milepost::eskf {
 
@@ -300,6 +301,7 @@ void Eskf::apply(PoseMeasurement& m, NominalState& x, ErrorCovariance& P) {
     set_outcome(m, Outcome::Held);
     return;
   }
+  m.prior_degraded = covariance_degraded(x, P, config_.status);
   if (m.recovery) {
     // Widen position, velocity and attitude by the innovation (a diagonal: P stays positive).
     const Vector3d d = m.p - x.p;
@@ -631,6 +633,39 @@ TimeNs Eskf::last_accepted_time() const {
   return last.value_or(start_t_);
 }
 
+namespace {
+
+struct PlanarStds {
+  double longitudinal, lateral, yaw_deg;
+};
+
+PlanarStds planar_stds(const NominalState& x, const ErrorCovariance& P) {
+  const Eigen::Vector3d forward = x.R.col(0);
+  const Eigen::Vector2d along = Eigen::Vector2d(forward.x(), forward.y()).normalized();
+  const Eigen::Vector2d across(-along.y(), along.x());
+  const Eigen::Matrix2d Pxy = P.block<2, 2>(kP, kP);
+  return {std::sqrt(std::max(0.0, along.dot(Pxy * along))), std::sqrt(std::max(0.0, across.dot(Pxy * across))),
+          std::sqrt(std::max(0.0, P(kTheta + 2, kTheta + 2))) / kDeg};
+}
+
+}  // namespace
+
+bool Eskf::covariance_degraded(const NominalState& x, const ErrorCovariance& P, const StatusConfig& c) {
+  const PlanarStds s = planar_stds(x, P);
+  return s.longitudinal > c.degraded_longitudinal_std_m || s.lateral > c.degraded_lateral_std_m ||
+         s.yaw_deg > c.degraded_yaw_std_deg;
+}
+
+int Eskf::confident_poses_since_degraded() const {
+  int n = 0;
+  for (auto it = measurements_.rbegin(); it != measurements_.rend(); ++it) {
+    if (it->outcome == Outcome::Pending) continue;
+    if (accepted(it->outcome) && it->confident) ++n;
+    if (it->prior_degraded) return n;
+  }
+  return std::numeric_limits<int>::max();  // none in the history
+}
+
 EskfStatus Eskf::status() const {
   EskfStatus s;
   if (!started()) return s;
@@ -641,18 +676,14 @@ EskfStatus Eskf::status() const {
                                                  P.block<2, 2>(kP, kP), Eigen::EigenvaluesOnly)
                                                  .eigenvalues()
                                                  .maxCoeff()));
-  s.yaw_std_deg = std::sqrt(std::max(0.0, P(kTheta + 2, kTheta + 2))) / kDeg;
-  const Eigen::Vector3d forward = state().R.col(0);
-  const Eigen::Vector2d along = Eigen::Vector2d(forward.x(), forward.y()).normalized();
-  const Eigen::Vector2d across(-along.y(), along.x());
-  const Eigen::Matrix2d Pxy = P.block<2, 2>(kP, kP);
-  s.longitudinal_std_m = std::sqrt(std::max(0.0, along.dot(Pxy * along)));
-  s.lateral_std_m = std::sqrt(std::max(0.0, across.dot(Pxy * across)));
+  const PlanarStds planar = planar_stds(state(), P);
+  s.yaw_std_deg = planar.yaw_deg;
+  s.longitudinal_std_m = planar.longitudinal;
+  s.lateral_std_m = planar.lateral;
   s.status = msg::STATUS_OK;
   s.reason = msg::REASON_NONE;
   const bool cov_lost = s.position_std_m > c.lost_position_std_m || s.yaw_std_deg > c.lost_yaw_std_deg;
-  const bool cov_degraded = s.longitudinal_std_m > c.degraded_longitudinal_std_m ||
-                            s.lateral_std_m > c.degraded_lateral_std_m || s.yaw_std_deg > c.degraded_yaw_std_deg;
+  const bool cov_degraded = covariance_degraded(state(), P, c);
   if (s.time_since_lidar_s > c.lost_after_s) {
     s.status = msg::STATUS_LOST;
     s.reason = msg::REASON_MEASUREMENT_TIMEOUT;
@@ -668,6 +699,9 @@ EskfStatus Eskf::status() const {
   } else if (!confirmed_) {
     s.status = msg::STATUS_DEGRADED;
     s.reason = msg::REASON_NOT_INITIALIZED;  // no confident pose since the start
+  } else if (c.reconfirm_poses > 0 && confident_poses_since_degraded() < c.reconfirm_poses) {
+    s.status = msg::STATUS_DEGRADED;  // the covariance was too large, and too few poses confirm it since
+    s.reason = msg::REASON_COVARIANCE_TOO_LARGE;
   }
   return s;
 }

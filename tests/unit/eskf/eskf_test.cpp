@@ -667,10 +667,12 @@ TEST(Eskf, AGnssStartIsConfirmedOnlyByConfidentPosesThatAgree) {
   const sim::DriveLog log = drive(8.0);
   const sim::ImuSpec imu;
   // Returns the largest error while the status said OK.
-  auto run = [&](int agreement, double* worst_ok, double* at_end, uint64_t* held) {
+  // `reconfirm` (status.reconfirm_poses) also keeps a start DEGRADED past its first confident pose.
+  auto run = [&](int agreement, int reconfirm, double* worst_ok, double* at_end, uint64_t* held) {
     EskfConfig cfg = config_for(imu);
     cfg.bootstrap.use_lidar_pose = false;
     cfg.lidar.start_agreement_poses = agreement;
+    cfg.status.reconfirm_poses = reconfirm;
     Eskf f(cfg);
     PoseNoise noise;
     noise.xy_std = 0.01;
@@ -708,13 +710,13 @@ TEST(Eskf, AGnssStartIsConfirmedOnlyByConfidentPosesThatAgree) {
   };
   double worst = 0.0, end = 0.0;
   uint64_t held = 0;
-  ASSERT_TRUE(run(3, &worst, &end, &held));
+  ASSERT_TRUE(run(3, 2, &worst, &end, &held));
   EXPECT_EQ(held, 5u);  // scans 1-5: the wrong ones break every run of three until scans 4-6
   EXPECT_LT(end, 0.05);
   EXPECT_LT(worst, 0.2);  // never OK on a wrong mode
   double worst_one = 0.0, end_one = 0.0;
   uint64_t held_one = 0;
-  ASSERT_TRUE(run(1, &worst_one, &end_one, &held_one));
+  ASSERT_TRUE(run(1, 0, &worst_one, &end_one, &held_one));
   EXPECT_EQ(held_one, 0u);
   EXPECT_GT(worst_one, 1.0) << "the first wrong pose confirmed the start: OK while 1.8 m off";
 }
@@ -743,7 +745,10 @@ TEST(Eskf, StatusTurnsDegradedWhenThreeSigmaAlongTheRoadPassesTheThreshold) {
     feed(f, e);
     if (!e.is_imu || to_seconds(f.time() - t0) < 2.0) continue;
     const EskfStatus st = f.status();
-    if (st.longitudinal_std_m < 0.16) ok_below = ok_below && st.status == msg::STATUS_OK;
+    // Below the threshold before it first passes it: once past, the filter waits for confident
+    // poses (status.reconfirm_poses), which this drive no longer has, even where the road's turn
+    // brings the along-road std below it again.
+    if (!crossed && st.longitudinal_std_m < 0.16) ok_below = ok_below && st.status == msg::STATUS_OK;
     if (st.longitudinal_std_m > 0.17) {
       degraded_above = degraded_above && st.status == msg::STATUS_DEGRADED && st.reason == msg::REASON_COVARIANCE_TOO_LARGE;
       if (!crossed) largest_at_cross = st.position_std_m;
@@ -787,6 +792,56 @@ TEST(Eskf, StaysDegradedUntilAConfidentPoseIsAccepted) {
   EXPECT_LT(smallest_std, 0.1) << "the covariance alone would have said OK";
   EXPECT_TRUE(degraded_all_along);
   EXPECT_TRUE(ok_after);
+}
+
+// After a covariance too large for OK (10 s of poses that say nothing along the road), one
+// confident pose shrinks it below the thresholds at once, while the drift the INS gathered is
+// still in the state; with status.reconfirm_poses (2) the filter stays DEGRADED until the second
+// confident pose is accepted, and with 0 it is OK from the first.
+TEST(Eskf, AfterACovarianceTooLargeTwoConfidentPosesBringItBackToOk) {
+  const sim::DriveLog log = drive(25.0);
+  const sim::ImuSpec imu;
+  Stream s = make_stream(log, imu, 12, 0.05, 0.1);
+  const TimeNs t0 = s.imu.front().t;
+  const TimeNs flat_from = t0 + 5'000'000'000, flat_to = t0 + 15'000'000'000;
+  for (Event& e : s.events) {
+    const TimeNs t = e.is_imu ? 0 : from_msg_time(e.pose.header().stamp());
+    if (e.is_imu || t < flat_from || t >= flat_to) continue;
+    e.pose.status(msg::STATUS_DEGRADED);
+    e.pose.covariance()[0] = 25.0;  // body x: 5 m, the flat axis
+    for (int i = 1; i < 6; ++i) e.pose.covariance()[i] = e.pose.covariance()[i * 6] = 0.0;
+  }
+  for (int reconfirm : {2, 0}) {
+    EskfConfig c = config_for(imu);
+    c.status.reconfirm_poses = reconfirm;
+    Eskf f(c);
+    start_at_truth(f, log, s.imu.front());
+    bool degraded_before = false;
+    std::vector<int> after;  // the status after each confident pose of the end, while the std is small
+    for (const Event& e : s.events) {
+      const uint64_t accepted = f.counters().lidar_accepted;
+      feed(f, e);
+      if (e.is_imu) continue;
+      const TimeNs t = from_msg_time(e.pose.header().stamp());
+      const EskfStatus st = f.status();
+      if (t < flat_to && t > flat_to - 1'000'000'000) {
+        degraded_before = st.status == msg::STATUS_DEGRADED && st.longitudinal_std_m > 0.167;
+      }
+      if (t >= flat_to && f.counters().lidar_accepted > accepted && after.size() < 3) {
+        EXPECT_LT(st.longitudinal_std_m, 0.167) << "one confident pose brings the std below the threshold";
+        after.push_back(st.status);
+      }
+    }
+    ASSERT_TRUE(degraded_before);
+    ASSERT_EQ(after.size(), 3u);
+    if (reconfirm == 2) {
+      EXPECT_EQ(after[0], msg::STATUS_DEGRADED);
+      EXPECT_EQ(after[1], msg::STATUS_OK);
+    } else {
+      EXPECT_EQ(after[0], msg::STATUS_OK);
+    }
+    EXPECT_EQ(after[2], msg::STATUS_OK);
+  }
 }
 
 }  // namespace

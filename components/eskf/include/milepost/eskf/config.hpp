@@ -101,6 +101,10 @@ struct StatusConfig {
   double lost_position_std_m = 2.0;
   double degraded_yaw_std_deg = 0.1;
   double lost_yaw_std_deg = 3.0;
+  // After a covariance too large for OK, OK again only once this many confident LiDAR poses have
+  // been accepted since (0: at once). One confident pose after a long dead reckoning shrinks the
+  // covariance below the thresholds while the INS's drift it has not seen is still in the state.
+  int reconfirm_poses = 2;
 
   static void describe(config::Schema<StatusConfig>& s);
 };

@@ -136,6 +136,7 @@ class Eskf {
     std::optional<bool> gated;  // decided when first applied, kept when the history replays it
     bool recovery = false;      // the first pose after agreeing rejections: widens the covariance
     bool held = false;          // decided when first applied: waits for the start's agreement
+    bool prior_degraded = false;  // the filter's covariance was DEGRADED's when it was applied
   };
   struct StartOffset {
     TimeNs t = 0;
@@ -154,6 +155,8 @@ class Eskf {
   void set_outcome(PoseMeasurement& m, Outcome o);
   bool hold_for_start_agreement(const PoseMeasurement& m, const NominalState& x, const ErrorCovariance& P);
   void trim();
+  static bool covariance_degraded(const NominalState& x, const ErrorCovariance& P, const StatusConfig& c);
+  int confident_poses_since_degraded() const;  // in the history; INT_MAX when none was degraded
   bool use_pose(const PoseMeasurement& m);
   void release_held_poses(TimeNs t);
   bool try_bootstrap(TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
