@@ -11,6 +11,7 @@
 #include "milepost/common/topics.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
 #include "process_util.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::control_ekf {
 namespace {
@@ -25,7 +26,8 @@ msg::Header header(int64_t t) {
 TEST(ControlEkfNode, OverDdsItMatchesTheLibraryFedTheSameStream) {
   const int domain = milepost::testing::unique_domain(130);
   const std::string model = std::string(MILEPOST_CONTROL_EKF_MODELS_DIR) + "/sim_truck.yaml";
-  const std::string log_file = "/tmp/milepost_control_ekf_node_" + std::to_string(getpid()) + ".log";
+  const test::ScratchDir dir("milepost_control_ekf_node_test");
+  const std::string log_file = dir.file("node.log");
   const pid_t child = milepost::testing::spawn(
       {MILEPOST_CONTROL_EKF_BIN, "--domain", std::to_string(domain), "--set", "model_file=" + model}, {}, log_file);
   ASSERT_GT(child, 0);
@@ -90,7 +92,6 @@ TEST(ControlEkfNode, OverDdsItMatchesTheLibraryFedTheSameStream) {
     EXPECT_NEAR(received[i].pose().position().x(), expected[i].pose().position().x(), 1e-6) << i;
     EXPECT_DOUBLE_EQ(received[i].pose().position().z(), 150.0);
   }
-  std::remove(log_file.c_str());
 }
 
 }  // namespace

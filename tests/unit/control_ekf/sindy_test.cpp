@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <random>
 #include <string>
-#include <unistd.h>
 
 #include <milepost/msg/serialization.hpp>
 
@@ -19,12 +18,16 @@
 #include "milepost/mcap/writer.hpp"
 #include "milepost/record/recording.hpp"
 
+#include "scratch_dir.hpp"
+
 namespace milepost::control_ekf {
 namespace {
 
+// A file of the running test in the binary's scratch directory (removed when the tests end).
 std::string temp_path(const std::string& stem) {
+  static const test::ScratchDir dir("milepost_cekf_test");
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return "/tmp/cekf_" + std::string(info->name()) + "_" + std::to_string(::getpid()) + "_" + stem;
+  return dir.file(std::string(info->name()) + "_" + stem);
 }
 
 TEST(LeastSquares, QrAgreesWithTheNormalEquationsReference) {

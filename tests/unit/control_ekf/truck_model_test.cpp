@@ -5,17 +5,20 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "milepost/common/config.hpp"
 #include "milepost/control_ekf/truck_model.hpp"
 
+#include "scratch_dir.hpp"
+
 namespace milepost::control_ekf {
 namespace {
 
+// A file of the running test in the binary's scratch directory (removed when the tests end).
 std::string temp_path(const std::string& stem) {
+  static const test::ScratchDir dir("milepost_cekf_test");
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return "/tmp/cekf_" + std::string(info->name()) + "_" + std::to_string(::getpid()) + "_" + stem;
+  return dir.file(std::string(info->name()) + "_" + stem);
 }
 
 TEST(TruckModel, PaperModelEvaluatesTheDesignEquations) {

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <random>
 #include <string>
-#include <unistd.h>
 
 #include "milepost/control_ekf/yaw_rate_experiment.hpp"
 #include "milepost/sim/clip.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::control_ekf {
 namespace {
@@ -112,10 +112,10 @@ TEST(YawRateExperiment, ScoresThreeSignalsOnAHighwayDriveAt120Kph) {
   EXPECT_LT(r.ekf_score.delay_s, 0.03);
   ASSERT_TRUE(r.low_pass_matched);
   EXPECT_LT(r.ekf_score.delay_s, r.low_pass_score.delay_s);
-  const std::string png = "/tmp/cekf_yaw_" + std::to_string(::getpid()) + ".png";
+  const test::ScratchDir dir("milepost_yaw_rate_test");
+  const std::string png = dir.file("yaw_rate.png");
   plot_yaw_rate(r, png, "test");
   EXPECT_GT(std::filesystem::file_size(png), 10000u);
-  std::filesystem::remove(png);
 }
 
 // The paper's regime: a raw yaw rate as noisy as a vibrating truck's IMU (1 deg/s white noise

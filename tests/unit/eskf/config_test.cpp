@@ -1,17 +1,18 @@
 // The ESKF's configuration: the shipped YAML is the defaults, and bad values are refused.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <fstream>
-#include <unistd.h>
 
 #include "milepost/eskf/config.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::eskf {
 namespace {
 
+// A YAML file in the binary's scratch directory (removed when the tests end).
 std::string temp_yaml(const std::string& name, const std::string& text) {
-  const std::string path = "/tmp/milepost_eskf_" + name + "_" + std::to_string(getpid()) + ".yaml";
+  static const test::ScratchDir dir("milepost_eskf_config_test");
+  const std::string path = dir.file(name + ".yaml");
   std::ofstream(path) << text;
   return path;
 }
@@ -39,13 +40,11 @@ TEST(EskfConfig, OutOfRangeValueNamesTheKey) {
     EXPECT_EQ(e.key(), "lidar.gate_probability");
     EXPECT_EQ(e.line(), 2);
   }
-  std::remove(path.c_str());
 }
 
 TEST(EskfConfig, InconsistentThresholdsAreRefused) {
   const std::string path = temp_yaml("rule", "status:\n  degraded_after_s: 5.0\n  lost_after_s: 2.0\n");
   EXPECT_THROW(config::load<EskfConfig>(path), config::ConfigError);
-  std::remove(path.c_str());
   EXPECT_THROW(config::load<EskfConfig>("", {"lidar.covariance_frame=map"}), config::ConfigError);
   EXPECT_THROW(config::load<EskfConfig>("", {"imu.unknown=1"}), config::ConfigError);
   EXPECT_NO_THROW(config::load<EskfConfig>("", {"estimate_gyro_bias=false", "bootstrap.utm_zone=14"}));

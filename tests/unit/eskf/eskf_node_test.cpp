@@ -11,6 +11,7 @@
 #include "milepost/common/node.hpp"
 #include "milepost/common/topics.hpp"
 #include "process_util.hpp"
+#include "scratch_dir.hpp"
 
 namespace milepost::eskf {
 namespace {
@@ -19,7 +20,8 @@ using namespace milepost::eskf::testing;
 const std::string kBin = MILEPOST_BIN_DIR;
 
 TEST(EskfNode, HelpAndBadConfigExitCodes) {
-  const std::string log = "/tmp/milepost_eskf_node_help_" + std::to_string(getpid()) + ".log";
+  const test::ScratchDir dir("milepost_eskf_node_test");
+  const std::string log = dir.file("help.log");
   EXPECT_EQ(milepost::testing::wait_exit(milepost::testing::spawn({kBin + "/milepost-eskf", "--help"}, {}, log),
                                          std::chrono::seconds(20)),
             0);
@@ -29,12 +31,12 @@ TEST(EskfNode, HelpAndBadConfigExitCodes) {
                 std::chrono::seconds(20)),
             2);
   EXPECT_NE(milepost::testing::read_file(log).find("status.lost_after_s"), std::string::npos);
-  std::remove(log.c_str());
 }
 
 TEST(EskfNode, TracksASimulatedDriveFedOverDds) {
   const int domain = milepost::testing::unique_domain(180);
-  const std::string log_file = "/tmp/milepost_eskf_node_" + std::to_string(getpid()) + ".log";
+  const test::ScratchDir dir("milepost_eskf_node_test");
+  const std::string log_file = dir.file("node.log");
   const pid_t child = milepost::testing::spawn({kBin + "/milepost-eskf", "--domain", std::to_string(domain)}, {}, log_file);
   ASSERT_GT(child, 0);
 
@@ -107,7 +109,6 @@ TEST(EskfNode, TracksASimulatedDriveFedOverDds) {
   EXPECT_EQ(last.status(), msg::STATUS_OK);
   EXPECT_GT(last.lidar_updates_accepted(), 30u);
   EXPECT_EQ(last.lidar_updates_rejected(), 0u);
-  std::remove(log_file.c_str());
 }
 
 }  // namespace
