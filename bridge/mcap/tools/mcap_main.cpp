@@ -13,6 +13,7 @@
 
 #include "milepost/common/cli.hpp"
 #include "milepost/common/memory.hpp"
+#include "milepost/common/text.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 #include "milepost/mcap/recover.hpp"
 #include "milepost/mcap/writer.hpp"
@@ -85,23 +86,6 @@ std::string hex(const uint8_t* p, size_t n) {
     s += kHex[p[i] & 0xF];
   }
   return s;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
 }
 
 // Commands take "-o OUT" as the MCAP tool does; ArgParser knows long options only.
@@ -210,9 +194,9 @@ int cmd_cat(const std::vector<std::string>& argv) {
     const size_t n = std::min(preview, m.data.size());
     if (json) {
       std::cout << "{\"log_time\":" << m.log_time << ",\"publish_time\":" << m.publish_time
-                << ",\"channel_id\":" << m.channel_id << ",\"topic\":" << json_string(v.channel.topic)
-                << ",\"schema\":" << json_string(v.schema ? v.schema->name : "") << ",\"sequence\":" << m.sequence
-                << ",\"size\":" << m.data.size() << ",\"preview_hex\":" << json_string(hex(m.data.data(), n))
+                << ",\"channel_id\":" << m.channel_id << ",\"topic\":" << text::json_string(v.channel.topic)
+                << ",\"schema\":" << text::json_string(v.schema ? v.schema->name : "") << ",\"sequence\":" << m.sequence
+                << ",\"size\":" << m.data.size() << ",\"preview_hex\":" << text::json_string(hex(m.data.data(), n))
                 << "}\n";
     } else {
       std::cout << seconds(m.log_time) << " " << v.channel.topic << " [" << (v.schema ? v.schema->name : "")
