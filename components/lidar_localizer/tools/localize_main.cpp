@@ -283,18 +283,20 @@ void print_scan_result(const LocalizationResult& r, const Prior& prior, const st
 
 void print_scan_json(const LocalizationResult& r, const std::string& mode) {
   std::ostringstream o;
-  o << "{\"x\": " << json_number(r.position.x()) << ", \"y\": " << json_number(r.position.y())
-    << ", \"z\": " << json_number(r.position.z()) << ", \"roll\": " << json_number(r.roll / kDeg)
-    << ", \"pitch\": " << json_number(r.pitch / kDeg) << ", \"yaw\": " << json_number(r.yaw / kDeg)
+  o << "{\"x_m\": " << json_number(r.position.x()) << ", \"y_m\": " << json_number(r.position.y())
+    << ", \"z_m\": " << json_number(r.position.z()) << ", \"roll_deg\": " << json_number(r.roll / kDeg)
+    << ", \"pitch_deg\": " << json_number(r.pitch / kDeg) << ", \"yaw_deg\": " << json_number(r.yaw / kDeg)
     << ", \"covariance\": [";
   for (int i = 0; i < 36; ++i) o << (i ? ", " : "") << json_number(r.covariance(i / 6, i % 6));
   o << "], \"covariance_units\": \"m, rad\", \"status\": \"" << status_name(r.status) << "\", \"reason\": \""
     << reason_name(r.reason) << "\", \"mode\": \"" << mode << "\", \"points\": {\"input\": " << r.input_points
     << ", \"kept\": " << r.preprocess.kept << ", \"ndt\": " << r.counts.ndt << ", \"intensity\": " << r.counts.intensity
-    << "}, \"timing\": {\"preprocess_ms\": " << json_number(r.times.preprocess_ms)
+    << "}, \"refined\": " << (r.refined ? "true" : "false")
+    << ", \"timing\": {\"preprocess_ms\": " << json_number(r.times.preprocess_ms)
     << ", \"map_ms\": " << json_number(r.times.map_ms) << ", \"optimization_ms\": " << json_number(r.times.optimization_ms)
     << ", \"sampling_ms\": " << json_number(r.times.sampling_ms) << ", \"posterior_ms\": " << json_number(r.times.posterior_ms)
-    << ", \"total_ms\": " << json_number(r.times.total_ms) << "}}\n";
+    << ", \"refinement_ms\": " << json_number(r.times.refinement_ms) << ", \"total_ms\": " << json_number(r.times.total_ms)
+    << "}}\n";
   std::cout << o.str();
 }
 
@@ -440,9 +442,9 @@ int run(int argc, char** argv) {
       .option("csv", "FILE", "with --drive: write one line per scan (errors, NEES, status, timing)")
       .flag("start", "with --drive: localize every scan as a start from GNSS (the wide search, weighed by the prior's "
                      "noise; e.g. --noise 1,1,2)")
-      .flag("json", "print the result as one JSON object (--scan: x y z in m, roll pitch yaw in deg, covariance as "
-                    "36 numbers row-major in the order x y z roll pitch yaw, in m and rad; status, reason, mode, "
-                    "timing)")
+      .flag("json", "print the result as one JSON object (--scan: x_m y_m z_m, roll_deg pitch_deg yaw_deg, covariance "
+                    "as 36 numbers row-major in the order x y z roll pitch yaw, in covariance_units (m and rad); "
+                    "status, reason, mode, refined (below the grid step), timing in ms)")
       .flag("describe", "print every configuration key with its value and exit")
       .epilog("examples:\n"
               "  milepost-localize --map maps/street --scan scan.pcd --prior 0.3,0.1,0,0,0,-0.3 --plot marginals.png\n"

@@ -130,19 +130,21 @@ TEST_F(LocalizeCli, ScanModeReportsThePoseAndCovarianceAsJsonAndDrawsTheMarginal
   const std::string& j = r.out;
   EXPECT_EQ(j.front(), '{');
   EXPECT_EQ(j.find('\n'), j.size() - 1) << "one object on one line";
-  for (const char* key : {"x", "y", "z", "roll", "pitch", "yaw", "covariance", "status", "reason", "mode", "timing"}) {
+  for (const char* key : {"x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg", "covariance", "covariance_units",
+                          "status", "reason", "mode", "refined", "timing"}) {
     EXPECT_TRUE(json_has(j, key)) << key << " missing in " << j;
   }
   const Eigen::Vector3d truth = kOrigin + kTruthLocal;
-  const Eigen::Vector3d p(json_number(j, "x"), json_number(j, "y"), json_number(j, "z"));
+  const Eigen::Vector3d p(json_number(j, "x_m"), json_number(j, "y_m"), json_number(j, "z_m"));
   const Eigen::Vector3d e = Eigen::AngleAxisd(kTruthYaw, Eigen::Vector3d::UnitZ()).inverse() * (p - truth);
   EXPECT_LT(std::abs(e.x()), 0.10) << "longitudinal error; " << j;
   EXPECT_LT(std::abs(e.y()), 0.05) << "lateral error; " << j;
   EXPECT_LT(std::abs(e.z()), 0.05) << "vertical error; " << j;
-  EXPECT_LT(std::abs(json_number(j, "yaw") - kTruthYaw / kDeg), 0.1) << "yaw, degrees; " << j;
-  EXPECT_LT(std::abs(json_number(j, "roll")), 0.3) << "roll, degrees (the road's crossfall is 1.1 deg)";
+  EXPECT_LT(std::abs(json_number(j, "yaw_deg") - kTruthYaw / kDeg), 0.1) << "yaw, degrees; " << j;
+  EXPECT_LT(std::abs(json_number(j, "roll_deg")), 0.3) << "roll, degrees (the road's crossfall is 1.1 deg)";
   EXPECT_EQ(json_raw(j, "status"), "OK") << j;
   EXPECT_EQ(json_raw(j, "mode"), "fused");
+  EXPECT_EQ(json_raw(j, "covariance_units"), "m, rad");
 
   const std::vector<double> cov = json_numbers(j, "covariance");
   ASSERT_EQ(cov.size(), 36u) << j;
