@@ -134,13 +134,14 @@ struct Clip {
                 "allowance %.2f longitudinal, %.2f lateral, %.2f yaw\n",
                 scans, ok, answers, spread_m, spread_deg, worst[0], worst[1], worst[2]);
     ASSERT_GT(scans, 6u);
-    // The bar is 1 on each axis. Measured: at most 1.2 along the road and 0.35 across it, but 2.9
-    // in yaw (repavement_dots_to_paint_1): a yaw posterior sharper than the grid's step (0.05 deg)
-    // is read between hypotheses that sit where the prior put the grid. A prior-ward pull (the
-    // horizontal hypotheses of scoring.follow_attitude_plane=false) leaves gaps of several sigma.
-    EXPECT_LE(worst[0], 1.5);
-    EXPECT_LE(worst[1], 1.5);
-    EXPECT_LE(worst[2], 3.5);
+    // The bar is 1 on each axis. Measured with the refinement below the grid step: at most 0.67
+    // along the road and 0.51 across it, but 1.55 in yaw (repavement_dots_to_paint_1; 0.52-0.87
+    // elsewhere). From the grid alone: 1.2, 0.35 and 2.9, a yaw posterior sharper than the step
+    // (0.05 deg) read between hypotheses that sit where the prior put the grid. A prior-ward pull
+    // (the horizontal hypotheses of scoring.follow_attitude_plane=false) leaves gaps of several sigma.
+    EXPECT_LE(worst[0], 1.0);
+    EXPECT_LE(worst[1], 1.0);
+    EXPECT_LE(worst[2], 2.0);
   }
 
   // Every fifth scan localized as a start from GNSS (the wide search from a prior 1 m, 1 m and
