@@ -2,8 +2,9 @@
 // noise (0.3 m longitudinal, 0.2 m lateral, 0.2 deg): on typical highway the fused lateral RMSE is
 // within 3 cm, and where a change fools one likelihood (repavement the intensity, mowing and heavy
 // occlusion the NDT) the fusion leans on the other; a frame over the thresholds is flagged. On
-// every clip, starts from GNSS land on the pose or say that they may not, and a scan localized from
-// priors anywhere in the window lands, when OK, on the same pose. Each test simulates its clip
+// every clip, starts from GNSS land on the pose or say that they may not, a scan localized from
+// priors anywhere in the window lands, when OK, on the same pose, and a prior 1.5 m off along the
+// road is pulled back within 0.2 m once structure is in view. Each test simulates its clip
 // pair with milepost-sim, builds the map of the mapping drive with milepost-map, and localizes
 // the test drive in each mode.
 #include "milepost/common/angles.hpp"
@@ -144,6 +145,60 @@ struct Clip {
     EXPECT_LE(worst[2], 2.0);
   }
 
+  // A drive whose prior starts 1.5 m off along the road with a std of 0.6 m, as a state that
+  // dead-reckoned over a stretch without structure reports it. Each pose goes into a filter of
+  // the along-road offset alone (the vehicle's motion known, the offset a random walk of 5 cm per
+  // scan), whose estimate and std make the next prior, as the ESKF's do: the search window follows
+  // that std, so the first structure in view pulls the offset back. Asserted: within 1 s (10
+  // scans) of the first OK pose the offset is below 0.2 m and stays there, and no OK pose is more
+  // than 0.5 m off.
+  void expect_reacquisition_from_1_5_m_along() const {
+    DriveEvaluationOptions options;
+    options.noise = PriorNoise{0.0, 0.0, 0.0, 0.0, 0.0, 7};
+    DirectoryTileSource tiles((dir / "map").string());
+    LidarLocalizer localizer(LocalizerConfig{}, tiles.grid(), tiles);
+    double offset = 1.5, variance = 0.6 * 0.6;
+    int scan = 0, first_ok = -1, back_at = -1;
+    bool stayed = true;
+    size_t wrong_ok = 0;
+    for_each_drive_scan((dir / "clip/test.mcap").string(), options, [&](DriveScan& d) {
+      const double yaw = roll_pitch_yaw(d.truth.orientation).z();
+      const Eigen::Vector2d fwd(std::cos(yaw), std::sin(yaw));
+      Prior prior = d.prior;
+      prior.position.head<2>() += offset * fwd;
+      prior.longitudinal_std_m = std::sqrt(variance);
+      prior.lateral_std_m = 0.05;
+      const LocalizationResult r = localizer.localize(d.scan, prior, static_cast<uint64_t>(d.stamp));
+      const double error = (r.position - d.truth.position).head<2>().dot(fwd);
+      if (r.status != Status::Lost) {
+        const double k = variance / (variance + r.covariance(0, 0));
+        offset += k * (error - offset);
+        variance *= 1.0 - k;
+      }
+      variance += 0.05 * 0.05;
+      if (r.status == Status::Ok) {
+        if (first_ok < 0) first_ok = scan;
+        wrong_ok += std::abs(error) > 0.5;
+      }
+      if (back_at < 0 && std::abs(offset) < 0.2) back_at = scan;
+      if (back_at >= 0 && std::abs(offset) >= 0.2) stayed = false;
+      ++scan;
+      return true;
+    });
+    std::printf("re-acquisition from 1.5 m along: %d scans, first OK pose at scan %d, offset below 0.2 m from scan %d%s, "
+                "final offset %.3f m (std %.3f), %zu OK poses more than 0.5 m off\n",
+                scan, first_ok, back_at, stayed ? "" : " (not for good)", offset, std::sqrt(variance), wrong_ok);
+    ASSERT_GE(first_ok, 0) << "no structure in view on the whole clip";
+    ASSERT_GE(back_at, 0) << "never pulled back within 0.2 m";
+    // These clips show structure from their start (the change begins 40 m in): a window that did
+    // not follow the prior's std (search.follow_prior=false, no edge growth) answered DEGRADED for
+    // the first 10 scans of highway_1, this one OK from the first.
+    EXPECT_LE(first_ok, 3);
+    EXPECT_LE(back_at, first_ok + 10);
+    EXPECT_TRUE(stayed);
+    EXPECT_EQ(wrong_ok, 0u);
+  }
+
   // Every fifth scan localized as a start from GNSS (the wide search from a prior 1 m, 1 m and
   // 2 deg off, weighed by that noise): a start lands on the pose, or its status says it may not.
   void expect_starts_land_or_say_so() const {
@@ -171,6 +226,7 @@ TEST(ClipCategories, TypicalHighwayFusedLateralRmseIsWithin3cm) {
   const Clip clip("highway_1");
   clip.expect_starts_land_or_say_so();
   clip.expect_prior_invariance();
+  clip.expect_reacquisition_from_1_5_m_along();
   const DriveSummary fused = clip.localize(Mode::Fused).summary;
   ASSERT_GT(fused.frames, 60u);
   EXPECT_LE(fused.lateral_rmse, 0.03);
@@ -191,6 +247,7 @@ TEST(ClipCategories, OnRepavementTheFusionLeansOnTheNdt) {
   const Clip clip("repavement_dots_to_paint_1");
   clip.expect_starts_land_or_say_so();
   clip.expect_prior_invariance();
+  clip.expect_reacquisition_from_1_5_m_along();
   const DriveSummary fused = clip.localize(Mode::Fused).summary, ndt = clip.localize(Mode::NdtOnly).summary,
                      intensity = clip.localize(Mode::IntensityOnly).summary;
   EXPECT_GT(intensity.longitudinal_max, 0.5) << "the new paint should fool the intensity likelihood";
@@ -205,6 +262,7 @@ TEST(ClipCategories, AfterMowingTheFusionLeansOnTheIntensity) {
   const Clip clip("terrain_mow_1");
   clip.expect_starts_land_or_say_so();
   clip.expect_prior_invariance();
+  clip.expect_reacquisition_from_1_5_m_along();
   const Clip::Run fused = clip.localize(Mode::Fused);
   const DriveSummary ndt = clip.localize(Mode::NdtOnly).summary;
   EXPECT_GT(ndt.failed_share, 0.2) << "the mowing should break NDT-only";
@@ -222,6 +280,7 @@ TEST(ClipCategories, InSandwichOcclusionTheFusionKeepsTheLateralError) {
   const Clip clip("occlusion_1");
   clip.expect_starts_land_or_say_so();
   clip.expect_prior_invariance();
+  clip.expect_reacquisition_from_1_5_m_along();
   const DriveSummary fused = clip.localize(Mode::Fused).summary, ndt = clip.localize(Mode::NdtOnly).summary;
   EXPECT_LE(fused.lateral_rmse, 0.03);
   // NDT alone keeps the lateral here (the road beside the trucks, 1.4 cm at most); the fusion does
