@@ -6,7 +6,7 @@ history_s: 2.0                  # IMU and state history for delayed LiDAR poses,
 
 imu:                            # noise densities of the "tactical" grade
   gyro_noise_density: 5.0e-5    # rad/s/sqrt(Hz)
-  accel_noise_density: 2.0e-3   # m/s^2/sqrt(Hz)
+  accel_noise_density: 5.0e-3   # m/s^2/sqrt(Hz): 2.5x the grade's, for what the filter does not model
   gyro_bias_walk: 2.0e-6        # rad/s/sqrt(s)
   accel_bias_walk: 2.0e-4       # m/s^2/sqrt(s)
   gyro_bias_init_std: 2.0e-4    # rad/s

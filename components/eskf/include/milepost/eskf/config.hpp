@@ -11,7 +11,11 @@ namespace milepost::eskf {
 // density * sqrt(f)). The defaults are the simulator's "tactical" grade.
 struct ImuNoiseConfig {
   double gyro_noise_density = 5e-5;    // rad/s/sqrt(Hz)
-  double accel_noise_density = 2e-3;   // m/s^2/sqrt(Hz)
+  // 2.5 times the tactical grade's 2e-3: it stands for errors the filter does not model (which
+  // ones is not traced yet). With the grade's value, the dead reckoning after the road's structure
+  // ends grew its covariance about three times slower than its error (terrain_mow_1 seed 1: ESKF
+  // NEES/dof 9.9; 2.4 with this), and 4 of the 96 catalog clips failed instead of 2.
+  double accel_noise_density = 5e-3;   // m/s^2/sqrt(Hz)
   double gyro_bias_walk = 2e-6;        // rad/s/sqrt(s)
   double accel_bias_walk = 2e-4;       // m/s^2/sqrt(s)
   double gyro_bias_init_std = 2e-4;    // rad/s
