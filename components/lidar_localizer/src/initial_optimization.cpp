@@ -108,21 +108,21 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   ceres::Problem problem(po);
   ceres::CauchyLoss loss(config.loss_scale);
   const AttitudeRotations rotations(prior.yaw);
-  // An even stride over the sample: the samplers return points in spatial order, so the first n
-  // would all lie behind the truck.
-  std::vector<size_t> near;
+  // The points within range, an even stride of them (even_stride: the samplers return points in
+  // spatial order, so the first n would all lie behind the truck).
+  BodyPoints near;
   near.reserve(points.size());
   const double r2 = config.max_range_m * config.max_range_m;
   for (size_t i = 0; i < points.size(); ++i) {
-    if (double(points.x[i]) * points.x[i] + double(points.y[i]) * points.y[i] <= r2) near.push_back(i);
+    if (double(points.x[i]) * points.x[i] + double(points.y[i]) * points.y[i] <= r2) {
+      near.push_back(points.x[i], points.y[i], points.z[i], points.intensity[i]);
+    }
   }
-  const size_t n = std::min<size_t>(near.size(), config.points);
-  const double stride = n > 0 ? static_cast<double>(near.size()) / static_cast<double>(n) : 1.0;
-  std::vector<size_t> used(n);
-  for (size_t j = 0; j < n; ++j) used[j] = near[std::min(near.size() - 1, static_cast<size_t>(std::floor(j * stride)))];
-  for (size_t i : used) {
-    problem.AddResidualBlock(new NdtPointResidual(map, rotations, prior, Eigen::Vector3d(points.x[i], points.y[i], points.z[i])), &loss,
-                             params);
+  const BodyPoints used = even_stride(near, config.points);
+  const size_t n = used.size();
+  for (size_t i = 0; i < n; ++i) {
+    problem.AddResidualBlock(new NdtPointResidual(map, rotations, prior, Eigen::Vector3d(used.x[i], used.y[i], used.z[i])),
+                             &loss, params);
   }
   result.attitude = {prior.z, prior.roll, prior.pitch};
   if (n == 0) return result;
@@ -143,8 +143,8 @@ InitialOptimizationResult optimize_height_attitude(const LocalMap& map, const Lo
   Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
   double r_sq = 0.0;
   const double* blocks[1] = {params};
-  for (size_t i : used) {
-    NdtPointResidual res(map, rotations, prior, Eigen::Vector3d(points.x[i], points.y[i], points.z[i]));
+  for (size_t i = 0; i < n; ++i) {
+    NdtPointResidual res(map, rotations, prior, Eigen::Vector3d(used.x[i], used.y[i], used.z[i]));
     double r[3], J[9];
     double* jac[1] = {J};
     res.Evaluate(blocks, r, jac);

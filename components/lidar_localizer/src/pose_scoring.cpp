@@ -101,6 +101,18 @@ float ndt_empty_cost(const ScoringConfig& config) {
   return static_cast<float>(e);
 }
 
+BodyPoints even_stride(const BodyPoints& points, uint32_t n) {
+  if (n == 0 || points.size() <= n) return points;
+  BodyPoints out;
+  out.reserve(n);
+  const double stride = static_cast<double>(points.size()) / static_cast<double>(n);
+  for (uint32_t j = 0; j < n; ++j) {
+    const size_t i = std::min(points.size() - 1, static_cast<size_t>(std::floor(j * stride)));
+    out.push_back(points.x[i], points.y[i], points.z[i], points.intensity[i]);
+  }
+  return out;
+}
+
 float ndt_point_cost(const LocalMap& map, float x, float y, float z, float bound, float empty) {
   const int32_t id = map.voxel_at(x, y, z);
   if (id < 0) return empty_voxel_cost(id, bound, empty);

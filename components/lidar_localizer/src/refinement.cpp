@@ -131,18 +131,6 @@ Vector6d start_parameters(const RefinementProblem& pr) {
 
 }  // namespace
 
-BodyPoints even_stride(const BodyPoints& points, uint32_t n) {
-  if (n == 0 || points.size() <= n) return points;
-  BodyPoints out;
-  out.reserve(n);
-  const double stride = static_cast<double>(points.size()) / static_cast<double>(n);
-  for (uint32_t j = 0; j < n; ++j) {
-    const size_t i = std::min(points.size() - 1, static_cast<size_t>(std::floor(j * stride)));
-    out.push_back(points.x[i], points.y[i], points.z[i], points.intensity[i]);
-  }
-  return out;
-}
-
 double refinement_objective(const LocalMap& map, const RefinementProblem& problem, const BodyPoints& points,
                             const ScoringConfig& scoring, const LocalPose& pose) {
   // The parameters of `pose` around the start: the offsets along the heading's axes.

@@ -43,6 +43,10 @@ struct BodyPoints {
   }
 };
 
+// The even stride of at most n of the points (all for n = 0): the samplers return points in
+// spatial order, so the first n would all lie behind the vehicle.
+BodyPoints even_stride(const BodyPoints& points, uint32_t n);
+
 struct ScoringConfig {
   double ndt_bound = 16.0;        // the most one point costs
   // What an NDT point in an unseen voxel costs (LocalMap::kUnseenVoxel, defined there: a gap at the

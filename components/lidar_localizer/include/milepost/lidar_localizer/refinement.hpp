@@ -82,8 +82,4 @@ double refinement_objective(const LocalMap& map, const RefinementProblem& proble
 RefinementResult refine_pose(const LocalMap& map, const RefinementProblem& problem, const BodyPoints& ndt_points,
                              const ScoringConfig& scoring, const RefinementConfig& config);
 
-// The even stride of at most n of the points (all for n = 0): the samplers return points in
-// spatial order, so the first n would all lie behind the vehicle.
-BodyPoints even_stride(const BodyPoints& points, uint32_t n);
-
 }  // namespace milepost::lidar_localizer
