@@ -506,8 +506,8 @@ std::optional<Distribution> LidarLocalizer::coarse_search(const LocalMap& map, c
 // The sampled pose refined below the grid step (refinement.hpp) on the axes the chosen
 // distribution is peaked on; nullopt where there is nothing to refine (a LOST scan, the pose from
 // the intensity likelihood alone, every axis flat) or the refined pose left the peak.
-std::optional<RefinementResult> LidarLocalizer::refine(const LocalMap& map, const PoseGrid& grid, const CostVolume& costs,
-                                                       const LocalPose& start, const BodyPoints& ndt_points,
+std::optional<RefinementResult> LidarLocalizer::refine(const LocalMap& map, const PoseGrid& grid, const LocalPose& start,
+                                                       const BodyPoints& ndt_points,
                                                        const LocalizationResult& out) const {
   const RefinementConfig& rc = config_.refinement;
   const Posterior& post = out.posterior;
@@ -522,9 +522,8 @@ std::optional<RefinementResult> LidarLocalizer::refine(const LocalMap& map, cons
   for (int axis = 0; axis < 3; ++axis) problem.free[axis] = !d.flat_axis[axis];
   if (!problem.free[0] && !problem.free[1] && !problem.free[2]) return std::nullopt;
   // The temperature of the whole NDT sample, for the share of it the refinement uses.
-  const Temperatures temps = temperatures(costs, out.counts, config_.posterior);
   const size_t used = rc.points == 0 ? ndt_points.size() : std::min<size_t>(rc.points, ndt_points.size());
-  problem.ndt_temperature = temps.ndt * static_cast<double>(used) / static_cast<double>(ndt_points.size());
+  problem.ndt_temperature = post.ndt_temperature * static_cast<double>(used) / static_cast<double>(ndt_points.size());
   const double steps[3] = {grid.lon_step(), grid.lat_step(), grid.yaw_step()};
   if (mode_ == Mode::Fused && post.source == Posterior::Source::Fused) {
     // The intensity likelihood as the Gaussian of its distribution, per axis: its estimate and
@@ -639,7 +638,7 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   const Distribution& d = out.posterior.chosen();
   LocalPose pose = pose_at(grid, out.optimization.attitude, config_.scoring, d.estimate);
   Eigen::Vector3d offsets = d.estimate;
-  if (const std::optional<RefinementResult> refined = refine(map, grid, pass.costs, pose, ndt_points, out)) {
+  if (const std::optional<RefinementResult> refined = refine(map, grid, pose, ndt_points, out)) {
     pose = refined->pose;
     offsets += refined->offset;
     out.refinement = *refined;

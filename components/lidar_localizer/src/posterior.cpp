@@ -266,6 +266,8 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
   const Temperatures temps = temperatures(costs, counts, config);
   post.ndt_misfit = temps.ndt_misfit;
   post.intensity_misfit = temps.intensity_misfit;
+  post.ndt_temperature = temps.ndt;
+  post.intensity_temperature = temps.intensity;
   const double t_ndt = temps.ndt, t_int = temps.intensity;
   post.ndt = distribution(grid, costs.ndt, t_ndt, config);
   post.intensity = distribution(grid, costs.intensity, t_int, config);

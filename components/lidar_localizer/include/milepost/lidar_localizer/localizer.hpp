@@ -186,9 +186,8 @@ class LidarLocalizer {
                                             const BodyPoints& intensity, Eigen::Vector2d* center, double* heading,
                                             LocalizationResult* out);
   const LocalMap& window_for(const Prior& prior, LocalizationResult::Window* how);
-  std::optional<RefinementResult> refine(const LocalMap& map, const PoseGrid& grid, const CostVolume& costs,
-                                         const LocalPose& start, const BodyPoints& ndt_points,
-                                         const LocalizationResult& out) const;
+  std::optional<RefinementResult> refine(const LocalMap& map, const PoseGrid& grid, const LocalPose& start,
+                                         const BodyPoints& ndt_points, const LocalizationResult& out) const;
 
   LocalizerConfig config_;
   Mode mode_;

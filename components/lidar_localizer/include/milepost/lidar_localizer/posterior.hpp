@@ -159,6 +159,7 @@ struct Posterior {
   Reason reason = Reason::None;
   double disagreement = 0.0;  // chi-square distance between the two likelihoods' means
   double ndt_misfit = 1.0, intensity_misfit = 1.0;  // mean best cost per point / nominal
+  double ndt_temperature = 1.0, intensity_temperature = 1.0;  // what the costs were divided by
 };
 
 struct PointCounts {
