@@ -61,3 +61,10 @@ road:                           # the road as a measurement: no velocity along t
   zero_vertical_velocity: true
   vertical_velocity_std_mps: 0.1  # per update
   rate_hz: 10.0
+
+speed:                          # the VCU's wheel speed (/vehicle/command) as k x the forward velocity
+  enabled: true
+  std_mps: 0.02                 # per sample
+  min_speed_mps: 1.0            # slower samples are not used (a wheel speed has no sign)
+  scale_std: 0.01               # of k at the start (tyre wear and pressure)
+  scale_walk: 1.0e-5            # random walk of k, 1/sqrt(s)

@@ -60,6 +60,13 @@ int run(Node& node, const eskf::EskfConfig& cfg, const cli::ArgParser&) {
     filter.on_gnss(fix);
     sync();
   });
+  if (filter.config().speed.enabled) {
+    node.subscribe<msg::VehicleCommand>(topics::kVehicleCommand, find_topic(topics::kVehicleCommand)->qos,
+                                        [&](const msg::VehicleCommand& command) {
+                                          filter.on_command(command);
+                                          sync();
+                                        });
+  }
   node.every(1.0, [&] {
     const eskf::EskfStatus st = filter.status();
     node.set_value("status", status_name(st.status));

@@ -97,6 +97,15 @@ void RoadConstraintConfig::describe(config::Schema<RoadConstraintConfig>& s) {
   s.field("rate_hz", &C::rate_hz, "its updates per second").range(0.1, 1000.0);
 }
 
+void SpeedConfig::describe(config::Schema<SpeedConfig>& s) {
+  using C = SpeedConfig;
+  s.field("enabled", &C::enabled, "use the measured speed of /vehicle/command");
+  s.field("std_mps", &C::std_mps, "its noise per sample, m/s").range(0.001, 10.0);
+  s.field("min_speed_mps", &C::min_speed_mps, "slower samples are not used, m/s").range(0.0, 100.0);
+  s.field("scale_std", &C::scale_std, "std dev of the wheel-speed scale at the start (0: taken as exact)").range(0.0, 0.5);
+  s.field("scale_walk", &C::scale_walk, "random walk of the wheel-speed scale, 1/sqrt(s)").range(0.0, 0.1);
+}
+
 void EskfConfig::describe(config::Schema<EskfConfig>& s) {
   using C = EskfConfig;
   s.field("estimate_gyro_bias", &C::estimate_gyro_bias, "gyro bias in the error state");
@@ -107,6 +116,7 @@ void EskfConfig::describe(config::Schema<EskfConfig>& s) {
   s.section("bootstrap", &C::bootstrap, "start from GNSS and the first LiDAR pose");
   s.section("status", &C::status, "OK / DEGRADED / LOST thresholds");
   s.section("road", &C::road, "the road as a measurement: no velocity along the body's vertical");
+  s.section("speed", &C::speed, "the truck's measured speed as a measurement of the body's forward velocity");
 }
 
 }  // namespace milepost::eskf

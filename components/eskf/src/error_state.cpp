@@ -68,6 +68,7 @@ void propagate(NominalState& x, ErrorCovariance& P, const Vector3d& gyro, const 
     next(kBa + i, kBa + i) += qba;
   }
   if (q.lidar_correlation_time_s > 0.0) next(kZ, kZ) += 1.0 - rho * rho;
+  next(kK, kK) += q.speed_scale_walk * q.speed_scale_walk * dt;
   P = 0.5 * (next + next.transpose());
 }
 
@@ -83,6 +84,7 @@ void inject(NominalState& x, ErrorCovariance& P, const Eigen::Matrix<double, kEr
   x.bg += dx.segment<3>(kBg);
   x.ba += dx.segment<3>(kBa);
   x.z += dx(kZ);
+  x.k += dx(kK);
   ErrorCovariance G = ErrorCovariance::Identity();
   G.block<3, 3>(kTheta, kTheta) -= so3::skew(0.5 * dtheta);
   const ErrorCovariance reset = G * next * G.transpose();
@@ -143,21 +145,41 @@ Eigen::Vector2d split_persistent(const Matrix6d& cov, const Matrix3d& R, double 
   return std::sqrt(persistent) * w.head<2>();
 }
 
-double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma) {
-  const Vector3d u = x.R.transpose() * x.v;  // the velocity in the body frame
-  Eigen::Matrix<double, 1, kErrorDim> H = Eigen::Matrix<double, 1, kErrorDim>::Zero();
-  H.segment<3>(kV) = x.R.transpose().row(2);
-  H.segment<3>(kTheta) = so3::skew(u).row(2);
-  const double y = -u.z();
-  const double noise = sigma * sigma;
+namespace {
+
+// One scalar measurement with innovation y, Jacobian H and noise variance `noise` (Joseph form).
+void update_scalar(NominalState& x, ErrorCovariance& P, const Eigen::Matrix<double, 1, kErrorDim>& H, double y,
+                   double noise) {
   const Eigen::Matrix<double, kErrorDim, 1> PHt = P * H.transpose();
   const double S = H.dot(PHt) + noise;
-  if (!(S > 0.0) || !std::isfinite(S)) return y;
+  if (!(S > 0.0) || !std::isfinite(S)) return;
   const Eigen::Matrix<double, kErrorDim, 1> K = PHt / S;
   const Eigen::Matrix<double, kErrorDim, 1> dx = K * y;
   const ErrorCovariance IKH = ErrorCovariance::Identity() - K * H;
   const ErrorCovariance next = IKH * P * IKH.transpose() + noise * K * K.transpose();
   inject(x, P, dx, next);
+}
+
+}  // namespace
+
+double update_body_velocity(NominalState& x, ErrorCovariance& P, int axis, double measured, double sigma) {
+  const Vector3d u = x.R.transpose() * x.v;  // the velocity in the body frame
+  Eigen::Matrix<double, 1, kErrorDim> H = Eigen::Matrix<double, 1, kErrorDim>::Zero();
+  H.segment<3>(kV) = x.R.transpose().row(axis);
+  H.segment<3>(kTheta) = so3::skew(u).row(axis);
+  const double y = measured - u(axis);
+  update_scalar(x, P, H, y, sigma * sigma);
+  return y;
+}
+
+double update_speed(NominalState& x, ErrorCovariance& P, double measured, double sigma) {
+  const Vector3d u = x.R.transpose() * x.v;
+  Eigen::Matrix<double, 1, kErrorDim> H = Eigen::Matrix<double, 1, kErrorDim>::Zero();
+  H.segment<3>(kV) = x.k * x.R.transpose().row(0);
+  H.segment<3>(kTheta) = x.k * so3::skew(u).row(0);
+  H(kK) = u.x();
+  const double y = measured - x.k * u.x();
+  update_scalar(x, P, H, y, sigma * sigma);
   return y;
 }
 

@@ -71,7 +71,9 @@ std::vector<std::pair<std::string, uint64_t>> EskfCounters::named() const {
           {"replayed imu steps", replayed_imu_steps},
           {"gnss received", gnss_received},
           {"gnss rejected invalid", gnss_rejected_invalid},
-          {"gnss after start", gnss_after_start}};
+          {"gnss after start", gnss_after_start},
+          {"speed accepted", speed_accepted},
+          {"speed rejected", speed_rejected}};
 }
 
 Eskf::Eskf(EskfConfig config) : config_(std::move(config)) {
@@ -84,6 +86,8 @@ bool Eskf::lidar_offset_on() const {
   return config_.lidar.correlation_time_s > 0.0 && config_.lidar.correlated_fraction > 0.0;
 }
 
+bool Eskf::speed_scale_on() const { return config_.speed.enabled && config_.speed.scale_std > 0.0; }
+
 ProcessNoise Eskf::noise() const {
   ProcessNoise q;
   q.gyro_noise_density = config_.imu.gyro_noise_density;
@@ -92,12 +96,14 @@ ProcessNoise Eskf::noise() const {
   q.accel_bias_walk = config_.estimate_accel_bias ? config_.imu.accel_bias_walk : 0.0;
   q.gravity = config_.imu.gravity;
   q.lidar_correlation_time_s = lidar_offset_on() ? config_.lidar.correlation_time_s : 0.0;
+  q.speed_scale_walk = speed_scale_on() ? config_.speed.scale_walk : 0.0;
   return q;
 }
 
 void Eskf::reset() {
   history_.clear();
   measurements_.clear();
+  speeds_.clear();
   fixes_.clear();
   start_poses_.clear();
   held_.clear();
@@ -118,6 +124,7 @@ void Eskf::start(TimeNs t, const NominalState& x, const ErrorCovariance& P, cons
                  const Vector3d& accel) {
   history_.clear();
   measurements_.clear();
+  speeds_.clear();
   Step s;
   s.t = t;
   s.gyro = gyro;
@@ -143,6 +150,16 @@ void Eskf::start(TimeNs t, const NominalState& x, const ErrorCovariance& P, cons
     s.P.row(kZ).setZero();
     s.P.col(kZ).setZero();
     s.P(kZ, kZ) = 1.0;
+  }
+  // k, the wheel-speed scale, likewise: its start variance unless the caller set one.
+  if (!speed_scale_on()) {
+    s.P.row(kK).setZero();
+    s.P.col(kK).setZero();
+    s.x.k = 1.0;
+  } else if (!(s.P(kK, kK) > 0.0)) {
+    s.P.row(kK).setZero();
+    s.P.col(kK).setZero();
+    s.P(kK, kK) = config_.speed.scale_std * config_.speed.scale_std;
   }
   history_.push_back(s);
   start_t_ = t;
@@ -225,6 +242,14 @@ Eskf::Step Eskf::advance(const Step& from, TimeNs t, const Vector3d& gyro, const
     apply(m, s.x, s.P);
   }
   if (t > now) propagate(s.x, s.P, w, a, to_seconds(t - now), q);
+  // Measured speeds stamped within the step, at its end (they come at most every other step).
+  if (config_.speed.enabled) {
+    for (const auto& [ts, speed] : speeds_) {
+      if (ts <= from.t) continue;
+      if (ts > t) break;
+      update_speed(s.x, s.P, speed, config_.speed.std_mps);
+    }
+  }
   // The road constraint at the multiples of its period that this step reaches (keyed by time, so a
   // replay of the history applies it at the same steps).
   const RoadConstraintConfig& road = config_.road;
@@ -362,6 +387,7 @@ void Eskf::trim() {
     }
     measurements_.pop_front();
   }
+  while (!speeds_.empty() && speeds_.front().first <= history_.front().t) speeds_.pop_front();
 }
 
 std::optional<Matrix6d> Eskf::measurement_covariance(const msg::LidarPose& pose, const Matrix3d& R) const {
@@ -469,9 +495,13 @@ bool Eskf::use_pose(const PoseMeasurement& pose) {
   }
   measurements_.insert(at, pose);
   if (t > history_.back().t) return true;  // applied when the IMU reaches it
-
-  // Rewind to the last state before t and replay every later IMU step, this pose included.
   ++counters_.delayed_updates;
+  replay_from(t);
+  return true;
+}
+
+void Eskf::replay_from(TimeNs t) {
+  // Rewind to the last state before t and replay every later IMU step.
   size_t k = history_.size() - 1;
   while (k > 0 && history_[k].t >= t) --k;
   std::vector<Step> later(history_.begin() + static_cast<std::ptrdiff_t>(k) + 1, history_.end());
@@ -480,6 +510,28 @@ bool Eskf::use_pose(const PoseMeasurement& pose) {
     history_.push_back(advance(history_.back(), s.t, s.gyro, s.accel));
     ++counters_.replayed_imu_steps;
   }
+}
+
+bool Eskf::on_command(const msg::VehicleCommand& command) {
+  if (!config_.speed.enabled) return false;
+  return on_speed(from_msg_time(command.header().stamp()), command.measured_speed());
+}
+
+bool Eskf::on_speed(TimeNs t, double speed_mps) {
+  if (!config_.speed.enabled) return false;
+  // Not before LiDAR poses have confirmed a GNSS start: the course's heading error would turn the
+  // speed's correction across the road.
+  const bool unconfirmed_course = bootstrap_source_ == BootstrapSource::GnssCourse && !confirmed_;
+  if (!started() || unconfirmed_course || !std::isfinite(speed_mps) || speed_mps < config_.speed.min_speed_mps ||
+      t <= history_.front().t) {
+    ++counters_.speed_rejected;
+    return false;
+  }
+  auto at = std::upper_bound(speeds_.begin(), speeds_.end(), t,
+                             [](TimeNs s, const std::pair<TimeNs, double>& m) { return s < m.first; });
+  speeds_.insert(at, {t, speed_mps});
+  ++counters_.speed_accepted;
+  if (t <= history_.back().t) replay_from(t);  // late: the steps since its stamp take it in
   return true;
 }
 

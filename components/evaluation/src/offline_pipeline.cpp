@@ -140,6 +140,7 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       msg::deserialize(v.message.data, command, context(topic));
       ++st.commands;
       cekf.on_command(command);
+      filter.on_command(command);
     }
     if (progress && st.imu % 1000 == 0 && topic == topics::kImu) progress(st);
     return true;

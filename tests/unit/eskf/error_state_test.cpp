@@ -59,6 +59,7 @@ Eigen::Matrix<double, kErrorDim, 1> difference(const NominalState& b, const Nomi
   e.segment<3>(kBg) = b.bg - a.bg;
   e.segment<3>(kBa) = b.ba - a.ba;
   e(kZ) = b.z - a.z;
+  e(kK) = b.k - a.k;
   return e;
 }
 
@@ -70,6 +71,7 @@ NominalState perturbed(const NominalState& x, const Eigen::Matrix<double, kError
   y.bg += d.segment<3>(kBg);
   y.ba += d.segment<3>(kBa);
   y.z += d(kZ);
+  y.k += d(kK);
   return y;
 }
 
@@ -167,6 +169,43 @@ TEST(ErrorState, ZeroVerticalVelocityMovesAlongTheGradientTowardZero) {
     EXPECT_LT(std::abs(h(x.R, x.v)), std::abs(h0));
     const double left = P.block<3, 3>(part, part).trace();
     EXPECT_LT(left, 3.0 * var);  // it learned something
+  }
+}
+
+// The wheel speed: h = k e_x^T R^T v. With variance on the velocity, the attitude or k alone, the
+// update moves that part along h's numeric gradient, toward the measured speed, by the scalar
+// Kalman weight.
+TEST(ErrorState, SpeedUpdateMovesAlongTheGradientTowardTheMeasuredSpeed) {
+  const Matrix3d R = so3::exp(Vector3d(0.02, -0.03, 1.1));
+  const Vector3d v(12.0, 20.0, 0.8);
+  const double k = 1.004, measured = 23.5, sigma = 0.05;
+  auto h = [](const Matrix3d& r, const Vector3d& vel, double scale) { return scale * (r.transpose() * vel).x(); };
+  for (int part : {kV, kTheta, kK}) {
+    NominalState x;
+    x.R = R;
+    x.v = v;
+    x.k = k;
+    ErrorCovariance P = ErrorCovariance::Zero();
+    const int n = part == kK ? 1 : 3;
+    const double var = part == kV ? 0.04 : part == kTheta ? 1e-4 : 1e-4;
+    P.block(part, part, n, n) = Eigen::MatrixXd::Identity(n, n) * var;
+    Eigen::VectorXd g(n);
+    for (int i = 0; i < n; ++i) {
+      Vector3d d = Vector3d::Zero();
+      d(i) = 1e-7;
+      if (part == kV) g(i) = (h(R, v + d, k) - h(R, v - d, k)) / 2e-7;
+      if (part == kTheta) g(i) = (h(R * so3::exp(d), v, k) - h(R * so3::exp(-d), v, k)) / 2e-7;
+      if (part == kK) g(i) = (h(R, v, k + 1e-7) - h(R, v, k - 1e-7)) / 2e-7;
+    }
+    const double y0 = measured - h(R, v, k);
+    EXPECT_DOUBLE_EQ(update_speed(x, P, measured, sigma), y0);
+    Eigen::VectorXd moved(n);
+    if (part == kV) moved = x.v - v;
+    if (part == kTheta) moved = so3::log(R.transpose() * x.R);
+    if (part == kK) moved(0) = x.k - k;
+    const Eigen::VectorXd expected = var * g * y0 / (var * g.squaredNorm() + sigma * sigma);
+    EXPECT_LT((moved - expected).norm(), 1e-6 * expected.norm()) << "part " << part;
+    EXPECT_LT(std::abs(measured - h(x.R, x.v, x.k)), std::abs(y0));
   }
 }
 

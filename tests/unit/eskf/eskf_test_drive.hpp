@@ -203,10 +203,13 @@ inline msg::Imu imu_message(const sim::ImuSample& s, uint64_t seq) {
 // What reaches the filter, in arrival order.
 struct Event {
   TimeNs arrival = 0;
-  int order = 0;  // tie-break: IMU (0) before a pose (1) arriving at the same time
+  int order = 0;  // tie-break: IMU (0) before a pose (1) or a speed (2) arriving at the same time
   bool is_imu = true;
   msg::Imu imu;
   msg::LidarPose pose;
+  bool is_speed = false;  // a measured speed: `speed` m/s at `stamp`
+  TimeNs stamp = 0;
+  double speed = 0.0;
 };
 
 struct Stream {
@@ -253,9 +256,28 @@ inline Stream make_stream(const sim::DriveLog& log, const sim::ImuSpec& spec, ui
   return s;
 }
 
+// The drive's measured speeds (50 Hz) times `scale`, arriving `delay_s` after their stamps.
+inline void add_speeds(Stream& s, const sim::DriveLog& log, double scale = 1.0, double delay_s = 0.0) {
+  for (const sim::CommandSample& c : log.commands) {
+    Event e;
+    e.is_imu = false;
+    e.is_speed = true;
+    e.order = 2;
+    e.stamp = c.t;
+    e.speed = scale * c.measured_speed;
+    e.arrival = c.t + from_seconds(delay_s);
+    s.events.push_back(e);
+  }
+  std::stable_sort(s.events.begin(), s.events.end(), [](const Event& a, const Event& b) {
+    return a.arrival != b.arrival ? a.arrival < b.arrival : a.order < b.order;
+  });
+}
+
 inline void feed(Eskf& f, const Event& e) {
   if (e.is_imu) {
     f.on_imu(e.imu);
+  } else if (e.is_speed) {
+    f.on_speed(e.stamp, e.speed);
   } else {
     f.on_lidar_pose(e.pose);
   }

@@ -126,6 +126,18 @@ struct RoadConstraintConfig {
   static void describe(config::Schema<RoadConstraintConfig>& s);
 };
 
+// The truck's measured speed (the VCU's wheel speed, /vehicle/command) as k times the velocity
+// along the body's x, k (the wheel's effective radius against its nominal) in the state.
+struct SpeedConfig {
+  bool enabled = true;
+  double std_mps = 0.02;        // per sample
+  double min_speed_mps = 1.0;   // slower samples are not used (the sign of a wheel speed is unknown)
+  double scale_std = 0.01;      // of k at the start (tyre wear and pressure: about 1 %)
+  double scale_walk = 1e-5;     // random walk of k, 1/sqrt(s) (load and temperature)
+
+  static void describe(config::Schema<SpeedConfig>& s);
+};
+
 struct EskfConfig {
   bool estimate_gyro_bias = true;
   bool estimate_accel_bias = true;
@@ -135,6 +147,7 @@ struct EskfConfig {
   BootstrapConfig bootstrap;
   StatusConfig status;
   RoadConstraintConfig road;
+  SpeedConfig speed;
 
   static void describe(config::Schema<EskfConfig>& s);
 };

@@ -4,10 +4,11 @@
 // attitude error on the right: R_true = R Exp(dtheta)).
 //
 // Nominal state: p, v (world, UTM ENU), R (body to world), gyro bias bg, accelerometer bias ba,
-// and z, the part of the LiDAR pose's along-road error that persists from scan to scan.
-// Error state (16): dp, dv, dtheta, dbg, dba, dz, in that order. A state switched off keeps zero
-// variance and zero correlations, so it is never corrected: with both biases and z off the filter
-// is exactly the 9-state filter of the paper.
+// z, the part of the LiDAR pose's along-road error that persists from scan to scan, and k, the
+// scale of the measured wheel speed (measured = k x the body's forward velocity).
+// Error state (17): dp, dv, dtheta, dbg, dba, dz, dk, in that order. A state switched off keeps
+// zero variance and zero correlations, so it is never corrected: with both biases, z and k off the
+// filter is exactly the 9-state filter of the paper.
 //
 // Why z: successive scans see the same road, so the localizer's errors along it are correlated
 // over about two seconds (autocorrelation 0.2-0.6 at lags of 0.1-1 s on every category's clips).
@@ -26,8 +27,8 @@
 
 namespace milepost::eskf {
 
-constexpr int kErrorDim = 16;
-constexpr int kP = 0, kV = 3, kTheta = 6, kBg = 9, kBa = 12, kZ = 15;
+constexpr int kErrorDim = 17;
+constexpr int kP = 0, kV = 3, kTheta = 6, kBg = 9, kBa = 12, kZ = 15, kK = 16;
 
 using ErrorCovariance = Eigen::Matrix<double, kErrorDim, kErrorDim>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
@@ -40,6 +41,7 @@ struct NominalState {
   Eigen::Vector3d bg = Eigen::Vector3d::Zero();
   Eigen::Vector3d ba = Eigen::Vector3d::Zero();
   double z = 0.0;  // LiDAR persistent along-road error, in units of the pose's spread
+  double k = 1.0;  // wheel-speed scale: measured speed / forward velocity
 };
 
 struct ProcessNoise {
@@ -49,6 +51,7 @@ struct ProcessNoise {
   double accel_bias_walk = 0.0;
   double gravity = 9.80665;
   double lidar_correlation_time_s = 0.0;  // tau of z; 0: z off
+  double speed_scale_walk = 0.0;          // random walk of k, 1/sqrt(s); 0 with the speed off
 };
 
 // One strapdown step over dt with the body rate `gyro` and specific force `accel` (raw, the
@@ -93,9 +96,20 @@ PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Eigen::V
 // position). a = 0 and `white` = C when C gives no v.
 Eigen::Vector2d split_persistent(const Matrix6d& cov, const Eigen::Matrix3d& R, double fraction, Matrix6d* white);
 
-// The velocity along the body's z axis measured as zero with standard deviation `sigma`:
-// y = 0 - e_z^T R^T v, H = [0, e_z^T R^T, e_z^T [R^T v]x, 0, 0, 0] (R_true^T = (I - [dtheta]x) R^T).
-// Joseph form and the reset, as update_pose. Returns the innovation.
-double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma);
+// The velocity along body axis `axis` (0 x, 1 y, 2 z) measured as `measured` with standard
+// deviation `sigma`: y = measured - e^T R^T v, H = [0, e^T R^T, e^T [R^T v]x, 0, 0, 0]
+// (R_true^T = (I - [dtheta]x) R^T). Joseph form and the reset, as update_pose. Returns the
+// innovation.
+double update_body_velocity(NominalState& x, ErrorCovariance& P, int axis, double measured, double sigma);
+
+// The velocity along the body's z measured as zero (the truck stays on the road).
+inline double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma) {
+  return update_body_velocity(x, P, 2, 0.0, sigma);
+}
+
+// A wheel speed `measured` (m/s, standard deviation `sigma`) as k times the forward velocity:
+// y = measured - k e_x^T R^T v, H = [0, k e_x^T R^T, k e_x^T [R^T v]x, 0, 0, 0, e_x^T R^T v].
+// Returns the innovation.
+double update_speed(NominalState& x, ErrorCovariance& P, double measured, double sigma);
 
 }  // namespace milepost::eskf

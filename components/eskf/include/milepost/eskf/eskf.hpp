@@ -55,6 +55,8 @@ struct EskfCounters {
   uint64_t gnss_received = 0;
   uint64_t gnss_rejected_invalid = 0;      // no fix, NaN, outside UTM
   uint64_t gnss_after_start = 0;           // ignored: GNSS only bootstraps
+  uint64_t speed_accepted = 0;             // measured speeds applied (speed.enabled)
+  uint64_t speed_rejected = 0;             // before the start, older than the history, too slow, NaN
 
   uint64_t lidar_rejected() const {
     return lidar_rejected_gate + lidar_rejected_too_old + lidar_rejected_future + lidar_rejected_invalid +
@@ -85,6 +87,10 @@ class Eskf {
   bool on_imu(const msg::Imu& imu);
   bool on_lidar_pose(const msg::LidarPose& pose);
   bool on_gnss(const msg::GnssFix& fix);
+  bool on_command(const msg::VehicleCommand& command);  // its measured speed, if speed.enabled
+
+  // A measured speed (m/s) at sensor time t.
+  bool on_speed(TimeNs t, double speed_mps);
 
   // The same without messages. `cov` is over [dp world, dtheta right] (6x6). `confident`: the
   // localizer called the pose OK (unimodal, not flat); only such poses can make the filter take a
@@ -158,12 +164,14 @@ class Eskf {
   static bool covariance_degraded(const NominalState& x, const ErrorCovariance& P, const StatusConfig& c);
   int confident_poses_since_degraded() const;  // in the history; INT_MAX when none was degraded
   bool use_pose(const PoseMeasurement& m);
+  void replay_from(TimeNs t);  // recomputes every step after the last state before t
   void release_held_poses(TimeNs t);
   bool try_bootstrap(TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
   std::optional<Matrix6d> measurement_covariance(const msg::LidarPose& pose, const Eigen::Matrix3d& R) const;
   TimeNs last_accepted_time() const;
   ProcessNoise noise() const;
   bool lidar_offset_on() const;  // the persistent LiDAR error z is modelled
+  bool speed_scale_on() const;   // the wheel-speed scale k is estimated
 
   EskfConfig config_;
   double gate_nis_ = 0.0;
@@ -171,6 +179,7 @@ class Eskf {
   EskfCounters counters_;
   std::deque<Step> history_;
   std::deque<PoseMeasurement> measurements_;  // by stamp, within the history (or pending)
+  std::deque<std::pair<TimeNs, double>> speeds_;  // measured speeds by stamp, within the history
   std::optional<TimeNs> last_imu_t_;
   TimeNs start_t_ = 0;
   // A confident pose (status OK at the localizer) has been accepted since the start: until then
