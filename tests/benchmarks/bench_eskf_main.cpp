@@ -39,12 +39,13 @@ void print(const char* what, const Figures& f, const char* target) {
 }
 
 void bench_costs(int drives, uint64_t seed) {
-  std::vector<double> predict, update, delayed;
+  std::vector<double> predict, update, delayed, speed, speed_late;
   for (int d = 0; d < drives; ++d) {
     const sim::DriveLog log = drive(90.0, 25.0, seed + static_cast<uint64_t>(d));
     const sim::ImuSpec imu;
     // Poses exactly 100 ms late: each one rewinds the history and replays 10 IMU steps.
-    const Stream s = make_stream(log, imu, seed + static_cast<uint64_t>(d), 0.1, 0.1);
+    Stream s = make_stream(log, imu, seed + static_cast<uint64_t>(d), 0.1, 0.1);
+    add_speeds(s, log);  // at their stamps, after the IMU sample of the same stamp: one step back
     Eskf f(config_for(imu));
     start_at_truth(f, log, s.imu.front());
     for (const Event& e : s.events) {
@@ -53,6 +54,18 @@ void bench_costs(int drives, uint64_t seed) {
         const auto t0 = Clock::now();
         f.on_imu(e.imu);
         predict.push_back(micros(t0, Clock::now()));
+        continue;
+      }
+      if (e.is_speed) {
+        NominalState x = f.state();
+        ErrorCovariance P = f.covariance();
+        const auto t1 = Clock::now();
+        const double y = update_speed(x, P, e.speed, f.config().speed.std_mps);
+        speed.push_back(micros(t1, Clock::now()));
+        if (!std::isfinite(y)) std::printf("impossible\n");
+        const auto t2 = Clock::now();
+        f.on_speed(e.stamp, e.speed);
+        speed_late.push_back(micros(t2, Clock::now()));
         continue;
       }
       // The update alone, on a copy of the newest state, with this pose's covariance.
@@ -74,10 +87,12 @@ void bench_costs(int drives, uint64_t seed) {
       delayed.push_back(micros(t2, Clock::now()));
     }
   }
-  std::printf("ESKF cost (%d error states, biases and persistent LiDAR error on; %d simulated drives of 90 s)\n", kErrorDim, drives);
+  std::printf("ESKF cost (%d error states, biases, persistent LiDAR error and wheel speed on; %d simulated drives of 90 s)\n", kErrorDim, drives);
   print("IMU prediction (Eskf::on_imu)", figures(predict), "<= 20 us");
   print("LiDAR pose update (update_pose)", figures(update), "<= 20 us");
   print("delayed update, 100 ms re-propagation", figures(delayed), "(10 steps; well under 10 ms)");
+  print("wheel-speed update (update_speed)", figures(speed), "<= 20 us");
+  print("wheel speed one IMU step late (Eskf::on_speed)", figures(speed_late), "(1 step)");
 }
 
 struct Accuracy {
