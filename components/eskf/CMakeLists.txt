@@ -7,7 +7,9 @@ add_library(milepost_eskf STATIC
   src/config.cpp
   src/error_state.cpp
   src/gnss.cpp
-  src/eskf.cpp)
+  src/eskf.cpp
+  src/start.cpp
+  src/status.cpp)
 target_include_directories(milepost_eskf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(milepost_eskf PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(milepost_eskf PUBLIC milepost_common milepost_msgs Eigen3::Eigen ${GeographicLib_LIBRARIES})
