@@ -33,7 +33,7 @@ milepost_gtest(milepost_independent_reader_test
 # launch_configs/replay.yaml (alone: its replay runs on recorded timing).
 milepost_gtest(milepost_replay_pipeline_test
   SOURCES replay_pipeline_test.cpp
-  LIBS milepost_sim_clip milepost_mapping milepost_mcap milepost_msgs milepost_common
+  LIBS milepost_offline milepost_sim_clip milepost_mapping milepost_mcap milepost_msgs milepost_common
   PROPERTIES RUN_SERIAL TRUE TIMEOUT 900)
 add_dependencies(milepost_replay_pipeline_test milepost-offline milepost-launch milepost-record milepost-replay
   milepost-lidar-localizer milepost-eskf milepost-control-ekf milepost-eval)

@@ -3,6 +3,8 @@
 // processes; both pass the paper's metrics and agree with each other.
 #include "milepost/common/time.hpp"
 #include "milepost/common/topics.hpp"
+#include "milepost/eskf/eskf.hpp"
+#include "milepost/evaluation/offline_pipeline.hpp"
 #include "milepost/mapping/drive_map.hpp"
 #include "milepost/mapping/manifest.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
@@ -118,6 +120,72 @@ TEST_F(ReplayPipelineTest, OfflineRunnerIsDeterministicAndPassesTheMetrics) {
                        path("eval_offline.log"));
     EXPECT_EQ(rc, 0) << topic << "\n" << read_file(path("eval_offline.log"));
   }
+}
+
+// Once the whole pipeline is OK, its ESKF is moved 1.5 m along the road with its along-road std
+// widened by 0.6 m (a restart at that state, as after a fault). The next scans, searched around
+// the moved prior, find the road's structure and pull the filter back within 0.2 m, for good
+// (0.37 s; 0.50 s with a window that does not follow the prior's std and does not grow at its
+// edges, which the re-centring then makes up for); while it is off it does not say OK more than
+// 0.5 m from the truth.
+TEST_F(ReplayPipelineTest, AnEskfMovedOneAndAHalfMetresAlongTheRoadIsPulledBack) {
+  evaluation::OfflineInputs in =
+      evaluation::load_offline_configs(kSrc + "/launch_configs/demo/lidar_localizer.yaml", kSrc + "/launch_configs/eskf.yaml",
+                                       kSrc + "/launch_configs/control_ekf.yaml", {});
+  in.recording = path("test.mcap");
+  in.output = path("moved.mcap");
+  in.localizer.map_dir = path("map");
+  TimeNs ok_since = 0, moved_at = 0;
+  in.after_imu = [&](eskf::Eskf& f, const msg::Imu& imu) {
+    if (moved_at != 0) return;
+    if (f.status().status != msg::STATUS_OK) {
+      ok_since = 0;
+      return;
+    }
+    if (ok_since == 0) ok_since = f.time();
+    if (to_seconds(f.time() - ok_since) < 1.0) return;
+    eskf::NominalState x = f.state();
+    eskf::ErrorCovariance P = f.covariance();
+    const Eigen::Vector3d along = Eigen::Vector3d(x.R(0, 0), x.R(1, 0), 0.0).normalized();
+    x.p += 1.5 * along;
+    P.block<3, 3>(eskf::kP, eskf::kP) += 0.6 * 0.6 * along * along.transpose();
+    const auto& w = imu.angular_velocity();
+    const auto& a = imu.linear_acceleration();
+    f.start(f.time(), x, P, Eigen::Vector3d(w.x(), w.y(), w.z()), Eigen::Vector3d(a.x(), a.y(), a.z()));
+    moved_at = f.time();
+  };
+  evaluation::run_offline(in);
+  ASSERT_GT(moved_at, 0) << "the filter never was OK for a second";
+
+  std::map<TimeNs, Pose> truth = read_poses<msg::GroundTruth>(path("test.mcap"), topics::kGroundTruth, [](const msg::GroundTruth& m) {
+    return Pose{position(m.pose()), 0.0};
+  });
+  const std::map<TimeNs, Pose> eskf = read_poses<msg::Pva>(path("moved.mcap"), topics::kEskf, [](const msg::Pva& m) {
+    const auto& q = m.pose().orientation();
+    const Eigen::Matrix3d R = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).toRotationMatrix();
+    return Pose{position(m.pose()), std::atan2(R(1, 0), R(0, 0)), 0, static_cast<int>(m.status())};
+  });
+  TimeNs back_at = 0;
+  double worst_after = 0.0, first = 0.0;
+  size_t wrong_ok = 0, frames = 0;
+  for (const auto& [t, e] : eskf) {
+    if (t < moved_at) continue;
+    const auto g = truth.find(t);
+    if (g == truth.end()) continue;
+    const double along = (e.p - g->second.p).head<2>().dot(Eigen::Vector2d(std::cos(e.yaw), std::sin(e.yaw)));
+    if (frames++ == 0) first = along;
+    wrong_ok += e.status == msg::STATUS_OK && std::abs(along) > 0.5;
+    if (back_at == 0 && std::abs(along) < 0.2) back_at = t;
+    if (back_at != 0) worst_after = std::max(worst_after, std::abs(along));
+  }
+  std::printf("moved %.3f m along at %.2f s: back within 0.2 m after %.2f s, worst after that %.3f m, %zu frames\n", first,
+              to_seconds(moved_at - eskf.begin()->first), back_at ? to_seconds(back_at - moved_at) : -1.0, worst_after, frames);
+  EXPECT_GT(first, 1.3);
+  ASSERT_NE(back_at, 0) << "never pulled back within 0.2 m";
+  EXPECT_LT(to_seconds(back_at - moved_at), 1.5);
+  EXPECT_LT(worst_after, 0.2);
+  EXPECT_EQ(wrong_ok, 0u);
+  EXPECT_GT(frames, 200u);
 }
 
 TEST_F(ReplayPipelineTest, FiveProcessesAgreeWithTheOfflineRunner) {

@@ -112,7 +112,9 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
     if (topic == topics::kImu) {
       msg::deserialize(v.message.data, imu, context(topic));
       ++st.imu;
-      if (filter.on_imu(imu) && filter.output(&pva)) {
+      const bool used = filter.on_imu(imu);
+      if (used && in.after_imu) in.after_imu(filter, imu);
+      if (used && filter.output(&pva)) {
         const TimeNs ts = from_msg_time(pva.header().stamp());
         out.write(topics::kEskf, ts, pva);
         ++st.eskf_states;

@@ -8,10 +8,16 @@
 #include "milepost/eskf/config.hpp"
 #include "milepost/lidar_localizer/node_config.hpp"
 
+#include <milepost/msg/types.hpp>
+
 #include <cstdint>
 #include <functional>
 #include <vector>
 #include <string>
+
+namespace milepost::eskf {
+class Eskf;
+}  // namespace milepost::eskf
 
 namespace milepost::evaluation {
 
@@ -23,6 +29,9 @@ struct OfflineInputs {
   control_ekf::ControlEkfNodeConfig control_ekf;
   std::string control_ekf_model;  // resolved model file path
   double duration_s = 0.0;        // 0: the whole recording
+  // Called with the filter and the sample after each IMU sample it took, before its output is
+  // written: a test can move the state there (a fault the filter must recover from).
+  std::function<void(eskf::Eskf&, const msg::Imu&)> after_imu;
 };
 
 struct OfflineStats {
