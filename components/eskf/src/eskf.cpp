@@ -131,27 +131,22 @@ void Eskf::start(TimeNs t, const NominalState& x, const ErrorCovariance& P, cons
     s.P.block<3, kErrorDim>(kBa, 0).setZero();
     s.P.block<kErrorDim, 3>(0, kBa).setZero();
   }
-  // z, the LiDAR's persistent error in units of each pose's spread, starts at its stationary
-  // variance (1) unless the caller set it; with the model off it keeps none.
-  if (!lidar_offset_on()) {
-    s.P.row(kZ).setZero();
-    s.P.col(kZ).setZero();
-    s.x.z = 0.0;
-  } else if (!(s.P(kZ, kZ) > 0.0)) {
-    s.P.row(kZ).setZero();
-    s.P.col(kZ).setZero();
-    s.P(kZ, kZ) = 1.0;
-  }
-  // k, the wheel-speed scale, likewise: its start variance unless the caller set one.
-  if (!speed_scale_on()) {
-    s.P.row(kK).setZero();
-    s.P.col(kK).setZero();
-    s.x.k = 1.0;
-  } else if (!(s.P(kK, kK) > 0.0)) {
-    s.P.row(kK).setZero();
-    s.P.col(kK).setZero();
-    s.P(kK, kK) = config_.speed.scale_std * config_.speed.scale_std;
-  }
+  // A scalar state (z, k) starts at `variance` unless the caller set one; switched off it keeps
+  // none and its neutral value.
+  auto scalar_state = [&s](int i, bool on, double variance, double* value, double neutral) {
+    if (on && s.P(i, i) > 0.0) return;
+    s.P.row(i).setZero();
+    s.P.col(i).setZero();
+    if (on) {
+      s.P(i, i) = variance;
+    } else {
+      *value = neutral;
+    }
+  };
+  // z, the LiDAR's persistent error in units of each pose's spread: its stationary variance (1).
+  scalar_state(kZ, lidar_offset_on(), 1.0, &s.x.z, 0.0);
+  // k, the wheel-speed scale.
+  scalar_state(kK, speed_scale_on(), config_.speed.scale_std * config_.speed.scale_std, &s.x.k, 1.0);
   history_.push_back(s);
   start_t_ = t;
   confirmed_ = false;
