@@ -66,5 +66,6 @@ speed:                          # the VCU's wheel speed (/vehicle/command) as k 
   enabled: true
   std_mps: 0.02                 # per sample
   min_speed_mps: 1.0            # slower samples are not used (a wheel speed has no sign)
-  scale_std: 0.01               # of k at the start (tyre wear and pressure)
+  scale: 1.0                    # k at the start: the truck's calibrated wheel-speed scale
+  scale_std: 0.003              # its std dev then (tyre wear and pressure since the calibration)
   scale_walk: 1.0e-5            # random walk of k, 1/sqrt(s)

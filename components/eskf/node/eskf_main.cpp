@@ -1,9 +1,12 @@
 // milepost-eskf: the ESKF node. Binds milepost_eskf to the topics of the contract:
-// /sensors/imu, /localization/lidar_pose and /sensors/gnss in, /localization/eskf (Pva) out,
-// one output per accepted IMU sample; the filter's counters and status on /diagnostics.
+// /sensors/imu, /localization/lidar_pose, /sensors/gnss and (speed.enabled) /vehicle/command in,
+// /localization/eskf (Pva) out, one output per accepted IMU sample; the filter's counters, status
+// and learned wheel-speed scale on /diagnostics.
 #include "milepost/common/node_main.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/eskf/eskf.hpp"
+
+#include <cmath>
 
 namespace milepost {
 namespace {
@@ -74,6 +77,11 @@ int run(Node& node, const eskf::EskfConfig& cfg, const cli::ArgParser&) {
     node.set_value("position_std_m", std::to_string(st.position_std_m));
     node.set_value("yaw_std_deg", std::to_string(st.yaw_std_deg));
     node.set_value("utm_zone", std::to_string(filter.utm_zone()));
+    if (filter.started() && filter.config().speed.enabled) {
+      // The learned wheel-speed scale: what speed.scale should say on this truck's next start.
+      node.set_value("speed_scale", std::to_string(filter.state().k));
+      node.set_value("speed_scale_std", std::to_string(std::sqrt(filter.covariance()(eskf::kK, eskf::kK))));
+    }
     if (!filter.started()) {
       node.set_health(msg::DIAG_WARN, "waiting for GNSS course or a LiDAR pose to start");
     } else if (st.status == msg::STATUS_OK) {

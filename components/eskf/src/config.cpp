@@ -102,7 +102,8 @@ void SpeedConfig::describe(config::Schema<SpeedConfig>& s) {
   s.field("enabled", &C::enabled, "use the measured speed of /vehicle/command");
   s.field("std_mps", &C::std_mps, "its noise per sample, m/s").range(0.001, 10.0);
   s.field("min_speed_mps", &C::min_speed_mps, "slower samples are not used, m/s").range(0.0, 100.0);
-  s.field("scale_std", &C::scale_std, "std dev of the wheel-speed scale at the start (0: taken as exact)").range(0.0, 0.5);
+  s.field("scale", &C::scale, "wheel-speed scale at the start, measured / true speed (the truck's calibration)").range(0.5, 1.5);
+  s.field("scale_std", &C::scale_std, "its std dev at the start (0: taken as exact)").range(0.0, 0.5);
   s.field("scale_walk", &C::scale_walk, "random walk of the wheel-speed scale, 1/sqrt(s)").range(0.0, 0.1);
 }
 

@@ -126,6 +126,7 @@ bool Eskf::try_bootstrap(TimeNs t, const Vector3d& gyro, const Vector3d& accel) 
   if (!v) return false;
 
   NominalState x;
+  x.k = config_.speed.scale;
   ErrorCovariance P = ErrorCovariance::Zero();
   TimeNs t_source = 0;
   if (!usable.empty()) {

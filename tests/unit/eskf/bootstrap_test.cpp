@@ -102,7 +102,9 @@ TEST(Bootstrap, StationaryGnssAloneDoesNotStart) {
 }
 
 TEST(Bootstrap, TwoLidarPosesGiveAttitudeAndVelocity) {
-  Eskf f;
+  EskfConfig cfg;
+  cfg.speed.scale = 1.012;  // the truck's calibration: the start takes it with its std
+  Eskf f(cfg);
   const double yaw = 0.7;
   const Eigen::Matrix3d R = so3::exp(Vector3d(0.0, 0.0, yaw));
   const Vector3d v = R * Vector3d(25.0, 0.0, 0.0);
@@ -121,6 +123,8 @@ TEST(Bootstrap, TwoLidarPosesGiveAttitudeAndVelocity) {
   EXPECT_LT((f.state().p - (p0 + v * 0.6)).norm(), 1e-6);
   EXPECT_LT((f.state().v - v).norm(), 1e-6);
   EXPECT_NEAR(so3::yaw_of(f.state().R), yaw, 1e-9);
+  EXPECT_EQ(f.state().k, 1.012);
+  EXPECT_NEAR(std::sqrt(f.covariance()(kK, kK)), cfg.speed.scale_std, 1e-15);
 }
 
 TEST(Bootstrap, InvalidFixesAreRejectedAndCounted) {

@@ -132,7 +132,8 @@ struct SpeedConfig {
   bool enabled = true;
   double std_mps = 0.02;        // per sample
   double min_speed_mps = 1.0;   // slower samples are not used (the sign of a wheel speed is unknown)
-  double scale_std = 0.01;      // of k at the start (tyre wear and pressure: about 1 %)
+  double scale = 1.0;           // k at the start: the truck's calibrated wheel-speed scale
+  double scale_std = 0.003;     // its uncertainty (tyre wear and pressure since the calibration)
   double scale_walk = 1e-5;     // random walk of k, 1/sqrt(s) (load and temperature)
 
   static void describe(config::Schema<SpeedConfig>& s);
