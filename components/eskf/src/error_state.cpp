@@ -162,12 +162,12 @@ void update_scalar(NominalState& x, ErrorCovariance& P, const Eigen::Matrix<doub
 
 }  // namespace
 
-double update_body_velocity(NominalState& x, ErrorCovariance& P, int axis, double measured, double sigma) {
+double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma) {
   const Vector3d u = x.R.transpose() * x.v;  // the velocity in the body frame
   Eigen::Matrix<double, 1, kErrorDim> H = Eigen::Matrix<double, 1, kErrorDim>::Zero();
-  H.segment<3>(kV) = x.R.transpose().row(axis);
-  H.segment<3>(kTheta) = so3::skew(u).row(axis);
-  const double y = measured - u(axis);
+  H.segment<3>(kV) = x.R.transpose().row(2);
+  H.segment<3>(kTheta) = so3::skew(u).row(2);
+  const double y = -u.z();
   update_scalar(x, P, H, y, sigma * sigma);
   return y;
 }

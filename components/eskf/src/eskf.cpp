@@ -228,13 +228,12 @@ Eskf::Step Eskf::advance(const Step& from, TimeNs t, const Vector3d& gyro, const
     apply(m, s.x, s.P);
   }
   if (t > now) propagate(s.x, s.P, w, a, to_seconds(t - now), q);
-  // Measured speeds stamped within the step, at its end (they come at most every other step).
-  if (config_.speed.enabled) {
-    for (const auto& [ts, speed] : speeds_) {
-      if (ts <= from.t) continue;
-      if (ts > t) break;
-      update_speed(s.x, s.P, speed, config_.speed.std_mps);
-    }
+  // Measured speeds stamped within the step, at its end (they come at most every other step;
+  // on_speed keeps them out unless speed.enabled).
+  auto after = std::upper_bound(speeds_.begin(), speeds_.end(), from.t,
+                                [](TimeNs s, const std::pair<TimeNs, double>& m) { return s < m.first; });
+  for (; after != speeds_.end() && after->first <= t; ++after) {
+    update_speed(s.x, s.P, after->second, config_.speed.std_mps);
   }
   // The road constraint at the multiples of its period that this step reaches (keyed by time, so a
   // replay of the history applies it at the same steps).
@@ -477,7 +476,6 @@ void Eskf::replay_from(TimeNs t) {
 }
 
 bool Eskf::on_command(const msg::VehicleCommand& command) {
-  if (!config_.speed.enabled) return false;
   return on_speed(from_msg_time(command.header().stamp()), command.measured_speed());
 }
 

@@ -96,16 +96,11 @@ PoseUpdateResult update_pose(NominalState& x, ErrorCovariance& P, const Eigen::V
 // position). a = 0 and `white` = C when C gives no v.
 Eigen::Vector2d split_persistent(const Matrix6d& cov, const Eigen::Matrix3d& R, double fraction, Matrix6d* white);
 
-// The velocity along body axis `axis` (0 x, 1 y, 2 z) measured as `measured` with standard
-// deviation `sigma`: y = measured - e^T R^T v, H = [0, e^T R^T, e^T [R^T v]x, 0, 0, 0]
+// The velocity along the body's z axis measured as zero with standard deviation `sigma` (the
+// truck stays on the road): y = 0 - e_z^T R^T v, H = [0, e_z^T R^T, e_z^T [R^T v]x, 0, 0, 0, 0]
 // (R_true^T = (I - [dtheta]x) R^T). Joseph form and the reset, as update_pose. Returns the
 // innovation.
-double update_body_velocity(NominalState& x, ErrorCovariance& P, int axis, double measured, double sigma);
-
-// The velocity along the body's z measured as zero (the truck stays on the road).
-inline double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma) {
-  return update_body_velocity(x, P, 2, 0.0, sigma);
-}
+double update_body_vertical_velocity(NominalState& x, ErrorCovariance& P, double sigma);
 
 // A wheel speed `measured` (m/s, standard deviation `sigma`) as k times the forward velocity:
 // y = measured - k e_x^T R^T v, H = [0, k e_x^T R^T, k e_x^T [R^T v]x, 0, 0, 0, e_x^T R^T v].
