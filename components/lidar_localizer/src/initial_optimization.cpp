@@ -1,5 +1,7 @@
 #include "milepost/lidar_localizer/initial_optimization.hpp"
 
+#include "euler_rotation.hpp"
+
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -17,21 +19,13 @@ namespace {
 // parameters, so each evaluation pass computes them once instead of once per point.
 class AttitudeRotations {
  public:
-  explicit AttitudeRotations(double yaw) {
-    const double cy = std::cos(yaw), sy = std::sin(yaw);
-    Rz_ << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
-  }
+  explicit AttitudeRotations(double yaw) : Rz_(euler::rz(yaw)) {}
   struct At {
     Eigen::Matrix3d R, dR_droll, dR_dpitch;
   };
   const At& at(double roll, double pitch) const {
     if (roll != roll_ || pitch != pitch_) {
-      const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch);
-      Eigen::Matrix3d Rx, Ry, dRx, dRy;
-      Rx << 1, 0, 0, 0, cr, -sr, 0, sr, cr;
-      Ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
-      dRx << 0, 0, 0, 0, -sr, -cr, 0, cr, -sr;
-      dRy << -sp, 0, cp, 0, 0, 0, -cp, 0, -sp;
+      const Eigen::Matrix3d Rx = euler::rx(roll), Ry = euler::ry(pitch), dRx = euler::drx(roll), dRy = euler::dry(pitch);
       at_.R = Rz_ * Ry * Rx;
       at_.dR_droll = Rz_ * Ry * dRx;
       at_.dR_dpitch = Rz_ * dRy * Rx;

@@ -1,5 +1,7 @@
 #include "milepost/lidar_localizer/refinement.hpp"
 
+#include "euler_rotation.hpp"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -27,15 +29,8 @@ LocalPose pose_of(const RefinementProblem& pr, const Vector6d& t) {
 struct Rotations {
   Eigen::Matrix3d R, dyaw, droll, dpitch;
   explicit Rotations(const LocalPose& p) {
-    const double cy = std::cos(p.yaw), sy = std::sin(p.yaw), cp = std::cos(p.pitch), sp = std::sin(p.pitch),
-                 cr = std::cos(p.roll), sr = std::sin(p.roll);
-    Eigen::Matrix3d Rz, Ry, Rx, dRz, dRy, dRx;
-    Rz << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
-    Ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
-    Rx << 1, 0, 0, 0, cr, -sr, 0, sr, cr;
-    dRz << -sy, -cy, 0, cy, -sy, 0, 0, 0, 0;
-    dRy << -sp, 0, cp, 0, 0, 0, -cp, 0, -sp;
-    dRx << 0, 0, 0, 0, -sr, -cr, 0, cr, -sr;
+    const Eigen::Matrix3d Rz = euler::rz(p.yaw), Ry = euler::ry(p.pitch), Rx = euler::rx(p.roll);
+    const Eigen::Matrix3d dRz = euler::drz(p.yaw), dRy = euler::dry(p.pitch), dRx = euler::drx(p.roll);
     R = Rz * Ry * Rx;
     dyaw = dRz * Ry * Rx;
     dpitch = Rz * dRy * Rx;
