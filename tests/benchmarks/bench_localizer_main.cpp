@@ -1,6 +1,6 @@
 // milepost-bench-localizer: time per stage and per scan of the LiDAR localizer on a simulated
-// highway clip, for the paper's configuration (as deployed and in one pass) and a lighter one; one
-// scan through the brute-force reference for comparison; and the same scans through PCL's NDT at
+// highway clip, for the paper's configuration (as deployed, in one pass, and from poor priors) and a
+// lighter one; one scan through the brute-force reference for comparison; and the same scans through PCL's NDT at
 // Autoware's defaults, the matcher the paper compares against.
 #include "milepost/common/angles.hpp"
 #include "milepost/common/cli.hpp"
@@ -72,10 +72,24 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 constexpr double kDeg = M_PI / 180.0;
 
-// The scans are centred on the truth plus the drive evaluation's noise, but the priors report
-// no uncertainty of their own: deployed, the ESKF's is a few centimetres and never widens the
-// window, so the times are those of the normal pass (milepost-localize --drive widens it).
+// Priors as deployed: the truth plus noise of the size of the ESKF's error at scan time on the
+// catalog benchmark (its worst category's RMSE, about 0.04 m along the road, 0.015 m across,
+// 0.015 deg), reporting no uncertainty of their own (the ESKF's few centimetres never widen the
+// window). On the catalog 1 % of the scans are re-centred, most of them just after the GNSS start.
 DriveEvaluationOptions deployed_priors() {
+  DriveEvaluationOptions opt;
+  opt.noise.longitudinal_m = 0.04;
+  opt.noise.lateral_m = 0.015;
+  opt.noise.vertical_m = 0.02;
+  opt.noise.yaw_deg = 0.015;
+  opt.noise.roll_pitch_deg = 0.01;
+  opt.prior_reports_noise = false;
+  return opt;
+}
+
+// Priors off by the drive evaluation's noise (0.3 m / 0.2 m / 0.2 deg, milepost-localize --drive's):
+// the peak lies far from the prior on most scans, which are scored a second time around it.
+DriveEvaluationOptions poor_priors() {
   DriveEvaluationOptions opt;
   opt.prior_reports_noise = false;
   return opt;
@@ -83,7 +97,7 @@ DriveEvaluationOptions deployed_priors() {
 
 // The scans evaluate_drive localizes, with the same priors, so the matchers below see the same inputs.
 std::vector<DriveScan> read_drive_scans(const std::string& drive, size_t max_scans) {
-  DriveEvaluationOptions opt = deployed_priors();
+  DriveEvaluationOptions opt = poor_priors();
   opt.max_scans = max_scans;
   std::vector<DriveScan> out;
   for_each_drive_scan(drive, opt, [&](DriveScan& d) {
@@ -279,8 +293,10 @@ int run(int argc, char** argv) {
   cli::ArgParser args("milepost-bench-localizer",
                       "Times the LiDAR localizer per stage on a simulated highway clip (generated unless --clip is "
                       "given): the paper's configuration (8000 hypotheses, 5000 NDT points, 30000 intensity points) "
-                      "as deployed and in one pass (the grid never grows beyond an edge peak), and a lighter one, plus one scan through the brute-force reference, and the same scans "
-                      "through PCL's NDT at Autoware's defaults (error and time per scan).");
+                      "as deployed (priors off by the ESKF's few centimetres), in one pass (the grid never grows beyond an edge peak) "
+                      "and from priors 0.3 m / 0.2 m / 0.2 deg off, and a lighter one, plus one scan through the brute-force "
+                      "reference, and the same scans from the poor priors through PCL's NDT at Autoware's defaults (error "
+                      "and time per scan).");
   args.option("clip", "DIR", "a clip directory with test.mcap, mapping.mcap and map/ (default: generate one)")
       .option("scans", "N", "scans per configuration", "40")
       .option("work", "DIR", "where a generated clip goes", "/tmp/milepost-bench-localizer")
@@ -358,20 +374,23 @@ int run(int argc, char** argv) {
   struct Variant {
     std::string name;
     LocalizerConfig config;
+    DriveEvaluationOptions priors;
   };
-  std::vector<Variant> variants(3, Variant{"", base});
+  std::vector<Variant> variants(4, Variant{"", base, deployed_priors()});
   variants[0].name = "paper: 20x20x20 hypotheses, 5000 NDT + 30000 intensity points";
   variants[1].name = "paper, one pass (edge_extensions 0: the grid never grows beyond an edge peak)";
   variants[1].config.edge_extensions = 0;
-  variants[2].name = "light: 10x10x10 hypotheses, 2000 NDT + 10000 intensity points";
-  variants[2].config.grid.longitudinal_steps = variants[2].config.grid.lateral_steps = variants[2].config.grid.yaw_steps = 10;
-  variants[2].config.sampler.ndt_points = 2000;
-  variants[2].config.sampler.intensity_points = 10000;
+  variants[2].name = "paper, priors 0.3 m / 0.2 m / 0.2 deg off (most scans re-centred on their peak)";
+  variants[2].priors = poor_priors();
+  variants[3].name = "light: 10x10x10 hypotheses, 2000 NDT + 10000 intensity points";
+  variants[3].config.grid.longitudinal_steps = variants[3].config.grid.lateral_steps = variants[3].config.grid.yaw_steps = 10;
+  variants[3].config.sampler.ndt_points = 2000;
+  variants[3].config.sampler.intensity_points = 10000;
   for (const auto& var : variants) {
     std::vector<Row> rows{{"preprocess", {}}, {"map window", {}}, {"initial optimization (LM)", {}},
                           {"pose sampling", {}}, {"posterior", {}}, {"refinement", {}}, {"total", {}},
                           {"  sampling: placement", {}}, {"  sampling: lattice", {}}, {"  sampling: kernels", {}}};
-    DriveEvaluationOptions opt = deployed_priors();
+    DriveEvaluationOptions opt = var.priors;
     opt.max_scans = scans;
     size_t windows[4] = {0, 0, 0, 0};
     size_t grown = 0, recentred = 0, coarse = 0, refined = 0;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -14,39 +15,53 @@
 namespace milepost::lidar_localizer {
 namespace {
 
-// The occupied cells in the order they were first seen, each with the point it keeps, and an
-// open-addressing index of them over a power-of-two table of cell numbers (a sampler looks up
-// every point of a scan once: std::unordered_map's node per key made it the largest part of the
+constexpr uint32_t kEmpty = ~0u;
+
+// The occupied cells in the order they were first seen, each with the point it keeps (the one of
+// least sampler_rank so far) and that point's rank.
+struct KeptCells {
+  explicit KeptCells(size_t expected_points) {
+    points.reserve(expected_points);
+    ranks.reserve(expected_points);
+  }
+  // Point i falls in cell c (c == size(): a new cell).
+  void add(uint32_t c, uint32_t i, uint64_t rank) {
+    if (c == points.size()) {
+      points.push_back(i);
+      ranks.push_back(rank);
+    } else if (rank < ranks[c]) {
+      points[c] = i;
+      ranks[c] = rank;
+    }
+  }
+  size_t size() const { return points.size(); }
+  std::vector<uint32_t> points;
+  std::vector<uint64_t> ranks;
+};
+
+// An open-addressing index of the cells over a power-of-two table of cell numbers (a sampler looks
+// up every point of a scan once: std::unordered_map's node per key made it the largest part of the
 // preprocessing). The table holds 4-byte numbers and the keys sit in first-seen order, where a
 // point's cell is usually one seen a moment before.
 class CellTable {
  public:
   explicit CellTable(size_t expected_points) {
-    keys.reserve(expected_points);
-    points.reserve(expected_points);
+    keys_.reserve(expected_points);
     rebuild(size_t{1} << 17);
   }
-  // The number of `key`'s cell; a new cell keeps `point`, and *inserted tells which.
-  uint32_t find_or_insert(uint64_t key, uint32_t point, bool* inserted) {
+  // The number of `key`'s cell, numbered in first-seen order (a new key gets the next).
+  uint32_t find_or_insert(uint64_t key) {
     for (size_t i = slot(key);; i = (i + 1) & mask_) {
       const uint32_t c = index_[i];
       if (c == kEmpty) {
-        index_[i] = static_cast<uint32_t>(keys.size());
-        keys.push_back(key);
-        points.push_back(point);
-        *inserted = true;
-        if (2 * keys.size() > index_.size()) rebuild(2 * index_.size());
-        return static_cast<uint32_t>(keys.size() - 1);
+        index_[i] = static_cast<uint32_t>(keys_.size());
+        keys_.push_back(key);
+        if (2 * keys_.size() > index_.size()) rebuild(2 * index_.size());
+        return static_cast<uint32_t>(keys_.size() - 1);
       }
-      if (keys[c] == key) {
-        *inserted = false;
-        return c;
-      }
+      if (keys_[c] == key) return c;
     }
   }
-
-  std::vector<uint64_t> keys;    // per cell, in first-seen order
-  std::vector<uint32_t> points;  // the point each cell keeps
 
  private:
   size_t slot(uint64_t key) const { return static_cast<size_t>(key * 0x9E3779B97F4A7C15ull >> 17) & mask_; }
@@ -54,28 +69,107 @@ class CellTable {
   void rebuild(size_t n) {
     index_.assign(n, kEmpty);
     mask_ = n - 1;
-    for (size_t c = 0; c < keys.size(); ++c) {
-      size_t i = slot(keys[c]);
+    for (size_t c = 0; c < keys_.size(); ++c) {
+      size_t i = slot(keys_[c]);
       while (index_[i] != kEmpty) i = (i + 1) & mask_;
       index_[i] = static_cast<uint32_t>(c);
     }
   }
 
-  static constexpr uint32_t kEmpty = ~0u;
+  std::vector<uint64_t> keys_;  // per cell, in first-seen order
   std::vector<uint32_t> index_;
   size_t mask_ = 0;
 };
 
 // std::floor for |v| < 2^63, inline: the library call took a tenth of a sampler's time.
-int64_t floor_int(double v) {
+inline int64_t floor_int(double v) {
   const int64_t t = static_cast<int64_t>(v);
   return t - (v < static_cast<double>(t) ? 1 : 0);
 }
 
-// 21 bits per axis, offset so +-1 million cells fit.
-uint64_t cell_key(double x, double y, double z, double inv) {
-  auto q = [inv](double v) { return static_cast<uint64_t>(floor_int(v * inv) + (1 << 20)) & 0x1FFFFF; };
-  return q(x) | (q(y) << 21) | (q(z) << 42);
+// A cell's integer coordinates: floor(coordinate / size) per axis, z 0 for the 2D grid.
+struct CellCoords {
+  int64_t x, y, z;
+};
+inline CellCoords cell_coords(const BodyPoints& p, size_t i, double inv, bool use_z) {
+  return {floor_int(p.x[i] * inv), floor_int(p.y[i] * inv), use_z ? floor_int(p.z[i] * inv) : 0};
+}
+
+// Cells of +-2^20 per axis: 21 bits each in a hash key.
+constexpr int64_t kCellLimit = int64_t{1} << 20;
+uint64_t cell_key(const CellCoords& q) {
+  auto b = [](int64_t v) { return static_cast<uint64_t>(v + kCellLimit) & 0x1FFFFF; };
+  return b(q.x) | (b(q.y) << 21) | (b(q.z) << 42);
+}
+
+// The cells through the hash table: any extent.
+KeptCells cells_hashed(const BodyPoints& points, double inv, bool use_z, uint64_t seed) {
+  // Room for every point's cell from the start: arrays that grew only when a scan first had more
+  // points took their pages fresh on that scan (the intensity band passes 2^17 points now and
+  // then). The index starts at 2^17 slots (512 KB) and doubles at half load: a scan's voxels are
+  // a tenth of its points, and a small index stays in cache.
+  const size_t expected = std::max<size_t>(points.size(), size_t{1} << 18);
+  CellTable table(expected);
+  KeptCells cells(expected);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const uint32_t c = table.find_or_insert(cell_key(cell_coords(points, i, inv, use_z)));
+    cells.add(c, static_cast<uint32_t>(i), sampler_rank(seed, i));
+  }
+  return cells;
+}
+
+// The points' cells span at most this many (4 MB of index) for the dense index: a scan's 120 m x
+// 15 m crop window in 1 m voxels is 216,000, its road band's 24 m square in 0.1 m cells 57,600.
+constexpr int64_t kDenseCells = int64_t{1} << 20;
+
+// The box of the points' cells, and whether a dense index over it stays within kDenseCells (and
+// every cell within the hash key's range, so both indexes see the same cells).
+struct CellBox {
+  CellCoords min{0, 0, 0};
+  int64_t nx = 0, ny = 0, nz = 0;
+  bool dense = false;
+};
+CellBox cell_box(const BodyPoints& points, double inv, bool use_z) {
+  CellBox b;
+  if (points.size() == 0) return b;
+  // floor(v * inv) is monotonic in v: the box's cells are those of the coordinates' extremes.
+  auto extremes = [](const std::vector<float>& v) {
+    float lo = v[0], hi = v[0];
+    for (const float f : v) {
+      lo = std::min(lo, f);
+      hi = std::max(hi, f);
+    }
+    return std::make_pair(lo, hi);
+  };
+  const auto [x0, x1] = extremes(points.x);
+  const auto [y0, y1] = extremes(points.y);
+  const auto [z0, z1] = use_z ? extremes(points.z) : std::make_pair(0.0f, 0.0f);
+  const double limit = static_cast<double>(kCellLimit - 1);
+  for (const float v : {x0, x1, y0, y1, z0, z1}) {
+    if (!(std::abs(v * inv) < limit)) return b;  // beyond the hash key's range, or not finite
+  }
+  const CellCoords lo{floor_int(x0 * inv), floor_int(y0 * inv), floor_int(z0 * inv)};
+  const CellCoords hi{floor_int(x1 * inv), floor_int(y1 * inv), floor_int(z1 * inv)};
+  b.min = lo;
+  b.nx = hi.x - lo.x + 1;
+  b.ny = hi.y - lo.y + 1;
+  b.nz = hi.z - lo.z + 1;
+  b.dense = b.nx * b.ny <= kDenseCells && b.nx * b.ny * b.nz <= kDenseCells;
+  return b;
+}
+
+// The same cells in the same order through an array over the box: one read per point, from an
+// index that fits the caches, where the hash table's probes missed them.
+KeptCells cells_dense(const BodyPoints& points, double inv, bool use_z, uint64_t seed, const CellBox& box) {
+  std::vector<uint32_t> index(static_cast<size_t>(box.nx * box.ny * box.nz), kEmpty);
+  KeptCells cells(std::min(points.size(), index.size()));
+  for (size_t i = 0; i < points.size(); ++i) {
+    const CellCoords q = cell_coords(points, i, inv, use_z);
+    uint32_t& c = index[static_cast<size_t>((q.x - box.min.x) + box.nx * ((q.y - box.min.y) + box.ny * (q.z - box.min.z)))];
+    if (c == kEmpty) c = static_cast<uint32_t>(cells.size());
+    cells.add(c, static_cast<uint32_t>(i), sampler_rank(seed, i));
+  }
+  return cells;
 }
 
 BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uint32_t count, uint64_t seed) {
@@ -89,21 +183,26 @@ BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uin
     picked.resize(count);
   }
   // Scoring reads the map around each point for every hypothesis: points in spatial order (1 m
-  // strips along x, then y) keep consecutive points' map reads in cache.
+  // strips along x, then y, then index) keep consecutive points' map reads in cache. The order as
+  // one integer key per point: the strip's offset bits, then y's bits made unsigned in order.
+  auto y_bits = [](float y) {
+    uint32_t u = 0;
+    const float v = y == 0.0f ? 0.0f : y;  // -0 and +0 compare equal
+    std::memcpy(&u, &v, sizeof u);
+    return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+  };
   struct Order {
-    int strip;
-    float y;
+    uint64_t key;
     uint32_t index;
   };
   std::vector<Order> order(picked.size());
   for (size_t j = 0; j < picked.size(); ++j) {
     const uint32_t i = picked[j];
-    order[j] = {static_cast<int>(std::floor(points.x[i])), points.y[i], i};
+    const uint32_t strip = static_cast<uint32_t>(static_cast<int>(std::floor(points.x[i]))) ^ 0x80000000u;
+    order[j] = {(static_cast<uint64_t>(strip) << 32) | y_bits(points.y[i]), i};
   }
-  std::sort(order.begin(), order.end(), [](const Order& a, const Order& b) {
-    if (a.strip != b.strip) return a.strip < b.strip;
-    return a.y != b.y ? a.y < b.y : a.index < b.index;
-  });
+  std::sort(order.begin(), order.end(),
+            [](const Order& a, const Order& b) { return a.key != b.key ? a.key < b.key : a.index < b.index; });
   for (size_t j = 0; j < order.size(); ++j) picked[j] = order[j].index;
   BodyPoints out;
   out.reserve(picked.size());
@@ -111,22 +210,15 @@ BodyPoints subsample(const BodyPoints& points, std::vector<uint32_t> picked, uin
   return out;
 }
 
-BodyPoints sample_grid(const BodyPoints& points, double size_m, bool use_z, uint32_t count, uint64_t seed) {
+BodyPoints sample_grid(const BodyPoints& points, double size_m, bool use_z, uint32_t count, uint64_t seed, CellIndex index) {
   if (!(size_m > 0.0)) throw std::invalid_argument("sampler: grid size must be positive");
   const double inv = 1.0 / size_m;
-  // Room for every point's cell from the start: arrays that grew only when a scan first had more
-  // points took their pages fresh on that scan (the intensity band passes 2^17 points now and
-  // then). The index starts at 2^17 slots (512 KB) and doubles at half load: a scan's voxels are
-  // a tenth of its points, and a small index stays in cache.
-  CellTable cells(std::max<size_t>(points.size(), size_t{1} << 18));
-  for (size_t i = 0; i < points.size(); ++i) {
-    const uint64_t key = cell_key(points.x[i], points.y[i], use_z ? points.z[i] : 0.0, inv);
-    bool inserted = false;
-    const uint32_t c = cells.find_or_insert(key, static_cast<uint32_t>(i), &inserted);
-    if (!inserted && sampler_rank(seed, i) < sampler_rank(seed, cells.points[c])) cells.points[c] = static_cast<uint32_t>(i);
+  const CellBox box = index == CellIndex::Hashed ? CellBox{} : cell_box(points, inv, use_z);
+  if (index == CellIndex::Dense && !box.dense) {
+    throw std::invalid_argument("sampler: the points span more cells than a dense index holds");
   }
-  std::vector<uint32_t> picked = std::move(cells.points);
-  return subsample(points, std::move(picked), count, seed);
+  KeptCells cells = box.dense ? cells_dense(points, inv, use_z, seed, box) : cells_hashed(points, inv, use_z, seed);
+  return subsample(points, std::move(cells.points), count, seed);
 }
 
 void deskew_range(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity, RawScan* scan, size_t begin,
@@ -257,12 +349,12 @@ BodyPoints road_band(const BodyPoints& points, double max_range_m, double max_z_
   return out;
 }
 
-BodyPoints sample_voxel_grid(const BodyPoints& points, double voxel_m, uint32_t count, uint64_t seed) {
-  return sample_grid(points, voxel_m, true, count, seed);
+BodyPoints sample_voxel_grid(const BodyPoints& points, double voxel_m, uint32_t count, uint64_t seed, CellIndex index) {
+  return sample_grid(points, voxel_m, true, count, seed, index);
 }
 
-BodyPoints sample_grid_2d(const BodyPoints& points, double cell_m, uint32_t count, uint64_t seed) {
-  return sample_grid(points, cell_m, false, count, seed);
+BodyPoints sample_grid_2d(const BodyPoints& points, double cell_m, uint32_t count, uint64_t seed, CellIndex index) {
+  return sample_grid(points, cell_m, false, count, seed, index);
 }
 
 }  // namespace milepost::lidar_localizer

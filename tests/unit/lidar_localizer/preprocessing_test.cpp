@@ -152,6 +152,39 @@ TEST(Preprocessing, SamplersKeepEveryCellWhenTheirIndexGrows) {
   EXPECT_EQ(as_set(sample_grid_2d(scan.points, 0.05, 1000000, 3)), reference);
 }
 
+// The dense cell index (a scan's box of cells) and the hash table keep the same cells in the same
+// order: the same sample, point for point, in both samplers; a box too large for the dense index
+// goes to the hash table.
+TEST(Preprocessing, DenseAndHashedCellIndexesGiveTheSameSample) {
+  const RawScan scan = sweep(2100, 5);
+  const BodyPoints kept = crop(scan.points, CropConfig{});  // the localizer's inputs: the crop window
+  const BodyPoints band = road_band(kept, 12.0, 0.5);       // and its road band
+  for (const bool three_d : {true, false}) {
+    const double size = three_d ? 1.0 : 0.1;
+    auto sample = [&](uint32_t count, CellIndex index) {
+      return three_d ? sample_voxel_grid(kept, size, count, 11, index) : sample_grid_2d(band, size, count, 11, index);
+    };
+    for (const uint32_t count : {1000000u, 3000u}) {
+      const BodyPoints dense = sample(count, CellIndex::Dense), hashed = sample(count, CellIndex::Hashed);
+      ASSERT_GT(dense.size(), three_d ? 2000u : 1000u);
+      EXPECT_EQ(dense.x, hashed.x) << (three_d ? "voxel grid" : "2D grid") << ", " << count;
+      EXPECT_EQ(dense.y, hashed.y);
+      EXPECT_EQ(dense.z, hashed.z);
+      EXPECT_EQ(dense.intensity, hashed.intensity);
+      EXPECT_EQ(sample(count, CellIndex::Auto).x, dense.x);
+    }
+  }
+  // Two points 2 km apart in 1 cm cells: 200,000 x 200,000 cells.
+  BodyPoints far;
+  far.push_back(-1000.0f, -1000.0f, 0.0f, 1.0f);
+  far.push_back(1000.0f, 1000.0f, 0.0f, 2.0f);
+  far.push_back(1000.004f, 1000.004f, 0.0f, 3.0f);  // the second's cell
+  EXPECT_THROW(sample_grid_2d(far, 0.01, 10, 1, CellIndex::Dense), std::invalid_argument);
+  const BodyPoints wide = sample_grid_2d(far, 0.01, 10, 1);
+  EXPECT_EQ(wide.size(), 2u);
+  EXPECT_EQ(wide.x, sample_grid_2d(far, 0.01, 10, 1, CellIndex::Hashed).x);
+}
+
 // A cell's point is any of its points, not the first the sweep put there: that one sits on the
 // side where the sweep enters every cell, and a registration to such points turns with the sweep.
 TEST(Preprocessing, ACellsPointIsNotTheFirstInFiringOrder) {

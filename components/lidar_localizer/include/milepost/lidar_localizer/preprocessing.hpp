@@ -99,14 +99,22 @@ uint64_t splitmix(uint64_t a, uint64_t b);
 // cell, on the same side of every cell: on a spinning sensor's scan that biased the yaw.)
 uint64_t sampler_rank(uint64_t seed, size_t index);
 
+// How a sampler finds each point's cell. Auto: a dense array over the box of the points' cells when
+// it spans at most 2^20 of them (a scan's crop window in 1 m voxels, its road band in 0.1 m cells),
+// else a hash table. Both keep the same cells in the same order, so the sample is the same (a
+// test compares them); Dense throws std::invalid_argument when the box is larger.
+enum class CellIndex { Auto, Dense, Hashed };
+
 // One point per occupied voxel (its point of least sampler_rank), then at most `count` of them drawn
 // at random without replacement, returned in spatial order (1 m strips along x, then y).
 // Deterministic in `seed`.
-BodyPoints sample_voxel_grid(const BodyPoints& points, double voxel_m, uint32_t count, uint64_t seed);
+BodyPoints sample_voxel_grid(const BodyPoints& points, double voxel_m, uint32_t count, uint64_t seed,
+                             CellIndex index = CellIndex::Auto);
 // The points of the road surface band: horizontal range and height below the limits.
 BodyPoints road_band(const BodyPoints& points, double max_range_m, double max_z_m);
 
 // The same with 2D cells (x, y) for the intensity likelihood.
-BodyPoints sample_grid_2d(const BodyPoints& points, double cell_m, uint32_t count, uint64_t seed);
+BodyPoints sample_grid_2d(const BodyPoints& points, double cell_m, uint32_t count, uint64_t seed,
+                          CellIndex index = CellIndex::Auto);
 
 }  // namespace milepost::lidar_localizer
