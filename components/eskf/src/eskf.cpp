@@ -373,7 +373,10 @@ std::optional<Matrix6d> Eskf::measurement_covariance(const msg::LidarPose& pose,
       if (!std::isfinite(cov(i, j))) cov(i, j) = 0.0;
     }
   }
-  cov = 0.5 * (cov + cov.transpose()) * c.covariance_scale;
+  // Symmetrized into a new matrix: written back into cov, the expression would read entries it had
+  // already overwritten (an aliased transpose), and a scale other than 1 made the result asymmetric.
+  const Matrix6d symmetric = 0.5 * (cov + cov.transpose());
+  cov = symmetric * c.covariance_scale;
   const double floor_p = c.min_position_std_m * c.min_position_std_m;
   const double floor_a = (c.min_angle_std_deg * kDeg) * (c.min_angle_std_deg * kDeg);
   for (int i = 0; i < 6; ++i) cov(i, i) = std::max(cov(i, i), i < 3 ? floor_p : floor_a);

@@ -548,6 +548,48 @@ double variance_along(const std::string& frame, const Eigen::Vector2d& direction
   return d.dot(f.covariance().block<2, 2>(kP, kP) * d);
 }
 
+// lidar.covariance_scale multiplies the pose's covariance, correlations included: a pose taken
+// with the scale 3 leaves the state and covariance of the same pose with its covariance tripled
+// (a symmetrization that read entries it had already scaled once made the covariance asymmetric
+// and the filter's covariance indefinite within a few updates).
+TEST(Eskf, CovarianceScaleMultipliesThePosesCovarianceAsAWhole) {
+  auto after_update = [](double scale, double factor) {
+    EskfConfig cfg;
+    cfg.lidar.gating = false;
+    cfg.lidar.covariance_scale = scale;
+    Eskf f(cfg);
+    NominalState x;
+    x.p = Eigen::Vector3d(620000.0, 3460000.0, 150.0);
+    x.R = so3::exp(Eigen::Vector3d(0.0, 0.0, 0.9));
+    x.v = x.R * Eigen::Vector3d(20.0, 0.0, 0.0);
+    f.start(0, x, ErrorCovariance::Identity() * 1e-3, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
+    f.on_imu(10'000'000, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
+    msg::LidarPose pose;
+    pose.header().stamp(to_msg_time(10'000'000));
+    pose.pose().position().x(x.p.x() + 0.05);
+    pose.pose().position().y(x.p.y() - 0.02);
+    pose.pose().position().z(x.p.z());
+    const Eigen::Quaterniond q(x.R * so3::exp(Eigen::Vector3d(0.0, 0.0, 0.001)));
+    pose.pose().orientation().x(q.x());
+    pose.pose().orientation().y(q.y());
+    pose.pose().orientation().z(q.z());
+    pose.pose().orientation().w(q.w());
+    // Body frame: lon 0.1 m, lat 0.01 m, yaw 0.02 deg, lon-lat and lat-yaw correlated.
+    Matrix6d c = Matrix6d::Zero();
+    c.diagonal() << 0.01, 1e-4, 1e-4, 1e-6, 1e-6, 1.2e-7;
+    c(0, 1) = c(1, 0) = 0.6 * 0.1 * 0.01;
+    c(1, 5) = c(5, 1) = -0.5 * 0.01 * std::sqrt(1.2e-7);
+    for (int i = 0; i < 36; ++i) pose.covariance()[static_cast<size_t>(i)] = factor * c(i / 6, i % 6);
+    EXPECT_TRUE(f.on_lidar_pose(pose));
+    return std::make_pair(f.state().p, f.covariance());
+  };
+  const auto [p_scaled, P_scaled] = after_update(3.0, 1.0);
+  const auto [p_tripled, P_tripled] = after_update(1.0, 3.0);
+  EXPECT_LT((p_scaled - p_tripled).norm(), 1e-9);
+  EXPECT_LT((P_scaled - P_tripled).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<ErrorCovariance>(P_scaled).eigenvalues().minCoeff(), 0.0);
+}
+
 TEST(Eskf, PoseCovarianceIsReadInTheConfiguredFrame) {
   const double yaw = 0.9;
   const Eigen::Vector2d lateral(-std::sin(yaw), std::cos(yaw));
