@@ -20,7 +20,10 @@ lidar:
   gate_probability: 0.9999      # chi-square, 6 dof
   ungated_updates_after_start: 5  # the first poses after a start correct the GNSS course
   covariance_frame: body        # body (right perturbation, the IDL) or world
-  covariance_scale: 1.0
+  covariance_scale: 2.0           # on the localizer's covariance: its errors persist from scan to scan
+  covariance_scale_longitudinal: 1.0  # further factors along the body's x, y and in yaw
+  covariance_scale_lateral: 3.0
+  covariance_scale_yaw: 1.5
   correlated_fraction: 0.5      # of every pose's along-road variance, persisting from scan to scan
   correlation_time_s: 2.0       # its time constant (0: every pose independent)
   default_xy_std_m: 0.2         # for axes the localizer leaves out

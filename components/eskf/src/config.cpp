@@ -26,6 +26,11 @@ void LidarUpdateConfig::describe(config::Schema<LidarUpdateConfig>& s) {
   s.field("gate_probability", &C::gate_probability, "chi-square probability of the gate (6 dof)").range(0.5, 0.999999);
   s.field("covariance_frame", &C::covariance_frame, "frame of the position covariance").one_of({"body", "world"});
   s.field("covariance_scale", &C::covariance_scale, "factor on the localizer's covariance").range(0.01, 1000.0);
+  s.field("covariance_scale_longitudinal", &C::covariance_scale_longitudinal,
+          "further factor on the variance along the body's x").range(0.01, 1000.0);
+  s.field("covariance_scale_lateral", &C::covariance_scale_lateral, "further factor on the variance along the body's y")
+      .range(0.01, 1000.0);
+  s.field("covariance_scale_yaw", &C::covariance_scale_yaw, "further factor on the yaw variance").range(0.01, 1000.0);
   s.field("correlated_fraction", &C::correlated_fraction,
           "share of a pose's along-road variance that persists from scan to scan (0: poses independent)")
       .range(0.0, 0.95);

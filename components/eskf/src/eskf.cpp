@@ -377,6 +377,17 @@ std::optional<Matrix6d> Eskf::measurement_covariance(const msg::LidarPose& pose,
   // already overwritten (an aliased transpose), and a scale other than 1 made the result asymmetric.
   const Matrix6d symmetric = 0.5 * (cov + cov.transpose());
   cov = symmetric * c.covariance_scale;
+  const Vector6d axis_scale =
+      (Vector6d() << c.covariance_scale_longitudinal, c.covariance_scale_lateral, 1.0, 1.0, 1.0, c.covariance_scale_yaw).finished();
+  if ((axis_scale.array() != 1.0).any()) {
+    // In the body frame: D C D with D the factors' square roots keeps C positive and its correlations.
+    Matrix6d to_body = Matrix6d::Identity();
+    if (c.covariance_frame == "world") to_body.block<3, 3>(0, 0) = R.transpose();
+    const Matrix6d body = to_body * cov * to_body.transpose();
+    const Vector6d d = axis_scale.cwiseSqrt();
+    const Matrix6d scaled = d.asDiagonal() * body * d.asDiagonal();
+    cov = to_body.transpose() * scaled * to_body;
+  }
   const double floor_p = c.min_position_std_m * c.min_position_std_m;
   const double floor_a = (c.min_angle_std_deg * kDeg) * (c.min_angle_std_deg * kDeg);
   for (int i = 0; i < 6; ++i) cov(i, i) = std::max(cov(i, i), i < 3 ? floor_p : floor_a);

@@ -141,10 +141,20 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
     d.flat = d.flat || d.flat_axis[axis];
     if (d.flat_axis[axis]) scale[axis] = std::max(1.0, scale[axis]);  // the calibration is of peaked axes
   }
-  const Eigen::Vector3d root = scale.cwiseSqrt();
-  cov = root.asDiagonal() * cov * root.asDiagonal();
-  const Eigen::Vector3d floor = config.resolution_floor * step;
-  cov.diagonal() += floor.cwiseProduct(floor);
+  Eigen::Vector3d comparison_scale(config.disagreement_scale_longitudinal, config.disagreement_scale_lateral,
+                                   config.disagreement_scale_yaw);
+  for (int axis = 0; axis < 3; ++axis) {
+    if (d.flat_axis[axis]) comparison_scale[axis] = std::max(1.0, comparison_scale[axis]);
+  }
+  auto calibrated = [&](const Eigen::Vector3d& factors, double floor_fraction) {
+    const Eigen::Vector3d root = factors.cwiseSqrt();
+    Eigen::Matrix3d c = root.asDiagonal() * cov * root.asDiagonal();
+    const Eigen::Vector3d floor = floor_fraction * step;
+    c.diagonal() += floor.cwiseProduct(floor);
+    return c;
+  };
+  Eigen::Matrix3d comparison = calibrated(comparison_scale, config.disagreement_resolution_floor);
+  cov = calibrated(scale, config.resolution_floor);
   d.mean = mean;
   d.estimate = mean;
   d.best = static_cast<size_t>(std::max_element(d.p.begin(), d.p.end()) - d.p.begin());
@@ -163,12 +173,15 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
   }
   for (int axis = 0; axis < 3; ++axis) {
     if (!d.uninformative_axis[axis]) continue;
-    cov.row(axis).setZero();
-    cov.col(axis).setZero();
-    cov(axis, axis) = flat_std[axis] * flat_std[axis];
+    for (Eigen::Matrix3d* c : {&cov, &comparison}) {
+      c->row(axis).setZero();
+      c->col(axis).setZero();
+      (*c)(axis, axis) = flat_std[axis] * flat_std[axis];
+    }
     d.estimate[axis] = 0.0;
   }
   d.covariance = cov;
+  d.comparison_covariance = comparison;
   d.peak_probability = d.p[d.best];
   d.effective_samples = 1.0 / sum_sq;
   if (config.subgrid_peak) {
@@ -221,7 +234,7 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
 
 double chi2_between(const Distribution& a, const Distribution& b) {
   const Eigen::Vector3d d = a.mean - b.mean;
-  return d.dot((a.covariance + b.covariance).ldlt().solve(d));
+  return d.dot((a.comparison_covariance + b.comparison_covariance).ldlt().solve(d));
 }
 
 double chi2_from_centre(const Distribution& a) { return a.mean.dot(a.covariance.ldlt().solve(a.mean)); }

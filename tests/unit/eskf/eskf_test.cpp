@@ -523,6 +523,7 @@ double variance_along(const std::string& frame, const Eigen::Vector2d& direction
   EskfConfig cfg;
   cfg.lidar.covariance_frame = frame;
   cfg.lidar.gating = false;
+  cfg.lidar.covariance_scale = cfg.lidar.covariance_scale_lateral = cfg.lidar.covariance_scale_yaw = 1.0;
   Eskf f(cfg);
   NominalState x;
   x.p = Eigen::Vector3d(620000.0, 3460000.0, 150.0);
@@ -558,10 +559,7 @@ TEST(Eskf, CovarianceScaleMultipliesThePosesCovarianceAsAWhole) {
     cfg.lidar.gating = false;
     cfg.lidar.covariance_scale = scale;
     Eskf f(cfg);
-    NominalState x;
-    x.p = Eigen::Vector3d(620000.0, 3460000.0, 150.0);
-    x.R = so3::exp(Eigen::Vector3d(0.0, 0.0, 0.9));
-    x.v = x.R * Eigen::Vector3d(20.0, 0.0, 0.0);
+    const NominalState x = testing::moving_state(0.9);
     f.start(0, x, ErrorCovariance::Identity() * 1e-3, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
     f.on_imu(10'000'000, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
     msg::LidarPose pose;
@@ -960,10 +958,7 @@ TEST(Eskf, APoseWhoseAlongRoadErrorCorrelatesWithItsYawKeepsTheCovariancePositiv
   EskfConfig cfg;
   cfg.lidar.gating = false;
   Eskf f(cfg);
-  NominalState x;
-  x.p = Eigen::Vector3d(620000.0, 3460000.0, 150.0);
-  x.R = so3::exp(Eigen::Vector3d(0.0, 0.0, 0.4));
-  x.v = x.R * Eigen::Vector3d(20.0, 0.0, 0.0);
+  const NominalState x = testing::moving_state(0.4);
   ErrorCovariance P = ErrorCovariance::Identity() * 0.01;
   f.start(0, x, P, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 9.80665));
   // Body frame: lon 0.3 m, lat 0.02 m, yaw 0.2 deg, lon-yaw correlation 0.98.

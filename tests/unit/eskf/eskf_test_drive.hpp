@@ -122,7 +122,21 @@ inline EskfConfig config_for(const sim::ImuSpec& s) {
   c.imu.accel_bias_walk = s.accel_bias_walk;
   c.imu.gyro_bias_init_std = std::max(1e-6, s.gyro_bias_init);
   c.imu.accel_bias_init_std = std::max(1e-5, s.accel_bias_init);
+  // The test's poses have white errors of exactly the covariance they report, unlike the
+  // localizer's, which persist from scan to scan: taken as they are.
+  c.lidar.covariance_scale = 1.0;
+  c.lidar.covariance_scale_lateral = 1.0;
+  c.lidar.covariance_scale_yaw = 1.0;
   return c;
+}
+
+// A state in UTM heading `yaw` at 20 m/s along it: where the single-update tests start a filter.
+inline NominalState moving_state(double yaw) {
+  NominalState x;
+  x.p = Eigen::Vector3d(620000.0, 3460000.0, 150.0);
+  x.R = so3::exp(Eigen::Vector3d(0.0, 0.0, yaw));
+  x.v = x.R * Eigen::Vector3d(20.0, 0.0, 0.0);
+  return x;
 }
 
 inline NominalState truth_state(const sim::TruthState& s) {

@@ -37,7 +37,17 @@ struct LidarUpdateConfig {
   // The frame of the position block of LidarPose.covariance: "body" (the IDL's right
   // perturbation at the reported pose) or "world" (x, y, z of UTM).
   std::string covariance_frame = "body";
-  double covariance_scale = 1.0;       // multiplies the localizer's covariance
+  // Multiplies the localizer's covariance: its errors are correlated from scan to scan (lag-1
+  // autocorrelation 0.1-0.7 on the catalog's clips), and an update that takes every pose as
+  // independent averages them away. With a pose covariance that matches its error (NEES near 1),
+  // 2 keeps the ESKF's NEES near 1 too.
+  double covariance_scale = 2.0;
+  // Further factors on its variances along the body's x and y and in yaw (correlations scaled
+  // with them): across the road and in yaw the errors persist longest (a changed marking, the same
+  // verge seen ten times a second); along the road the persistent share is the state z below.
+  double covariance_scale_longitudinal = 1.0;
+  double covariance_scale_lateral = 3.0;
+  double covariance_scale_yaw = 1.5;
   // The share of a pose's along-road variance that persists from scan to scan, and its time
   // constant (error_state.hpp, z): that share is a Gauss-Markov state the pose measures, the rest
   // is white. 0 (either): every pose independent, as in the paper.

@@ -30,13 +30,16 @@ struct PosteriorConfig {
   double ndt_temperature_per_point = 0.05;
   double intensity_temperature_per_point = 0.05;
   // The posterior's spread is the shape of the uncertainty; these variance factors (longitudinal,
-  // lateral, yaw) make its size match the error (per-axis NEES near 1 on simulated highway clips).
-  double covariance_scale_longitudinal = 0.4;
-  double covariance_scale_lateral = 0.5;
-  double covariance_scale_yaw = 0.13;
+  // lateral, yaw) make its size match the error of the refined pose (pooled per-axis NEES near 1
+  // over ten seed-1 and seed-2 clips of every category of the 1000 m catalog; per category 0.7-1.2
+  // per degree of freedom).
+  double covariance_scale_longitudinal = 0.2;
+  double covariance_scale_lateral = 0.03;
+  double covariance_scale_yaw = 0.022;
   // Standard deviation floor, as a fraction of the grid step: a posterior concentrated on one
-  // hypothesis still knows the pose only to the grid's resolution.
-  double resolution_floor = 0.1;
+  // hypothesis still knows the pose only to about the grid's resolution (the refinement resolves
+  // it below the step).
+  double resolution_floor = 0.05;
   // A likelihood that fits worse than usual (mean cost per point above its nominal level: the
   // place changed since mapping, e.g. mown grass for NDT, new paint for intensity) is tempered by
   // (mean / nominal)^power, so the fusion leans on the one that still fits. Nominal levels are the
@@ -79,6 +82,13 @@ struct PosteriorConfig {
   // centred on the grid's centre, would pull the mean back toward the prior. 0: the whole grid.
   double peak_window_sigmas = 4.0;
   double disagreement_chi2 = 16.27;       // chi-square(3) at 0.999 between the two likelihoods' means
+  // The means it compares are of the grid, neither refined below its step: their errors hold the
+  // grid's resolution, which the reported covariance (of the refined pose) no longer does. The
+  // test weighs them with a calibration of its own, the one its threshold was set with.
+  double disagreement_scale_longitudinal = 0.4;
+  double disagreement_scale_lateral = 0.5;
+  double disagreement_scale_yaw = 0.13;
+  double disagreement_resolution_floor = 0.1;
   double secondary_mode_ratio = 0.3;      // a separate local maximum this likely vs the peak: multi-modal
   double secondary_mode_distance = 3.0;   // in grid steps (Chebyshev), to count as separate
 
@@ -109,6 +119,14 @@ struct PosteriorConfig {
     s.field("peak_window_sigmas", &C::peak_window_sigmas,
             "the estimate is the mean within this many local stds of the peak (0: over the whole grid)").range(0.0, 100.0);
     s.field("disagreement_chi2", &C::disagreement_chi2, "chi-square between the likelihoods beyond which they disagree").range(0.1, 1e4);
+    s.field("disagreement_scale_longitudinal", &C::disagreement_scale_longitudinal,
+            "variance factor along x of the means the disagreement test compares").range(1e-4, 1e4);
+    s.field("disagreement_scale_lateral", &C::disagreement_scale_lateral,
+            "variance factor along y of the means the disagreement test compares").range(1e-4, 1e4);
+    s.field("disagreement_scale_yaw", &C::disagreement_scale_yaw,
+            "variance factor in yaw of the means the disagreement test compares").range(1e-4, 1e4);
+    s.field("disagreement_resolution_floor", &C::disagreement_resolution_floor,
+            "std floor of those means as a fraction of the grid step").range(0.0, 1.0);
     s.field("secondary_mode_ratio", &C::secondary_mode_ratio, "second peak / first peak for multi-modal").range(0.0, 1.0);
     s.field("secondary_mode_distance", &C::secondary_mode_distance, "grid steps between peaks for multi-modal").range(1.0, 100.0);
   }
@@ -124,6 +142,8 @@ struct Distribution {
   // Of the estimate: the calibrated spread with the grid's resolution floor; on a flat axis its
   // uncalibrated spread; on an uninformative one the flat_*_std (uncorrelated).
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  // Of the mean, for the test of two likelihoods' agreement (PosteriorConfig::disagreement_*).
+  Eigen::Matrix3d comparison_covariance = Eigen::Matrix3d::Zero();
   Eigen::Vector3d spread = Eigen::Vector3d::Zero();      // per axis std over the grid, uncalibrated
   size_t best = 0;
   double peak_probability = 0.0;
