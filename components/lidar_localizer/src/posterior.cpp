@@ -128,6 +128,8 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
   const Eigen::Vector3d half(grid.config().longitudinal_range_m, grid.config().lateral_range_m,
                              grid.config().yaw_range_deg * M_PI / 180.0);
   Eigen::Vector3d scale(config.covariance_scale_longitudinal, config.covariance_scale_lateral, config.covariance_scale_yaw);
+  Eigen::Vector3d comparison_scale(config.disagreement_scale_longitudinal, config.disagreement_scale_lateral,
+                                   config.disagreement_scale_yaw);
   const Eigen::Vector3d step(grid.lon_step(), grid.lat_step(), grid.yaw_step());
   const Eigen::Vector3d flat_std(config.flat_longitudinal_std_m, config.flat_lateral_std_m,
                                  config.flat_yaw_std_deg * M_PI / 180.0);
@@ -139,12 +141,10 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
                         (half[axis] > 0.0 && d.spread[axis] > config.flat_fraction * half[axis]);
     d.uninformative_axis[axis] = half[axis] > 0.0 && d.spread[axis] > config.uninformative_fraction * half[axis];
     d.flat = d.flat || d.flat_axis[axis];
-    if (d.flat_axis[axis]) scale[axis] = std::max(1.0, scale[axis]);  // the calibration is of peaked axes
-  }
-  Eigen::Vector3d comparison_scale(config.disagreement_scale_longitudinal, config.disagreement_scale_lateral,
-                                   config.disagreement_scale_yaw);
-  for (int axis = 0; axis < 3; ++axis) {
-    if (d.flat_axis[axis]) comparison_scale[axis] = std::max(1.0, comparison_scale[axis]);
+    if (d.flat_axis[axis]) {  // the calibrations are of peaked axes
+      scale[axis] = std::max(1.0, scale[axis]);
+      comparison_scale[axis] = std::max(1.0, comparison_scale[axis]);
+    }
   }
   auto calibrated = [&](const Eigen::Vector3d& factors, double floor_fraction) {
     const Eigen::Vector3d root = factors.cwiseSqrt();
