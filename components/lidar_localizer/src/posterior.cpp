@@ -146,18 +146,53 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
       comparison_scale[axis] = std::max(1.0, comparison_scale[axis]);
     }
   }
-  auto calibrated = [&](const Eigen::Vector3d& factors, double floor_fraction) {
+  d.best = static_cast<size_t>(std::max_element(d.p.begin(), d.p.end()) - d.p.begin());
+  const auto [pk, pa, pb] = grid.indices(d.best);
+  const int at[3] = {pa, pb, pk};
+  // The energy's second difference at the peak along `axis`; 0 at the grid's edge.
+  auto peak_curvature = [&](int axis, double* slope) {
+    if (at[axis] == 0 || at[axis] + 1 == grid.steps(axis)) return 0.0;
+    auto energy_at = [&](int delta) {
+      int idx[3] = {pa, pb, pk};
+      idx[axis] += delta;
+      return energy[grid.index(idx[2], idx[0], idx[1])];
+    };
+    const double em = energy_at(-1), e0 = energy_at(0), ep = energy_at(1);
+    *slope = em - ep;
+    return em - 2.0 * e0 + ep;
+  };
+  Eigen::Matrix3d reported = cov;
+  Eigen::Vector3d floor_fraction = Eigen::Vector3d::Constant(config.resolution_floor);
+  const bool by_curvature[3] = {config.curvature_variance_longitudinal, config.curvature_variance_lateral,
+                                config.curvature_variance_yaw};
+  for (int axis = 0; axis < 3; ++axis) {
+    double slope = 0.0;
+    const double curvature = peak_curvature(axis, &slope);
+    if (!by_curvature[axis] || d.flat_axis[axis] || !(d.spread[axis] < step[axis]) || !(curvature > 0.0)) continue;
+    const double variance = step[axis] * step[axis] / curvature;
+    const double grid_variance = reported(axis, axis);
+    if (grid_variance > 0.0) {
+      const double f = std::sqrt(variance / grid_variance);
+      reported.row(axis) *= f;
+      reported.col(axis) *= f;
+    } else {
+      reported(axis, axis) = variance;
+    }
+    floor_fraction[axis] = config.curvature_resolution_floor;
+  }
+  auto calibrated = [&](const Eigen::Vector3d& factors, const Eigen::Vector3d& floor_fraction,
+                        const Eigen::Matrix3d& base) {
     const Eigen::Vector3d root = factors.cwiseSqrt();
-    Eigen::Matrix3d c = root.asDiagonal() * cov * root.asDiagonal();
-    const Eigen::Vector3d floor = floor_fraction * step;
+    Eigen::Matrix3d c = root.asDiagonal() * base * root.asDiagonal();
+    const Eigen::Vector3d floor = floor_fraction.cwiseProduct(step);
     c.diagonal() += floor.cwiseProduct(floor);
     return c;
   };
-  Eigen::Matrix3d comparison = calibrated(comparison_scale, config.disagreement_resolution_floor);
-  cov = calibrated(scale, config.resolution_floor);
+  Eigen::Matrix3d comparison =
+      calibrated(comparison_scale, Eigen::Vector3d::Constant(config.disagreement_resolution_floor), cov);
+  cov = calibrated(scale, floor_fraction, reported);
   d.mean = mean;
   d.estimate = mean;
-  d.best = static_cast<size_t>(std::max_element(d.p.begin(), d.p.end()) - d.p.begin());
   if (config.peak_window_sigmas > 0.0) {
     int half[3] = {3, 3, 3};
     Eigen::Vector3d local_std = Eigen::Vector3d::Zero();
@@ -185,24 +220,12 @@ Distribution from_energy(const PoseGrid& grid, const std::vector<double>& energy
   d.peak_probability = d.p[d.best];
   d.effective_samples = 1.0 / sum_sq;
   if (config.subgrid_peak) {
-    const auto [pk, pa, pb] = grid.indices(d.best);
-    const int at[3] = {pa, pb, pk};
     const double offset[3] = {grid.lon_offset(pa), grid.lat_offset(pb), grid.yaw_offset(pk)};
     for (int axis = 0; axis < 3; ++axis) {
       if (d.flat_axis[axis] || !(d.spread[axis] < step[axis])) continue;
-      const int n = grid.steps(axis);
-      if (at[axis] == 0 || at[axis] + 1 == n) {  // at the grid's edge: no vertex to fit
-        d.estimate[axis] = offset[axis];
-        continue;
-      }
-      auto energy_at = [&](int delta) {
-        int idx[3] = {pa, pb, pk};
-        idx[axis] += delta;
-        return energy[grid.index(idx[2], idx[0], idx[1])];
-      };
-      const double em = energy_at(-1), e0 = energy_at(0), ep = energy_at(1);
-      const double curvature = em - 2.0 * e0 + ep;
-      const double shift = curvature > 0.0 ? std::clamp(0.5 * (em - ep) / curvature, -0.5, 0.5) : 0.0;
+      double slope = 0.0;
+      const double curvature = peak_curvature(axis, &slope);  // 0 at the grid's edge: no vertex to fit
+      const double shift = curvature > 0.0 ? std::clamp(0.5 * slope / curvature, -0.5, 0.5) : 0.0;
       d.estimate[axis] = offset[axis] + shift * step[axis];
     }
   }

@@ -29,17 +29,31 @@ struct PosteriorConfig {
   // Calibrated on simulated clips so that the reported covariance matches the error (NEES).
   double ndt_temperature_per_point = 0.05;
   double intensity_temperature_per_point = 0.05;
-  // The posterior's spread is the shape of the uncertainty; these variance factors (longitudinal,
+  // The posterior's spread (or, across the road and in yaw on an axis sharper than a grid step,
+  // its curvature) is the shape of the uncertainty; these variance factors (longitudinal,
   // lateral, yaw) make its size match the error of the refined pose (pooled per-axis NEES near 1
-  // over ten seed-1 and seed-2 clips of every category of the 1000 m catalog; per category 0.7-1.2
-  // per degree of freedom).
+  // over ten seed-1 and seed-2 clips of every category of the 1000 m catalog).
   double covariance_scale_longitudinal = 0.2;
-  double covariance_scale_lateral = 0.03;
-  double covariance_scale_yaw = 0.022;
+  double covariance_scale_lateral = 0.07;
+  double covariance_scale_yaw = 0.035;
   // Standard deviation floor, as a fraction of the grid step: a posterior concentrated on one
   // hypothesis still knows the pose only to about the grid's resolution (the refinement resolves
-  // it below the step).
+  // it below the step). Where the variance is the curvature's, its own floor.
   double resolution_floor = 0.05;
+  double curvature_resolution_floor = 0.02;
+  // On an axis sharper than a grid step, the grid's spread says more about where the peak fell
+  // between two hypotheses than about its width (a peak on a hypothesis: near 0; between two:
+  // half a step). There the variance is the curvature's: step^2 over the second difference of
+  // the energy at the peak (a Gaussian's, at any width), its correlations kept. The spread over
+  // the grid put urban's lateral error (1.3 mm RMS) and highway's (4.5 mm) under one 5.3 mm
+  // standard deviation; the curvature's factors per category are within 0.6-1.4x of the pooled
+  // ones across the road and in yaw. Along the road the likelihood is often a row of peaks (the
+  // dashes' period, a sign's posts), whose spread the grid holds and the peak's curvature does
+  // not: with the curvature there too, the ESKF followed the lone peaks, longitudinal RMSE 0.029
+  // m on typical highway instead of 0.025 and 0.051 m on terrain instead of 0.033.
+  bool curvature_variance_longitudinal = false;
+  bool curvature_variance_lateral = true;
+  bool curvature_variance_yaw = true;
   // A likelihood that fits worse than usual (mean cost per point above its nominal level: the
   // place changed since mapping, e.g. mown grass for NDT, new paint for intensity) is tempered by
   // (mean / nominal)^power, so the fusion leans on the one that still fits. Nominal levels are the
@@ -101,6 +115,14 @@ struct PosteriorConfig {
     s.field("covariance_scale_lateral", &C::covariance_scale_lateral, "variance factor along y").range(1e-4, 1e4);
     s.field("covariance_scale_yaw", &C::covariance_scale_yaw, "variance factor in yaw").range(1e-4, 1e4);
     s.field("resolution_floor", &C::resolution_floor, "std floor as a fraction of the grid step").range(0.0, 1.0);
+    s.field("curvature_resolution_floor", &C::curvature_resolution_floor,
+            "std floor as a fraction of the grid step where the variance is the curvature's").range(0.0, 1.0);
+    s.field("curvature_variance_longitudinal", &C::curvature_variance_longitudinal,
+            "along x on an axis sharper than a step, the variance from the energy's curvature at the peak");
+    s.field("curvature_variance_lateral", &C::curvature_variance_lateral,
+            "along y on an axis sharper than a step, the variance from the energy's curvature at the peak");
+    s.field("curvature_variance_yaw", &C::curvature_variance_yaw,
+            "in yaw on an axis sharper than a step, the variance from the energy's curvature at the peak");
     s.field("ndt_nominal_cost_per_point", &C::ndt_nominal_cost_per_point, "typical NDT cost per point at the best pose").range(0.01, 1000.0);
     s.field("intensity_nominal_cost_per_point", &C::intensity_nominal_cost_per_point, "typical intensity cost per point at the best pose").range(0.01, 1000.0);
     s.field("misfit_tempering_power", &C::misfit_tempering_power, "tempering exponent of a worse-than-usual fit (0: off)").range(0.0, 10.0);
