@@ -26,3 +26,4 @@ filter:
   max_step_s: 0.01
   command_timeout_s: 0.5
   reset_distance_m: 5.0
+  deviation_covariance_scale: 0.06   # on the filter's own covariance in the published one

@@ -55,6 +55,9 @@ void ControlEkfConfig::describe(config::Schema<ControlEkfConfig>& s) {
       .range(1e-6, 1.0);
   s.field("sideslip_noise", &ControlEkfConfig::sideslip_noise, "random-walk density of the sideslip, rad/sqrt(s)")
       .range(0.0, 1.0);
+  s.field("deviation_covariance_scale", &ControlEkfConfig::deviation_covariance_scale,
+          "factor on the filter's own covariance (its deviation from the ESKF) in the published one")
+      .range(0.0, 100.0);
   s.field("initial_sideslip_sigma", &ControlEkfConfig::initial_sideslip_sigma,
           "initial std dev of the sideslip when the first sample has no course, rad")
       .range(1e-6, 1.0);
@@ -308,7 +311,7 @@ void ControlEkf::update(const Measurement& z) {
 }
 
 OutputCovariance ControlEkf::published_covariance() const {
-  OutputCovariance C = P_.topLeftCorner<6, 6>();
+  OutputCovariance C = config_.deviation_covariance_scale * P_.topLeftCorner<6, 6>();
   C.topLeftCorner<4, 4>() += eskf_covariance_;
   return C;
 }

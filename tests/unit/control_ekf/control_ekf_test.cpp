@@ -187,6 +187,40 @@ TEST(ControlEkf, ItMovesAlongTheCourseNotTheBody) {
   EXPECT_LT(worst, 0.002);
 }
 
+// The published covariance is the ESKF's plus deviation_covariance_scale times the filter's own;
+// the factor changes no estimate and no covariance the filter runs on.
+TEST(ControlEkf, TheDeviationScaleMultipliesOnlyTheFiltersShareOfThePublishedCovariance) {
+  ControlEkfConfig whole, scaled;
+  whole.deviation_covariance_scale = 1.0;
+  scaled.deviation_covariance_scale = 0.06;
+  ControlEkf a(kModel, whole), b(kModel, scaled);
+  const double v = 25.0, r = 0.01, dt = 0.01;
+  double x = 620000.0, y = 3460000.0, psi = 0.2;
+  msg::Pva p;
+  for (int k = 0; k < 500; ++k) {
+    const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
+    if (k % 2 == 0) {
+      a.on_command(command(t, 0.002 * std::sin(0.3 * k * dt), 0.1));
+      b.on_command(command(t, 0.002 * std::sin(0.3 * k * dt), 0.1));
+    }
+    p = pva(t, x, y, v, psi, 0.0, 0.0, 0.0, r);
+    p.covariance()[0] = p.covariance()[10] = 0.01 * 0.01;
+    p.covariance()[80] = 1e-8;
+    ASSERT_TRUE(a.on_eskf(p));
+    ASSERT_TRUE(b.on_eskf(p));
+    x += v * std::cos(psi) * dt;
+    y += v * std::sin(psi) * dt;
+    psi += r * dt;
+  }
+  EXPECT_EQ(a.state(), b.state());
+  EXPECT_EQ(a.covariance(), b.covariance());
+  const OutputCovariance ca = a.published_covariance(), cb = b.published_covariance();
+  const OutputCovariance own = a.covariance().topLeftCorner<6, 6>();
+  EXPECT_LT((ca - own - (cb - 0.06 * own)).norm(), 1e-12);  // the same ESKF share in both
+  EXPECT_NEAR(cb(kPsi, kPsi), 0.06 * own(kPsi, kPsi) + 1e-8, 1e-13);
+  EXPECT_GT(own(kPsi, kPsi), 0.0);
+}
+
 TEST(ControlEkf, HeadingAcrossPlusMinusPiStaysContinuous) {
   ControlEkfConfig cfg;
   ControlEkf ekf(TruckModel::paper(-40.0, 0.0, 2.0, 2.0), cfg);

@@ -82,6 +82,12 @@ struct ControlEkfConfig {
   double command_timeout_s = 0.5;
   // A position innovation larger than this re-initializes the filter (the ESKF jumped).
   double reset_distance_m = 5.0;
+  // The published covariance is the ESKF's plus this factor times the filter's own, which is
+  // that of its deviation from the ESKF. The noises above are set for the gains, and their
+  // covariance overstates the deviation: on the 1000 m catalog clips the deviation's NEES against
+  // it is 0.055-0.065 in heading (0.002-0.03 in position), and in urban the heading's share made
+  // the output's NEES half the ESKF's. The factor changes no estimate.
+  double deviation_covariance_scale = 0.06;
   static void describe(config::Schema<ControlEkfConfig>& s);
 };
 
@@ -121,7 +127,8 @@ class ControlEkf {
   // after the previous one or a value is not finite. The first accepted sample initializes.
   bool on_eskf(const msg::Pva& pva);
   // The estimate at the last ESKF stamp; false before the first ESKF sample. Its covariance is
-  // the filter's (its error about the ESKF's track) plus the ESKF's own on (x, y, v, psi).
+  // the filter's (its error about the ESKF's track) times deviation_covariance_scale plus the
+  // ESKF's own on (x, y, v, psi).
   bool output(msg::LocalizationOutput* out) const;
   // What output() publishes as the covariance.
   OutputCovariance published_covariance() const;
