@@ -161,8 +161,9 @@ struct Distribution {
   // The reported offsets: the mean, or on an axis sharper than a grid step the sub-grid vertex at
   // the peak (subgrid_peak), or 0 (the centre) on an uninformative axis.
   Eigen::Vector3d estimate = Eigen::Vector3d::Zero();
-  // Of the estimate: the calibrated spread with the grid's resolution floor; on a flat axis its
-  // uncalibrated spread; on an uninformative one the flat_*_std (uncorrelated).
+  // Of the estimate: the calibrated spread (or, on a sharp axis, curvature) with its resolution
+  // floor; on a flat axis its uncalibrated spread; on an uninformative one the flat_*_std
+  // (uncorrelated).
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   // Of the mean, for the test of two likelihoods' agreement (PosteriorConfig::disagreement_*).
   Eigen::Matrix3d comparison_covariance = Eigen::Matrix3d::Zero();
