@@ -137,7 +137,7 @@ struct Clip {
     ASSERT_GT(scans, 6u);
     // The bar is 1 on each axis. Measured with the refinement below the grid step: at most 0.95
     // along the road and 0.51 across it, but 2.31 in yaw (repavement_dots_to_paint_1, a spread of
-    // 0.046 deg; 0.52-0.87 elsewhere). The spread is what it was when the yaw's reported std was
+    // 0.046 deg; 0.71-1.10 elsewhere). The spread is what it was when the yaw's reported std was
     // 2.4 times larger (the calibration before NEES near 1) and the ratio 1.55: the allowance shrank
     // to the 0.02 deg tolerance. From the grid alone the ratio was 2.9 with that wider std, a yaw
     // posterior sharper than the step (0.05 deg) read between hypotheses that sit where the prior

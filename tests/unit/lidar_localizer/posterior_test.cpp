@@ -92,20 +92,22 @@ TEST(Posterior, ADistributionIsThePlainSumOverTheGrid) {
 // reported variance is the curvature's, the width's in both cases. A broad axis keeps the grid's.
 TEST(Posterior, APeakSharperThanAStepReportsTheVarianceOfItsCurvature) {
   const PoseGrid g = default_grid();
-  const PosteriorConfig defaults;
   PosteriorConfig config;
-  ASSERT_TRUE(defaults.curvature_variance_lateral && defaults.curvature_variance_yaw);
-  ASSERT_FALSE(defaults.curvature_variance_longitudinal);
+  ASSERT_TRUE(config.curvature_variance_lateral && config.curvature_variance_yaw);
+  ASSERT_FALSE(config.curvature_variance_longitudinal);
   const double T = 10.0;
   const double sigma_lon = 3.0 * g.lon_step(), sigma_lat = 0.2 * g.lat_step(), sigma_yaw = 0.3 * g.yaw_step();
-  Eigen::Vector2d spread_lat;
-  for (const int between : {0, 1}) {
-    const double lat0 = g.lat_offset(12) + 0.5 * between * g.lat_step(), yaw0 = g.yaw_offset(9);
-    const std::vector<double> c = costs(g, [&](double lon, double lat, double yaw) {
+  // A Gaussian peak at (0, lat0, the 10th yaw hypothesis).
+  auto peak_costs = [&](double lat0) {
+    const double yaw0 = g.yaw_offset(9);
+    return costs(g, [&](double lon, double lat, double yaw) {
       const double u = lon / sigma_lon, v = (lat - lat0) / sigma_lat, w = (yaw - yaw0) / sigma_yaw;
       return 500.0 + 0.5 * T * (u * u + v * v + w * w);
     });
-    const Distribution d = distribution(g, c, T, config);
+  };
+  Eigen::Vector2d spread_lat;
+  for (const int between : {0, 1}) {
+    const Distribution d = distribution(g, peak_costs(g.lat_offset(12) + 0.5 * between * g.lat_step()), T, config);
     ASSERT_FALSE(d.flat);
     spread_lat[between] = d.spread.y();
     const Eigen::Vector3d floor = Eigen::Vector3d(config.resolution_floor * g.lon_step(),
@@ -123,11 +125,7 @@ TEST(Posterior, APeakSharperThanAStepReportsTheVarianceOfItsCurvature) {
   EXPECT_GT(spread_lat[1], 0.45 * g.lat_step());
   // Without it, the variance across the road follows where the peak fell.
   config.curvature_variance_lateral = false;
-  const std::vector<double> c = costs(g, [&](double lon, double lat, double yaw) {
-    const double v = (lat - g.lat_offset(12)) / sigma_lat, w = (yaw - g.yaw_offset(9)) / sigma_yaw;
-    return 500.0 + 0.5 * T * (lon * lon / (sigma_lon * sigma_lon) + v * v + w * w);
-  });
-  const Distribution d = distribution(g, c, T, config);
+  const Distribution d = distribution(g, peak_costs(g.lat_offset(12)), T, config);
   EXPECT_LT(d.covariance(1, 1) - std::pow(config.resolution_floor * g.lat_step(), 2),
             0.01 * config.covariance_scale_lateral * sigma_lat * sigma_lat);
 }
