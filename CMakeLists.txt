@@ -7,8 +7,12 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+# Release is -O2 without debug information: the same code as RelWithDebInfo, in a build tree
+# of 0.15 GB instead of 3.5 GB. The debug preset keeps the symbols.
+string(REPLACE "-O3" "-O2" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+string(REPLACE "-O3" "-O2" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -51,3 +55,53 @@ add_subdirectory(components/evaluation)
 if(MILEPOST_BUILD_TESTS OR MILEPOST_BUILD_BENCHMARKS)
   add_subdirectory(tests)
 endif()
+
+# The layering rule (README "Layout"): Fast DDS is linked only by the node kit (milepost_node,
+# milepost_msgs_dds) and what is built on it, the DDS processes. Every target below must not
+# reach it through any chain of links; the configure step fails naming the chain if one does.
+function(milepost_link_closure target chain out_var)
+  set(found "")
+  foreach(property LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+    get_target_property(libs ${target} ${property})
+    if(NOT libs)
+      continue()
+    endif()
+    foreach(lib ${libs})
+      string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" lib "${lib}")
+      if(lib MATCHES "fastrtps|fastdds|^milepost_node$|^milepost_msgs_dds$")
+        set(found "${chain} -> ${lib}")
+        break()
+      endif()
+      if(TARGET ${lib} AND lib MATCHES "^milepost")
+        milepost_link_closure(${lib} "${chain} -> ${lib}" sub)
+        if(sub)
+          set(found "${sub}")
+          break()
+        endif()
+      endif()
+    endforeach()
+    if(found)
+      break()
+    endif()
+  endforeach()
+  set(${out_var} "${found}" PARENT_SCOPE)
+endfunction()
+
+set(MILEPOST_NO_DDS_TARGETS
+  # libraries: the algorithms and everything offline
+  milepost_core milepost_msgs milepost_idl milepost_mcap milepost_record milepost_launch
+  milepost_sim milepost_sim_clip milepost_mapping milepost_lidar_localizer milepost_lidar_localizer_io
+  milepost_eskf milepost_control_ekf milepost_control_ekf_io milepost_control_ekf_experiment
+  milepost_evaluation milepost_error_plot milepost_offline
+  # executables that do not speak DDS
+  milepost-sim milepost-map milepost-localize milepost-mcap milepost-sindy milepost-yaw-rate-experiment
+  milepost-eval milepost-offline milepost-benchmark milepost-launch)
+foreach(target ${MILEPOST_NO_DDS_TARGETS})
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "MILEPOST_NO_DDS_TARGETS names '${target}', which is not a target")
+  endif()
+  milepost_link_closure(${target} ${target} chain)
+  if(chain)
+    message(FATAL_ERROR "${target} must not link Fast DDS, and does: ${chain}")
+  endif()
+endforeach()
