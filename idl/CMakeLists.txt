@@ -5,13 +5,16 @@ file(GLOB MILEPOST_IDL_FILES RELATIVE ${CMAKE_SOURCE_DIR} CONFIGURE_DEPENDS ${CM
 list(SORT MILEPOST_IDL_FILES)
 set(gen_dir ${CMAKE_BINARY_DIR}/generated/milepost/msg)
 
-set(gen_sources)
+set(gen_type_sources)
+set(gen_pubsub_sources)
 set(idl_abs)
 foreach(idl ${MILEPOST_IDL_FILES})
   get_filename_component(name ${idl} NAME_WE)
-  list(APPEND gen_sources ${gen_dir}/${name}.cxx ${gen_dir}/${name}PubSubTypes.cxx)
+  list(APPEND gen_type_sources ${gen_dir}/${name}.cxx)
+  list(APPEND gen_pubsub_sources ${gen_dir}/${name}PubSubTypes.cxx)
   list(APPEND idl_abs ${CMAKE_SOURCE_DIR}/${idl})
 endforeach()
+set(gen_sources ${gen_type_sources} ${gen_pubsub_sources})
 
 # One call for all files, from the source root, naming them idl/X.idl (see FIELD-NOTES).
 add_custom_command(
@@ -26,16 +29,25 @@ add_custom_command(
 # The IDL text itself, compiled in: schemas for recordings and field-by-field echo.
 set(idl_text_cpp ${CMAKE_BINARY_DIR}/generated/milepost_idl_text.cpp)
 set(types_hpp ${gen_dir}/types.hpp)
+set(pubsub_types_hpp ${gen_dir}/pubsub_types.hpp)
 add_custom_command(
-  OUTPUT ${idl_text_cpp} ${types_hpp}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${idl_text_cpp} -DTYPES_OUT=${types_hpp} "-DFILES=${idl_abs}" -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+  OUTPUT ${idl_text_cpp} ${types_hpp} ${pubsub_types_hpp}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${idl_text_cpp} -DTYPES_OUT=${types_hpp} -DPUBSUB_OUT=${pubsub_types_hpp} "-DFILES=${idl_abs}" -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
   DEPENDS ${idl_abs} ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
   COMMENT "embedding IDL text"
   VERBATIM)
 
-add_library(milepost_msgs STATIC ${gen_sources} ${idl_text_cpp} ${types_hpp})
+# milepost_msgs: the types, their IDL text and CDR serialization (Fast CDR only, no DDS). The
+# generated headers include one header-only file of Fast DDS (fixed_size_string.hpp); nothing
+# of Fast DDS is linked.
+add_library(milepost_msgs STATIC ${gen_type_sources} ${idl_text_cpp} ${types_hpp})
 target_include_directories(milepost_msgs PUBLIC
   ${CMAKE_BINARY_DIR}/generated
   ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(milepost_msgs PUBLIC fastcdr fastrtps)
+target_link_libraries(milepost_msgs PUBLIC fastcdr)
 set_target_properties(milepost_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# milepost_msgs_dds: the fastddsgen PubSubTypes, which is what a DDS participant needs.
+add_library(milepost_msgs_dds STATIC ${gen_pubsub_sources} ${pubsub_types_hpp})
+target_link_libraries(milepost_msgs_dds PUBLIC milepost_msgs fastrtps)
+set_target_properties(milepost_msgs_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -27,5 +27,5 @@ target_link_libraries(milepost_mcap PRIVATE ${MILEPOST_MCAP_COMPRESSION_LIBS})
 milepost_warnings(milepost_mcap)
 
 add_executable(milepost-mcap tools/mcap_main.cpp)
-target_link_libraries(milepost-mcap PRIVATE milepost_mcap milepost_common)
+target_link_libraries(milepost-mcap PRIVATE milepost_mcap milepost_core)
 milepost_warnings(milepost-mcap)

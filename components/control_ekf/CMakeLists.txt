@@ -10,7 +10,7 @@ add_library(milepost_control_ekf STATIC
   src/control_ekf.cpp
   src/sindy.cpp)
 target_include_directories(milepost_control_ekf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(milepost_control_ekf PUBLIC milepost_common milepost_msgs Eigen3::Eigen)
+target_link_libraries(milepost_control_ekf PUBLIC milepost_core milepost_msgs Eigen3::Eigen)
 milepost_warnings(milepost_control_ekf)
 
 add_library(milepost_control_ekf_io STATIC src/drive_io.cpp)
@@ -22,7 +22,7 @@ target_link_libraries(milepost_control_ekf_experiment PUBLIC milepost_control_ek
 milepost_warnings(milepost_control_ekf_experiment)
 
 add_executable(milepost-control-ekf node/control_ekf_main.cpp)
-target_link_libraries(milepost-control-ekf PRIVATE milepost_control_ekf)
+target_link_libraries(milepost-control-ekf PRIVATE milepost_control_ekf milepost_node)
 milepost_warnings(milepost-control-ekf)
 
 add_executable(milepost-sindy node/sindy_main.cpp)

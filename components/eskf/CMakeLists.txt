@@ -12,9 +12,9 @@ add_library(milepost_eskf STATIC
   src/status.cpp)
 target_include_directories(milepost_eskf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(milepost_eskf PRIVATE ${GeographicLib_INCLUDE_DIRS})
-target_link_libraries(milepost_eskf PUBLIC milepost_common milepost_msgs Eigen3::Eigen ${GeographicLib_LIBRARIES})
+target_link_libraries(milepost_eskf PUBLIC milepost_core milepost_msgs Eigen3::Eigen ${GeographicLib_LIBRARIES})
 milepost_warnings(milepost_eskf)
 
 add_executable(milepost-eskf node/eskf_main.cpp)
-target_link_libraries(milepost-eskf PRIVATE milepost_eskf)
+target_link_libraries(milepost-eskf PRIVATE milepost_eskf milepost_node)
 milepost_warnings(milepost-eskf)

@@ -29,16 +29,16 @@ milepost_warnings(milepost_lidar_localizer)
 
 # Message conversions and recorded-drive evaluation (reads MCAP; kept out of the pure core).
 add_library(milepost_lidar_localizer_io STATIC src/messages.cpp src/drive_evaluation.cpp src/prior_history.cpp src/scan_localizer.cpp)
-target_link_libraries(milepost_lidar_localizer_io PUBLIC milepost_lidar_localizer milepost_msgs milepost_common PRIVATE milepost_mcap)
+target_link_libraries(milepost_lidar_localizer_io PUBLIC milepost_lidar_localizer milepost_msgs milepost_core PRIVATE milepost_mcap)
 milepost_warnings(milepost_lidar_localizer_io)
 
 # milepost-localize: one scan file or a recorded drive; OpenCV draws the marginals of --plot.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_executable(milepost-localize tools/localize_main.cpp)
-target_link_libraries(milepost-localize PRIVATE milepost_lidar_localizer_io milepost_mapping milepost_common ${OpenCV_LIBS})
+target_link_libraries(milepost-localize PRIVATE milepost_lidar_localizer_io milepost_mapping milepost_core ${OpenCV_LIBS})
 target_include_directories(milepost-localize SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 milepost_warnings(milepost-localize)
 
 add_executable(milepost-lidar-localizer node/lidar_localizer_main.cpp)
-target_link_libraries(milepost-lidar-localizer PRIVATE milepost_lidar_localizer_io milepost_mapping milepost_common)
+target_link_libraries(milepost-lidar-localizer PRIVATE milepost_lidar_localizer_io milepost_mapping milepost_node)
 milepost_warnings(milepost-lidar-localizer)

@@ -26,13 +26,13 @@ add_library(milepost_mapping STATIC
   src/map_diff.cpp)
 target_include_directories(milepost_mapping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(milepost_mapping
-  PUBLIC Eigen3::Eigen milepost_common
+  PUBLIC Eigen3::Eigen milepost_core
   PRIVATE milepost_mcap milepost_msgs yaml-cpp ${MILEPOST_MAPPING_ZSTD_LIBS})
 milepost_warnings(milepost_mapping)
 
 # milepost-map: build maps from drives, summarize and verify them, draw their layers.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_executable(milepost-map tools/map_main.cpp)
-target_link_libraries(milepost-map PRIVATE milepost_mapping milepost_mcap milepost_msgs milepost_common ${OpenCV_LIBS})
+target_link_libraries(milepost-map PRIVATE milepost_mapping milepost_mcap milepost_msgs milepost_core ${OpenCV_LIBS})
 target_include_directories(milepost-map SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 milepost_warnings(milepost-map)

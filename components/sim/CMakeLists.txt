@@ -15,7 +15,7 @@ add_library(milepost_sim STATIC
   src/sensors.cpp
   src/lidar.cpp)
 target_include_directories(milepost_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(milepost_sim PUBLIC milepost_common Eigen3::Eigen ${GeographicLib_LIBRARIES})
+target_link_libraries(milepost_sim PUBLIC milepost_core Eigen3::Eigen ${GeographicLib_LIBRARIES})
 target_include_directories(milepost_sim PRIVATE ${GeographicLib_INCLUDE_DIRS})
 milepost_warnings(milepost_sim)
 
@@ -30,7 +30,7 @@ target_link_libraries(milepost-sim PRIVATE milepost_sim_clip)
 milepost_warnings(milepost-sim)
 
 add_executable(milepost-sim-sensors node/sim_sensors_main.cpp)
-target_link_libraries(milepost-sim-sensors PRIVATE milepost_sim_clip)
+target_link_libraries(milepost-sim-sensors PRIVATE milepost_sim_clip milepost_node)
 milepost_warnings(milepost-sim-sensors)
 
 set(MILEPOST_SCENARIOS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "")

@@ -1,9 +1,9 @@
 add_executable(milepost-bench-transport bench_transport_main.cpp)
-target_link_libraries(milepost-bench-transport PRIVATE milepost_common)
+target_link_libraries(milepost-bench-transport PRIVATE milepost_node)
 milepost_warnings(milepost-bench-transport)
 
 add_executable(milepost-bench-recorder bench_recorder_main.cpp)
-target_link_libraries(milepost-bench-recorder PRIVATE milepost_common milepost_mcap)
+target_link_libraries(milepost-bench-recorder PRIVATE milepost_node milepost_mcap)
 milepost_warnings(milepost-bench-recorder)
 add_dependencies(milepost-bench-recorder milepost-record)
 
@@ -12,7 +12,7 @@ target_link_libraries(milepost-bench-sim PRIVATE milepost_sim_clip)
 milepost_warnings(milepost-bench-sim)
 
 add_executable(milepost-bench-localizer bench_localizer_main.cpp)
-target_link_libraries(milepost-bench-localizer PRIVATE milepost_lidar_localizer_io milepost_sim_clip milepost_mapping milepost_mcap milepost_msgs milepost_common)
+target_link_libraries(milepost-bench-localizer PRIVATE milepost_lidar_localizer_io milepost_sim_clip milepost_mapping milepost_mcap milepost_msgs milepost_core)
 target_compile_definitions(milepost-bench-localizer PRIVATE MILEPOST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # PCL's NDT (Autoware's matcher) as the comparison; PCL only in this benchmark.
 find_package(PCL 1.10 QUIET COMPONENTS common filters registration)
@@ -30,11 +30,11 @@ if(PCL_FOUND)
   target_compile_options(milepost-bench-localizer PRIVATE -Wno-maybe-uninitialized)
 endif()
 add_executable(milepost-bench-map bench_map_main.cpp)
-target_link_libraries(milepost-bench-map PRIVATE milepost_mapping milepost_sim_clip milepost_common)
+target_link_libraries(milepost-bench-map PRIVATE milepost_mapping milepost_sim_clip milepost_core)
 milepost_warnings(milepost-bench-map)
 
 add_executable(milepost-bench-point-cloud bench_point_cloud_main.cpp)
-target_link_libraries(milepost-bench-point-cloud PRIVATE milepost_mapping milepost_common)
+target_link_libraries(milepost-bench-point-cloud PRIVATE milepost_mapping milepost_core)
 target_include_directories(milepost-bench-point-cloud PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/mapping)
 milepost_warnings(milepost-bench-point-cloud)
 
@@ -52,7 +52,7 @@ milepost_warnings(milepost-bench-control-ekf)
 # The five processes of launch_configs/replay.yaml end to end; process_util.hpp (wait_exit, read_file) is
 # header-only and free of GoogleTest.
 add_executable(milepost-bench-e2e bench_e2e_main.cpp)
-target_link_libraries(milepost-bench-e2e PRIVATE milepost_sim_clip milepost_mapping milepost_msgs milepost_common)
+target_link_libraries(milepost-bench-e2e PRIVATE milepost_sim_clip milepost_mapping milepost_node)
 target_include_directories(milepost-bench-e2e PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
 target_compile_definitions(milepost-bench-e2e PRIVATE
   MILEPOST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

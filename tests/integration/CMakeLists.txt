@@ -1,17 +1,17 @@
 add_executable(milepost-test-exchange exchange_node_main.cpp)
-target_link_libraries(milepost-test-exchange PRIVATE milepost_common)
+target_link_libraries(milepost-test-exchange PRIVATE milepost_node)
 milepost_warnings(milepost-test-exchange)
 
 # Multi-process tests compare /dev/shm before and after: they run alone.
 milepost_gtest(milepost_multiprocess_test
   SOURCES multiprocess_test.cpp
-  LIBS milepost_common
+  LIBS milepost_core
   PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
 add_dependencies(milepost_multiprocess_test milepost-test-exchange milepost-demo-node)
 
 milepost_gtest(milepost_node_tools_test
   SOURCES node_tools_test.cpp
-  LIBS milepost_common
+  LIBS milepost_node
   PROPERTIES TIMEOUT 240)
 add_dependencies(milepost_node_tools_test milepost-demo-node milepost-topic)
 
@@ -33,7 +33,7 @@ milepost_gtest(milepost_independent_reader_test
 # launch_configs/replay.yaml (alone: its replay runs on recorded timing).
 milepost_gtest(milepost_replay_pipeline_test
   SOURCES replay_pipeline_test.cpp
-  LIBS milepost_offline milepost_sim_clip milepost_mapping milepost_mcap milepost_msgs milepost_common
+  LIBS milepost_offline milepost_sim_clip milepost_mapping milepost_mcap milepost_msgs milepost_core
   PROPERTIES RUN_SERIAL TRUE TIMEOUT 900)
 add_dependencies(milepost_replay_pipeline_test milepost-offline milepost-launch milepost-record milepost-replay
   milepost-lidar-localizer milepost-eskf milepost-control-ekf milepost-eval)

@@ -1,6 +1,5 @@
 #include "milepost/common/node.hpp"
 
-#include <malloc.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -14,15 +13,6 @@
 namespace milepost {
 
 namespace dds = eprosima::fastdds::dds;
-
-void keep_large_blocks_in_heap() {
-  static const bool done = [] {
-    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
-    mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
-    return true;
-  }();
-  (void)done;
-}
 
 Node::Node(std::string name, NodeOptions options)
     : name_(std::move(name)), started_(std::chrono::steady_clock::now()) {

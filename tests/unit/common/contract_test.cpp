@@ -4,7 +4,7 @@
 #include <fstream>
 #include <sstream>
 
-#include <milepost/msg/types.hpp>
+#include <milepost/msg/pubsub_types.hpp>
 
 #include "milepost/common/idl_reflection.hpp"
 #include "milepost/common/topics.hpp"

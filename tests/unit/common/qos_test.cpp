@@ -1,4 +1,4 @@
-#include "milepost/common/qos.hpp"
+#include "milepost/common/dds_qos.hpp"
 
 #include <gtest/gtest.h>
 

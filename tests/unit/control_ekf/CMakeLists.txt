@@ -17,7 +17,7 @@ target_compile_definitions(milepost_control_ekf_experiment_test PRIVATE
 
 milepost_gtest(milepost_control_ekf_node_test
   SOURCES control_ekf_node_test.cpp
-  LIBS milepost_control_ekf
+  LIBS milepost_control_ekf milepost_node
   PROPERTIES TIMEOUT 120)
 target_include_directories(milepost_control_ekf_node_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
 target_compile_definitions(milepost_control_ekf_node_test PRIVATE

@@ -24,11 +24,11 @@
 #include <thread>
 #include <vector>
 
-#include <milepost/msg/types.hpp>
+#include <milepost/msg/pubsub_types.hpp>
 
 #include "milepost/common/executor.hpp"
 #include "milepost/common/participant.hpp"
-#include "milepost/common/qos.hpp"
+#include "milepost/common/dds_qos.hpp"
 #include "milepost/common/raw_topic.hpp"
 #include "milepost/common/time.hpp"
 
@@ -211,7 +211,7 @@ class Node {
 
   template <typename T>
   std::shared_ptr<Publisher<T>> advertise(const std::string& topic, QosPreset preset) {
-    using PubSub = typename msg::TypeSupport<T>::PubSubType;
+    using PubSub = typename msg::DdsTypeSupport<T>::PubSubType;
     return make_publisher<T>(topic, eprosima::fastdds::dds::TypeSupport(new PubSub()), preset);
   }
   std::shared_ptr<Publisher<RawSample>> advertise_raw(const std::string& topic,
@@ -230,7 +230,7 @@ class Node {
   std::shared_ptr<Subscription<T>> subscribe_with_info(
       const std::string& topic, QosPreset preset,
       std::function<void(const T&, const ReceiveInfo&)> callback, size_t max_pending = 0) {
-    using PubSub = typename msg::TypeSupport<T>::PubSubType;
+    using PubSub = typename msg::DdsTypeSupport<T>::PubSubType;
     return make_subscription<T>(topic, eprosima::fastdds::dds::TypeSupport(new PubSub()), preset,
                                 std::move(callback), max_pending);
   }

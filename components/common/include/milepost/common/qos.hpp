@@ -1,8 +1,6 @@
 #pragma once
 // QoS presets (DESIGN.md section 3). A topic's preset is part of its contract, like its type.
-#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
-#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-
+// The Fast DDS QoS they become is the node kit's (dds_qos.hpp).
 #include <string>
 
 namespace milepost {
@@ -23,15 +21,5 @@ QosSpec qos_spec(QosPreset preset);
 const char* qos_name(QosPreset preset);
 // "sensor", "state", "latched"; false for anything else.
 bool parse_qos(const std::string& text, QosPreset& out);
-
-// Applies a preset (or an explicit spec) on top of a base QoS (the profile's defaults).
-eprosima::fastdds::dds::DataWriterQos writer_qos(const QosSpec& spec,
-                                                 eprosima::fastdds::dds::DataWriterQos base);
-eprosima::fastdds::dds::DataReaderQos reader_qos(const QosSpec& spec,
-                                                 eprosima::fastdds::dds::DataReaderQos base);
-eprosima::fastdds::dds::DataWriterQos writer_qos(QosPreset preset,
-                                                 eprosima::fastdds::dds::DataWriterQos base);
-eprosima::fastdds::dds::DataReaderQos reader_qos(QosPreset preset,
-                                                 eprosima::fastdds::dds::DataReaderQos base);
 
 }  // namespace milepost
