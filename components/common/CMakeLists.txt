@@ -16,8 +16,13 @@ milepost_warnings(milepost_core)
 # milepost_idl: the IDL reflection (parse our IDL text, describe a type) and CDR decoding of
 #   any described type, for the recorder's schemas and field-by-field echo. No DDS.
 add_library(milepost_idl STATIC
+  src/idl_lexer.cpp
+  src/idl_parser.cpp
+  src/idl_const_expr.cpp
   src/idl_reflection.cpp
-  src/cdr_value.cpp)
+  src/idl_schema.cpp
+  src/cdr_value.cpp
+  src/cdr_text.cpp)
 target_link_libraries(milepost_idl PUBLIC milepost_core)
 milepost_warnings(milepost_idl)
 
@@ -37,10 +42,10 @@ target_compile_definitions(milepost_node PRIVATE
   MILEPOST_DDS_PROFILE_DEFAULT="${MILEPOST_DDS_PROFILE_DEFAULT}")
 milepost_warnings(milepost_node)
 
-add_executable(milepost-topic tools/topic_main.cpp)
+add_executable(milepost-topic node/topic_main.cpp)
 target_link_libraries(milepost-topic PRIVATE milepost_node milepost_idl)
 milepost_warnings(milepost-topic)
 
-add_executable(milepost-demo-node tools/demo_node_main.cpp)
+add_executable(milepost-demo-node node/demo_node_main.cpp)
 target_link_libraries(milepost-demo-node PRIVATE milepost_node)
 milepost_warnings(milepost-demo-node)

@@ -25,11 +25,11 @@ add_executable(milepost-control-ekf node/control_ekf_main.cpp)
 target_link_libraries(milepost-control-ekf PRIVATE milepost_control_ekf milepost_node)
 milepost_warnings(milepost-control-ekf)
 
-add_executable(milepost-sindy node/sindy_main.cpp)
+add_executable(milepost-sindy tools/sindy_main.cpp)
 target_link_libraries(milepost-sindy PRIVATE milepost_control_ekf_io)
 milepost_warnings(milepost-sindy)
 
-add_executable(milepost-yaw-rate-experiment node/yaw_rate_experiment_main.cpp)
+add_executable(milepost-yaw-rate-experiment tools/yaw_rate_experiment_main.cpp)
 target_link_libraries(milepost-yaw-rate-experiment PRIVATE milepost_control_ekf_experiment milepost_sim_clip)
 milepost_warnings(milepost-yaw-rate-experiment)
 

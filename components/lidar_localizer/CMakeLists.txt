@@ -11,6 +11,8 @@ add_library(milepost_lidar_localizer STATIC
   src/posterior.cpp
   src/refinement.cpp
   src/localizer.cpp
+  src/prefetcher.cpp
+  src/tile_source.cpp
   src/pose_scoring.cpp
   src/scoring_kernels_portable.cpp
   src/scoring_kernels_avx512.cpp)

@@ -22,6 +22,7 @@ add_library(milepost_mapping STATIC
   src/tile_cache.cpp
   src/drive_map.cpp
   src/point_cloud_file.cpp
+  src/lzf.cpp
   src/point_cloud_import.cpp
   src/map_diff.cpp)
 target_include_directories(milepost_mapping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -32,7 +33,7 @@ milepost_warnings(milepost_mapping)
 
 # milepost-map: build maps from drives, summarize and verify them, draw their layers.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-add_executable(milepost-map tools/map_main.cpp)
+add_executable(milepost-map tools/map_main.cpp tools/map_render.cpp)
 target_link_libraries(milepost-map PRIVATE milepost_mapping milepost_mcap milepost_msgs milepost_core ${OpenCV_LIBS})
 target_include_directories(milepost-map SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 milepost_warnings(milepost-map)

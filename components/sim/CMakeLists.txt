@@ -9,6 +9,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(milepost_sim STATIC
   src/scenario.cpp
   src/road.cpp
+  src/cross_section.cpp
   src/world.cpp
   src/materials.cpp
   src/truck.cpp
@@ -25,7 +26,7 @@ add_library(milepost_sim_clip STATIC
 target_link_libraries(milepost_sim_clip PUBLIC milepost_sim milepost_record milepost_msgs ${OpenCV_LIBS})
 milepost_warnings(milepost_sim_clip)
 
-add_executable(milepost-sim node/sim_main.cpp)
+add_executable(milepost-sim tools/sim_main.cpp)
 target_link_libraries(milepost-sim PRIVATE milepost_sim_clip)
 milepost_warnings(milepost-sim)
 

@@ -11,6 +11,7 @@
 #include "milepost/common/topics.hpp"
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
+#include "milepost/lidar_localizer/tile_source.hpp"
 #include "milepost/mapping/drive_map.hpp"
 #include "milepost/mapping/manifest.hpp"
 #include "milepost/mcap/indexed_reader.hpp"

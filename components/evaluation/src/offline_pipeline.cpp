@@ -7,6 +7,7 @@
 #include "milepost/eskf/eskf.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
 #include "milepost/lidar_localizer/scan_localizer.hpp"
+#include "milepost/lidar_localizer/tile_source.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 #include "milepost/record/contract_writer.hpp"
 

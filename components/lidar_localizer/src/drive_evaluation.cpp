@@ -3,6 +3,7 @@
 #include "milepost/common/angles.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
+#include "milepost/lidar_localizer/tile_source.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 
 #include <milepost/msg/serialization.hpp>

@@ -1,24 +1,15 @@
 #include "milepost/lidar_localizer/localizer.hpp"
 
 #include "milepost/common/angles.hpp"
-#include "milepost/mapping/manifest.hpp"
+#include "prefetcher.hpp"
 
 #include <Eigen/Geometry>
 
-#include <sched.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <limits>
-#include <list>
-#include <map>
-#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <thread>
@@ -101,149 +92,6 @@ LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::Til
   (void)check;
   prefetcher_ = std::make_unique<Prefetcher>(*this);
 }
-
-// The next window, built on a thread of its own under SCHED_IDLE, and only between scans: it
-// waits while a scan is localized (at slices of the tile reads and of the build), because beside
-// the scan's threads it took their caches and memory bandwidth even on a core they left free (on
-// the paper rig one such scan's kernels took 46 ms instead of 25). Scans are 100 ms apart and take
-// about half of that, so the build finishes in the gaps. At nice 10 it had taken a tenth of a core
-// from the pose sampling. A scan entering the tile before the build is done builds the window
-// itself, or lets the build under way finish at normal priority and without pauses.
-// It also takes back the window the scan's thread has finished with (tens of MB): the next build
-// writes into its arrays, since faulting in fresh pages slowed the scans running beside it.
-struct LidarLocalizer::Prefetcher {
-  struct Built {
-    std::shared_ptr<const LocalMap> map;  // null when the build threw: the scan's path builds and reports
-    size_t tiles = 0;
-  };
-
-  explicit Prefetcher(const LidarLocalizer& owner) : owner_(owner), thread_([this] { run(); }) {}
-  ~Prefetcher() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    wake_.notify_all();
-    thread_.join();
-  }
-
-  void request(const mapping::TileIndex& center, double z) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (wanted_ && *wanted_ == center) return;
-    wanted_ = center;
-    z_ = z;
-    pending_ = true;
-    result_.reset();
-    wake_.notify_all();
-  }
-
-  // The window requested for `center`; nullopt if another was requested or the build has not
-  // started (the caller builds it: that is no slower). A build under way is finished at normal
-  // priority, since an idle-priority thread on a loaded machine would hardly run.
-  std::optional<Built> take(const mapping::TileIndex& center, bool* waited) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (!wanted_ || *wanted_ != center) return std::nullopt;
-    if (pending_) {
-      pending_ = false;
-      wanted_.reset();
-      return std::nullopt;
-    }
-    if (building_) {
-      set_policy(SCHED_OTHER);
-      urgent_ = true;  // the scan waits for it: no more pauses
-      wake_.notify_all();
-      if (waited) *waited = true;
-    }
-    wake_.wait(lock, [&] { return !building_; });
-    wanted_.reset();
-    std::optional<Built> out = std::move(result_);
-    result_.reset();
-    return out;
-  }
-
-  // A scan is being localized between these two: builds wait.
-  void scan_started() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    scanning_ = true;
-  }
-  void scan_finished() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    scanning_ = false;
-    wake_.notify_all();
-  }
-
-  void retire(std::shared_ptr<const LocalMap> map) {
-    if (!map) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    retired_.push_back(std::move(map));
-    wake_.notify_all();
-  }
-
- private:
-  void set_policy(int policy) {  // best effort: a thread that cannot change stays as it is
-    sched_param p{};
-    p.sched_priority = 0;
-    sched_setscheduler(tid_, policy, &p);
-  }
-
-  void run() {
-    tid_ = static_cast<pid_t>(syscall(SYS_gettid));
-    std::unique_lock<std::mutex> lock(mutex_);
-    for (;;) {
-      wake_.wait(lock, [&] { return stop_ || pending_ || retired_.size() > 1; });
-      if (stop_) return;
-      if (retired_.size() > 1) {  // one is kept for its storage
-        std::vector<std::shared_ptr<const LocalMap>> drop(retired_.begin(), retired_.end() - 1);
-        retired_.erase(retired_.begin(), retired_.end() - 1);
-        lock.unlock();
-        drop.clear();
-        lock.lock();
-        continue;
-      }
-      std::shared_ptr<const LocalMap> storage;
-      if (!retired_.empty() && retired_.back().use_count() == 1) {
-        storage = std::move(retired_.back());
-        retired_.clear();
-      }
-      const mapping::TileIndex center = *wanted_;
-      const double z = z_;
-      pending_ = false;
-      building_ = true;
-      urgent_ = false;
-      lock.unlock();
-      set_policy(SCHED_IDLE);
-      Built built;
-      const std::function<void()> pause = [this] {
-        std::unique_lock<std::mutex> l(mutex_);
-        wake_.wait(l, [&] { return !scanning_ || urgent_ || stop_; });
-      };
-      try {
-        const auto tiles = owner_.window_tiles(center, pause);
-        built.tiles = tiles.size();
-        // Every window is made non-const (make_shared<LocalMap>), so taking one back is legal.
-        LocalMap* reuse = storage ? const_cast<LocalMap*>(storage.get()) : nullptr;
-        built.map = std::make_shared<LocalMap>(tiles, owner_.grid_, center, z, owner_.config_.local_map, reuse, pause);
-      } catch (const std::exception&) {
-        built.map.reset();
-      }
-      lock.lock();
-      building_ = false;
-      if (!pending_ && wanted_ && *wanted_ == center) result_ = std::move(built);
-      wake_.notify_all();
-    }
-  }
-
-  const LidarLocalizer& owner_;
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  bool stop_ = false, pending_ = false, building_ = false, scanning_ = false, urgent_ = false;
-  std::optional<mapping::TileIndex> wanted_;
-  double z_ = 0.0;
-  std::atomic<pid_t> tid_{0};
-  std::optional<Built> result_;
-  std::vector<std::shared_ptr<const LocalMap>> retired_;
-  std::thread thread_;  // last: starts once the members above exist
-};
 
 LidarLocalizer::~LidarLocalizer() = default;
 
@@ -677,44 +525,6 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   out.times.posterior_ms += ms_since(t);
   out.times.total_ms = ms_since(t0);
   return out;
-}
-
-struct DirectoryTileSource::State {
-  std::string dir;
-  mapping::MapManifest manifest;
-  std::mutex mutex;
-  size_t keep = 32;
-  std::list<mapping::TileIndex> order;  // most recent first
-  std::map<mapping::TileIndex, std::shared_ptr<const mapping::Tile>> tiles;
-};
-
-DirectoryTileSource::DirectoryTileSource(const std::string& map_dir, size_t keep) : state_(std::make_shared<State>()) {
-  state_->dir = map_dir;
-  state_->manifest = mapping::read_manifest(map_dir);
-  state_->keep = keep;
-  grid_ = std::make_shared<mapping::TileGrid>(state_->manifest.tile_size);
-}
-
-std::shared_ptr<const mapping::Tile> DirectoryTileSource::operator()(const mapping::TileIndex& index) {
-  {
-    std::lock_guard<std::mutex> lock(state_->mutex);
-    auto it = state_->tiles.find(index);
-    if (it != state_->tiles.end()) return it->second;
-  }
-  const mapping::ManifestTile* entry = state_->manifest.find(index);
-  if (!entry) return nullptr;
-  // Read without the lock: the window prefetcher reads at idle priority while the scan's thread
-  // looks up the tiles it already has.
-  auto tile = std::make_shared<const mapping::Tile>(mapping::read_map_tile(state_->dir, state_->manifest, *entry));
-  std::lock_guard<std::mutex> lock(state_->mutex);
-  if (auto it = state_->tiles.find(index); it != state_->tiles.end()) return it->second;  // read twice at once
-  state_->tiles[index] = tile;
-  state_->order.push_front(index);
-  while (state_->order.size() > state_->keep) {
-    state_->tiles.erase(state_->order.back());
-    state_->order.pop_back();
-  }
-  return tile;
 }
 
 }  // namespace milepost::lidar_localizer

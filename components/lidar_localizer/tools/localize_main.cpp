@@ -8,6 +8,7 @@
 #include "milepost/common/config.hpp"
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
+#include "milepost/lidar_localizer/tile_source.hpp"
 #include "milepost/mapping/point_cloud_file.hpp"
 
 #include <opencv2/core.hpp>

@@ -10,5 +10,5 @@ milepost_gtest(milepost_node_test
 target_include_directories(milepost_node_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
 
 milepost_gtest(milepost_idl_reflection_test
-  SOURCES idl_reflection_test.cpp
+  SOURCES idl_reflection_test.cpp cdr_value_test.cpp cdr_text_test.cpp
   LIBS milepost_idl)

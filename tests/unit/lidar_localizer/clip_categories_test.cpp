@@ -11,6 +11,7 @@
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
+#include "milepost/lidar_localizer/tile_source.hpp"
 #include "scratch_dir.hpp"
 #include "tool_run.hpp"
 

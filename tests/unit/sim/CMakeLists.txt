@@ -1,4 +1,4 @@
-milepost_gtest(milepost_sim_world_test SOURCES world_test.cpp LIBS milepost_sim)
+milepost_gtest(milepost_sim_world_test SOURCES world_test.cpp world_changes_test.cpp LIBS milepost_sim)
 milepost_gtest(milepost_sim_truck_test SOURCES truck_test.cpp LIBS milepost_sim)
 milepost_gtest(milepost_sim_lidar_test SOURCES lidar_test.cpp LIBS milepost_sim)
 milepost_gtest(milepost_sim_clip_test SOURCES clip_test.cpp LIBS milepost_sim_clip PROPERTIES TIMEOUT 300)
