@@ -9,7 +9,8 @@ add_library(milepost_eskf STATIC
   src/gnss.cpp
   src/eskf.cpp
   src/start.cpp
-  src/status.cpp)
+  src/status.cpp
+  src/messages.cpp)
 target_include_directories(milepost_eskf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(milepost_eskf PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(milepost_eskf PUBLIC milepost_core milepost_msgs Eigen3::Eigen ${GeographicLib_LIBRARIES})

@@ -52,7 +52,7 @@ void bench_costs(int drives, uint64_t seed) {
       if (e.is_imu && from_msg_time(e.imu.header().stamp()) == f.time()) continue;
       if (e.is_imu) {
         const auto t0 = Clock::now();
-        f.on_imu(e.imu);
+        on_message(f, e.imu);
         predict.push_back(micros(t0, Clock::now()));
         continue;
       }
@@ -83,7 +83,7 @@ void bench_costs(int drives, uint64_t seed) {
       update.push_back(micros(t1, Clock::now()));
       if (r.nis < 0) std::printf("impossible\n");  // keeps the result alive
       const auto t2 = Clock::now();
-      f.on_lidar_pose(e.pose);
+      on_message(f, e.pose);
       delayed.push_back(micros(t2, Clock::now()));
     }
   }

@@ -5,6 +5,7 @@
 #include "milepost/common/node_main.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/eskf/eskf.hpp"
+#include "milepost/eskf/messages.hpp"
 
 #include <cmath>
 
@@ -39,12 +40,12 @@ int run(Node& node, const eskf::EskfConfig& cfg, const cli::ArgParser&) {
       topics::kImu, find_topic(topics::kImu)->qos,
       [&](const msg::Imu& imu) {
         const bool before = filter.started();
-        const bool used = filter.on_imu(imu);
+        const bool used = on_message(filter, imu);
         if (!before && filter.started()) {
           LOG_INFO << "started from " << (filter.bootstrap_source() == eskf::BootstrapSource::LidarPose ? "a LiDAR pose" : "the GNSS course")
                    << " in UTM zone " << filter.utm_zone();
         }
-        if (used && filter.output(&out)) {
+        if (used && output_message(filter, &out)) {
           if (pub->publish(out)) published++;
           if (out.status() != last_status) {
             LOG_INFO << "status " << status_name(out.status()) << " (reason " << static_cast<int>(out.reason()) << ")";
@@ -56,17 +57,17 @@ int run(Node& node, const eskf::EskfConfig& cfg, const cli::ArgParser&) {
       200);
   node.subscribe<msg::LidarPose>(topics::kLidarPose, find_topic(topics::kLidarPose)->qos,
                                  [&](const msg::LidarPose& pose) {
-                                   filter.on_lidar_pose(pose);
+                                   on_message(filter, pose);
                                    sync();
                                  });
   node.subscribe<msg::GnssFix>(topics::kGnss, find_topic(topics::kGnss)->qos, [&](const msg::GnssFix& fix) {
-    filter.on_gnss(fix);
+    on_message(filter, fix);
     sync();
   });
   if (filter.config().speed.enabled) {
     node.subscribe<msg::VehicleCommand>(topics::kVehicleCommand, find_topic(topics::kVehicleCommand)->qos,
                                         [&](const msg::VehicleCommand& command) {
-                                          filter.on_command(command);
+                                          on_message(filter, command);
                                           sync();
                                         });
   }

@@ -14,29 +14,7 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using detail::finite;
 using detail::kDeg;
-using detail::vec;
 
-namespace {
-
-msg::Vector3 to_msg(const Vector3d& v) {
-  msg::Vector3 m;
-  m.x(v.x());
-  m.y(v.y());
-  m.z(v.z());
-  return m;
-}
-msg::Pose to_pose(const Vector3d& p, const Matrix3d& R) {
-  msg::Pose pose;
-  pose.position(to_msg(p));
-  const Eigen::Quaterniond q(R);
-  pose.orientation().x(q.x());
-  pose.orientation().y(q.y());
-  pose.orientation().z(q.z());
-  pose.orientation().w(q.w());
-  return pose;
-}
-
-}  // namespace
 
 std::vector<std::pair<std::string, uint64_t>> EskfCounters::named() const {
   return {{"imu accepted", imu_accepted},
@@ -155,9 +133,7 @@ void Eskf::start(TimeNs t, const NominalState& x, const ErrorCovariance& P, cons
   accepted_before_history_.reset();
 }
 
-bool Eskf::on_imu(const msg::Imu& imu) {
-  return on_imu(from_msg_time(imu.header().stamp()), vec(imu.angular_velocity()), vec(imu.linear_acceleration()));
-}
+bool Eskf::on_imu(const ImuSample& imu) { return on_imu(imu.t, imu.angular_velocity, imu.linear_acceleration); }
 
 bool Eskf::on_imu(TimeNs t, const Vector3d& gyro, const Vector3d& accel) {
   if (!finite(gyro) || !finite(accel)) {
@@ -353,10 +329,10 @@ void Eskf::trim() {
   while (!speeds_.empty() && speeds_.front().first <= history_.front().t) speeds_.pop_front();
 }
 
-std::optional<Matrix6d> Eskf::measurement_covariance(const msg::LidarPose& pose, const Matrix3d& R) const {
+std::optional<Matrix6d> Eskf::measurement_covariance(const std::array<double, 36>& reported, const Matrix3d& R) const {
   const LidarUpdateConfig& c = config_.lidar;
   Matrix6d cov;
-  for (int i = 0; i < 36; ++i) cov(i / 6, i % 6) = pose.covariance()[static_cast<size_t>(i)];
+  for (int i = 0; i < 36; ++i) cov(i / 6, i % 6) = reported[static_cast<size_t>(i)];
   const double defaults[6] = {c.default_xy_std_m, c.default_xy_std_m, c.default_z_std_m,
                               c.default_roll_pitch_std_deg * kDeg, c.default_roll_pitch_std_deg * kDeg,
                               c.default_yaw_std_deg * kDeg};
@@ -402,27 +378,26 @@ std::optional<Matrix6d> Eskf::measurement_covariance(const msg::LidarPose& pose,
   return cov;
 }
 
-bool Eskf::on_lidar_pose(const msg::LidarPose& pose) {
+bool Eskf::on_lidar_pose(const LidarPoseSample& pose) {
   ++counters_.lidar_received;
   // Status first: a LOST pose may carry no position at all (NaN).
-  if (pose.status() == msg::STATUS_LOST || (pose.status() == msg::STATUS_DEGRADED && !config_.lidar.accept_degraded)) {
+  if (pose.status == msg::STATUS_LOST || (pose.status == msg::STATUS_DEGRADED && !config_.lidar.accept_degraded)) {
     ++counters_.lidar_rejected_status;
     return false;
   }
-  const Vector3d p = vec(pose.pose().position());
-  const auto& o = pose.pose().orientation();
-  Eigen::Quaterniond q(o.w(), o.x(), o.y(), o.z());
+  const Vector3d& p = pose.position;
+  const Eigen::Quaterniond& q = pose.orientation;
   if (!finite(p) || !q.coeffs().allFinite() || std::abs(q.norm() - 1.0) > 1e-3) {
     ++counters_.lidar_rejected_invalid;
     return false;
   }
   const Matrix3d R = q.normalized().toRotationMatrix();
-  const std::optional<Matrix6d> cov = measurement_covariance(pose, R);
+  const std::optional<Matrix6d> cov = measurement_covariance(pose.covariance, R);
   if (!cov) {
     ++counters_.lidar_rejected_invalid;
     return false;
   }
-  return on_pose(from_msg_time(pose.header().stamp()), p, R, *cov, pose.status() == msg::STATUS_OK);
+  return on_pose(pose.t, p, R, *cov, pose.status == msg::STATUS_OK);
 }
 
 bool Eskf::on_pose(TimeNs t, const Vector3d& p, const Matrix3d& R, const Matrix6d& cov, bool confident) {
@@ -489,10 +464,6 @@ void Eskf::replay_from(TimeNs t) {
   }
 }
 
-bool Eskf::on_command(const msg::VehicleCommand& command) {
-  return on_speed(from_msg_time(command.header().stamp()), command.measured_speed());
-}
-
 bool Eskf::on_speed(TimeNs t, double speed_mps) {
   if (!config_.speed.enabled) return false;
   // Not before LiDAR poses have confirmed a GNSS start: the course's heading error would turn the
@@ -519,29 +490,24 @@ TimeNs Eskf::last_accepted_time() const {
   return last.value_or(start_t_);
 }
 
-bool Eskf::output(msg::Pva* out) const {
+bool Eskf::output(PvaOutput* out) const {
   if (!started()) return false;
   const Step& s = history_.back();
-  msg::Pva m;
-  m.header().stamp(to_msg_time(s.t));
-  m.header().frame_id("utm");
-  m.header().seq(output_seq_);
-  m.pose(to_pose(s.x.p, s.x.R));
-  m.velocity(to_msg(s.x.v));
-  m.angular_velocity(to_msg(s.gyro - s.x.bg));
-  m.linear_acceleration(to_msg(s.accel - s.x.ba));
-  for (int i = 0; i < 9; ++i) {
-    for (int j = 0; j < 9; ++j) m.covariance()[static_cast<size_t>(i * 9 + j)] = s.P(i, j);
-  }
-  m.gyro_bias(to_msg(s.x.bg));
-  m.accel_bias(to_msg(s.x.ba));
-  const EskfStatus st = status();
-  m.status(st.status);
-  m.reason(st.reason);
-  m.lidar_updates_accepted(static_cast<uint32_t>(counters_.lidar_accepted));
-  m.lidar_updates_rejected(static_cast<uint32_t>(counters_.lidar_rejected()));
-  m.time_since_lidar(st.time_since_lidar_s);
-  *out = std::move(m);
+  PvaOutput o;
+  o.t = s.t;
+  o.seq = output_seq_;
+  o.position = s.x.p;
+  o.orientation = Eigen::Quaterniond(s.x.R);
+  o.velocity = s.x.v;
+  o.angular_velocity = s.gyro - s.x.bg;
+  o.linear_acceleration = s.accel - s.x.ba;
+  o.covariance = s.P.topLeftCorner<9, 9>();
+  o.gyro_bias = s.x.bg;
+  o.accel_bias = s.x.ba;
+  o.status = status();
+  o.lidar_updates_accepted = counters_.lidar_accepted;
+  o.lidar_updates_rejected = counters_.lidar_rejected();
+  *out = o;
   return true;
 }
 

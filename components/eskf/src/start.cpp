@@ -49,9 +49,9 @@ bool Eskf::hold_for_start_agreement(const PoseMeasurement& m, const NominalState
   return false;
 }
 
-bool Eskf::on_gnss(const msg::GnssFix& fix) {
+bool Eskf::on_gnss(const GnssSample& fix) {
   ++counters_.gnss_received;
-  if (fix.fix_type() == msg::GNSS_NO_FIX || !std::isfinite(fix.altitude())) {
+  if (!fix.has_fix || !std::isfinite(fix.altitude_m)) {
     ++counters_.gnss_rejected_invalid;
     return false;
   }
@@ -60,16 +60,16 @@ bool Eskf::on_gnss(const msg::GnssFix& fix) {
     return false;
   }
   UtmPoint utm;
-  if (!to_utm(fix.latitude(), fix.longitude(), utm_zone_, &utm)) {
+  if (!to_utm(fix.latitude_deg, fix.longitude_deg, utm_zone_, &utm)) {
     ++counters_.gnss_rejected_invalid;
     return false;
   }
   utm_zone_ = utm.zone;
-  const auto& c = fix.position_covariance();
+  const auto& c = fix.position_covariance;
   auto std_or = [](double var, double fallback) { return std::isfinite(var) && var > 0.0 ? std::sqrt(var) : fallback; };
   Fix f;
-  f.t = from_msg_time(fix.header().stamp());
-  f.p = Vector3d(utm.easting, utm.northing, fix.altitude());
+  f.t = fix.t;
+  f.p = Vector3d(utm.easting, utm.northing, fix.altitude_m);
   f.h_std = std_or(std::max(c[0], c[4]), config_.bootstrap.default_horizontal_std_m);
   f.v_std = std_or(c[8], config_.bootstrap.default_vertical_std_m);
   if (!fixes_.empty() && f.t <= fixes_.back().t) {

@@ -5,6 +5,7 @@
 #include "milepost/control_ekf/control_ekf.hpp"
 #include "milepost/control_ekf/truck_model.hpp"
 #include "milepost/eskf/eskf.hpp"
+#include "milepost/eskf/messages.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
 #include "milepost/lidar_localizer/scan_localizer.hpp"
 #include "milepost/lidar_localizer/tile_source.hpp"
@@ -64,7 +65,7 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
   auto publish = [&](TimeNs log_time) {
     out.write(topics::kLidarPose, log_time, lidar_pose);
     ++st.lidar_poses;
-    filter.on_lidar_pose(lidar_pose);
+    on_message(filter, lidar_pose);
   };
   // A scan without a prior is answered LOST / NO_PRIOR (in lidar_pose), as the node answers it.
   auto answered_without_prior = [&](TimeNs log_time) {
@@ -113,9 +114,9 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
     if (topic == topics::kImu) {
       msg::deserialize(v.message.data, imu, context(topic));
       ++st.imu;
-      const bool used = filter.on_imu(imu);
+      const bool used = on_message(filter, imu);
       if (used && in.after_imu) in.after_imu(filter, imu);
-      if (used && filter.output(&pva)) {
+      if (used && output_message(filter, &pva)) {
         const TimeNs ts = from_msg_time(pva.header().stamp());
         out.write(topics::kEskf, ts, pva);
         ++st.eskf_states;
@@ -138,12 +139,12 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
     } else if (topic == topics::kGnss) {
       msg::deserialize(v.message.data, gnss, context(topic));
       ++st.gnss;
-      filter.on_gnss(gnss);
+      on_message(filter, gnss);
     } else if (topic == topics::kVehicleCommand) {
       msg::deserialize(v.message.data, command, context(topic));
       ++st.commands;
       cekf.on_command(command);
-      filter.on_command(command);
+      on_message(filter, command);
     }
     if (progress && st.imu % 1000 == 0 && topic == topics::kImu) progress(st);
     return true;

@@ -1,6 +1,6 @@
 # tests of milepost_eskf
 milepost_gtest(milepost_eskf_test
-  SOURCES error_state_test.cpp eskf_test.cpp bootstrap_test.cpp config_test.cpp speed_test.cpp
+  SOURCES error_state_test.cpp eskf_test.cpp eskf_status_test.cpp eskf_pose_covariance_test.cpp bootstrap_test.cpp config_test.cpp speed_test.cpp
   LIBS milepost_eskf milepost_sim)
 
 # milepost-eskf as a process, fed over DDS (process_util.hpp from the integration tests).

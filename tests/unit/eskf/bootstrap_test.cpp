@@ -4,6 +4,7 @@
 #include <GeographicLib/UTMUPS.hpp>
 
 #include "milepost/eskf/eskf.hpp"
+#include "milepost/eskf/messages.hpp"
 
 namespace milepost::eskf {
 namespace {
@@ -61,18 +62,18 @@ TEST(Bootstrap, GnssCourseGivesTheUtmPositionToTheCentimetre) {
   GeographicLib::UTMUPS::Reverse(14, true, 500000.0 - 20.0, kNorthing, lat0, lon0);
   for (TimeNs t = kSecond / 2; t < 2 * kSecond; t += kSecond / 100) {
     if (t == kSecond) {
-      EXPECT_TRUE(f.on_gnss(fix_at(t, lat0, lon0, 250.0)));
+      EXPECT_TRUE(on_message(f, fix_at(t, lat0, lon0, 250.0)));
     }
     level_imu(f, t);
   }
   EXPECT_FALSE(f.started());  // one fix: no course yet
-  EXPECT_TRUE(f.on_gnss(fix_at(2 * kSecond, kLat, kLon, 250.0)));
+  EXPECT_TRUE(on_message(f, fix_at(2 * kSecond, kLat, kLon, 250.0)));
   level_imu(f, 2 * kSecond);
   ASSERT_TRUE(f.started());
   EXPECT_EQ(f.bootstrap_source(), BootstrapSource::GnssCourse);
   EXPECT_EQ(f.utm_zone(), 14);
   msg::Pva out;
-  ASSERT_TRUE(f.output(&out));
+  ASSERT_TRUE(output_message(f, &out));
   EXPECT_NEAR(out.pose().position().x(), 500000.0, 0.01);
   EXPECT_NEAR(out.pose().position().y(), kNorthing, 0.01);
   EXPECT_NEAR(out.pose().position().z(), 250.0, 1e-9);
@@ -84,19 +85,19 @@ TEST(Bootstrap, GnssCourseGivesTheUtmPositionToTheCentimetre) {
   EXPECT_EQ(out.reason(), msg::REASON_COVARIANCE_TOO_LARGE);
   EXPECT_NEAR(std::sqrt(out.covariance()[0]), 1.0, 1e-6);
   // A later fix is ignored: GNSS only bootstraps.
-  EXPECT_FALSE(f.on_gnss(fix_at(3 * kSecond, kLat, kLon, 250.0)));
+  EXPECT_FALSE(on_message(f, fix_at(3 * kSecond, kLat, kLon, 250.0)));
   EXPECT_EQ(f.counters().gnss_after_start, 1u);
 }
 
 TEST(Bootstrap, StationaryGnssAloneDoesNotStart) {
   Eskf f;
   for (TimeNs t = kSecond; t <= 4 * kSecond; t += kSecond / 100) {
-    if (t % kSecond == 0) f.on_gnss(fix_at(t, kLat, kLon, 250.0));
+    if (t % kSecond == 0) on_message(f, fix_at(t, kLat, kLon, 250.0));
     level_imu(f, t);
   }
   EXPECT_FALSE(f.started());
   msg::Pva out;
-  EXPECT_FALSE(f.output(&out));
+  EXPECT_FALSE(output_message(f, &out));
   EXPECT_EQ(f.status().status, msg::STATUS_LOST);
   EXPECT_EQ(f.status().reason, msg::REASON_NOT_INITIALIZED);
 }
@@ -131,10 +132,10 @@ TEST(Bootstrap, InvalidFixesAreRejectedAndCounted) {
   Eskf f;
   msg::GnssFix none = fix_at(kSecond, kLat, kLon, 250.0);
   none.fix_type(msg::GNSS_NO_FIX);
-  EXPECT_FALSE(f.on_gnss(none));
-  EXPECT_FALSE(f.on_gnss(fix_at(kSecond, std::nan(""), kLon, 250.0)));
-  EXPECT_FALSE(f.on_gnss(fix_at(kSecond, 88.0, kLon, 250.0)));
-  EXPECT_FALSE(f.on_gnss(fix_at(kSecond, kLat, kLon, INFINITY)));
+  EXPECT_FALSE(on_message(f, none));
+  EXPECT_FALSE(on_message(f, fix_at(kSecond, std::nan(""), kLon, 250.0)));
+  EXPECT_FALSE(on_message(f, fix_at(kSecond, 88.0, kLon, 250.0)));
+  EXPECT_FALSE(on_message(f, fix_at(kSecond, kLat, kLon, INFINITY)));
   EXPECT_EQ(f.counters().gnss_rejected_invalid, 4u);
   EXPECT_EQ(f.counters().gnss_received, 4u);
 }

@@ -11,6 +11,7 @@
 
 #include "milepost/common/time.hpp"
 #include "milepost/eskf/eskf.hpp"
+#include "milepost/eskf/messages.hpp"
 #include "milepost/sim/sensors.hpp"
 #include "milepost/sim/truck.hpp"
 
@@ -289,11 +290,11 @@ inline void add_speeds(Stream& s, const sim::DriveLog& log, double scale = 1.0, 
 
 inline void feed(Eskf& f, const Event& e) {
   if (e.is_imu) {
-    f.on_imu(e.imu);
+    on_message(f, e.imu);
   } else if (e.is_speed) {
     f.on_speed(e.stamp, e.speed);
   } else {
-    f.on_lidar_pose(e.pose);
+    on_message(f, e.pose);
   }
 }
 
@@ -309,6 +310,41 @@ inline Eigen::Matrix<double, 9, 1> error9(const NominalState& x, const sim::Trut
 
 inline double yaw_error_deg(const NominalState& x, const sim::TruthState& truth) {
   return so3::wrap_angle(so3::yaw_of(x.R) - so3::yaw_of(truth.orientation.toRotationMatrix())) * 180.0 / M_PI;
+}
+
+struct RunErrors {
+  std::vector<double> nees;          // 9-dof, at every IMU output after warm-up
+  double max_horizontal = 0.0;       // m
+  double max_yaw_deg = 0.0;
+  double final_yaw_deg = 0.0;
+  double final_horizontal = 0.0;
+};
+
+// Feeds the stream and measures every output against the truth after `warmup_s`.
+inline RunErrors run(Eskf& f, const sim::DriveLog& log, const Stream& s, double warmup_s = 5.0) {
+  RunErrors r;
+  start_at_truth(f, log, s.imu.front());
+  const TimeNs t0 = s.imu.front().t;
+  for (const Event& e : s.events) {
+    if (e.is_imu && from_msg_time(e.imu.header().stamp()) == t0) continue;  // the start
+    feed(f, e);
+    if (!e.is_imu || !f.started() || to_seconds(f.time() - t0) < warmup_s) continue;
+    const sim::TruthState truth = sim::interpolate(log.truth, f.time());
+    const Eigen::Matrix<double, 9, 1> err = error9(f.state(), truth);
+    const Eigen::Matrix<double, 9, 9> P = f.covariance().topLeftCorner<9, 9>();
+    r.nees.push_back(err.dot(P.ldlt().solve(err)));
+    r.final_horizontal = err.head<2>().norm();
+    r.final_yaw_deg = std::abs(yaw_error_deg(f.state(), truth));
+    r.max_horizontal = std::max(r.max_horizontal, r.final_horizontal);
+    r.max_yaw_deg = std::max(r.max_yaw_deg, r.final_yaw_deg);
+  }
+  return r;
+}
+
+inline double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
 }  // namespace milepost::eskf::testing

@@ -107,7 +107,7 @@ TEST(EskfSpeed, SamplesItCannotUseAreCountedAndChangeNothing) {
     EskfConfig off_cfg = cfg;
     off_cfg.speed.enabled = false;
     Eskf off(off_cfg);
-    EXPECT_FALSE(off.on_command(c));
+    EXPECT_FALSE(on_message(off, c));
   }
   cfg.speed.enabled = true;
   Eskf f(cfg);

@@ -1,19 +1,24 @@
 #pragma once
 // The ESKF of the localization graph (DESIGN.md section 4): 100 Hz IMU prediction, LiDAR pose
 // updates applied at their scan time, GNSS only to bootstrap. Pure: messages in, state out, no
-// DDS, no threads, no wall clock; time comes from the stamps. The node (node/eskf_main.cpp) and
-// the offline runner call the same methods.
+// DDS, no threads, no wall clock; time comes from the stamps. It takes and returns plain structs;
+// messages.hpp converts them from and to the IDL messages. The node (node/eskf_main.cpp) and the
+// offline runner call the same methods.
 //
 //   eskf::Eskf filter(cfg);
-//   filter.on_gnss(fix);  filter.on_imu(imu);  filter.on_lidar_pose(pose);
-//   msg::Pva out;
-//   if (filter.output(&out)) publish(out);   // the state at the newest IMU sample
+//   filter.on_gnss(gnss_from_msg(fix));  filter.on_imu(imu_from_msg(imu));
+//   filter.on_lidar_pose(lidar_pose_from_msg(pose));
+//   eskf::PvaOutput out;
+//   if (filter.output(&out)) publish(to_msg(out));   // the state at the newest IMU sample
 //
 // Delayed poses: every IMU step keeps its sample and the state and covariance after it for
 // `history_s`. A pose stamped at t_s inside the history rewinds to the last state before t_s,
 // replays the IMU samples with the pose applied at exactly t_s (the step that spans t_s is split
 // there), and so ends with the state a filter fed in stamp order would have. A pose older than
 // the history is rejected and counted; one newer than the newest IMU sample waits for it.
+#include <Eigen/Geometry>
+
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -21,7 +26,7 @@
 #include <utility>
 #include <vector>
 
-#include <milepost/msg/types.hpp>
+#include <milepost/msg/Localization.h>
 
 #include "milepost/common/time.hpp"
 #include "milepost/eskf/config.hpp"
@@ -76,6 +81,51 @@ struct EskfStatus {
   double yaw_std_deg = 0.0;
 };
 
+// An IMU sample: angular rate (rad/s) and specific force (m/s^2) in the body frame.
+struct ImuSample {
+  TimeNs t = 0;
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d linear_acceleration = Eigen::Vector3d::Zero();
+};
+
+// A LiDAR pose as the localizer reports it, at its scan time.
+struct LidarPoseSample {
+  TimeNs t = 0;
+  msg::LocalizationStatus status = msg::STATUS_LOST;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // UTM; NaN when the localizer had none
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // as received, not normalized
+  // Row-major over [x y z roll pitch yaw], in lidar.covariance_frame; a variance that is not
+  // positive takes the configured default.
+  std::array<double, 36> covariance{};
+};
+
+// A GNSS fix (only the start uses it).
+struct GnssSample {
+  TimeNs t = 0;
+  bool has_fix = false;
+  double latitude_deg = 0.0;
+  double longitude_deg = 0.0;
+  double altitude_m = 0.0;
+  std::array<double, 9> position_covariance{};  // ENU, m^2, row-major; not positive: the default
+};
+
+// The state at the newest IMU sample, with what /localization/eskf carries beside it.
+struct PvaOutput {
+  TimeNs t = 0;
+  uint64_t seq = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // UTM
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();             // world
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();     // body, bias removed
+  Eigen::Vector3d linear_acceleration = Eigen::Vector3d::Zero();  // body, bias removed
+  Eigen::Matrix<double, 9, 9> covariance = Eigen::Matrix<double, 9, 9>::Zero();  // [dp dv dtheta]
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();
+  EskfStatus status;
+  uint64_t lidar_updates_accepted = 0;
+  uint64_t lidar_updates_rejected = 0;
+};
+
 // How the filter was started.
 enum class BootstrapSource { None, LidarPose, GnssCourse };
 
@@ -83,24 +133,23 @@ class Eskf {
  public:
   explicit Eskf(EskfConfig config = {});
 
-  // Each returns true when the message was used (a rejection is counted in counters()).
-  bool on_imu(const msg::Imu& imu);
-  bool on_lidar_pose(const msg::LidarPose& pose);
-  bool on_gnss(const msg::GnssFix& fix);
-  bool on_command(const msg::VehicleCommand& command);  // its measured speed, if speed.enabled
-
-  // A measured speed (m/s) at sensor time t.
+  // Each returns true when the sample was used (a rejection is counted in counters()).
+  bool on_imu(const ImuSample& imu);
+  bool on_lidar_pose(const LidarPoseSample& pose);
+  bool on_gnss(const GnssSample& fix);
+  // A measured speed (m/s) at sensor time t, if speed.enabled.
   bool on_speed(TimeNs t, double speed_mps);
 
-  // The same without messages. `cov` is over [dp world, dtheta right] (6x6). `confident`: the
-  // localizer called the pose OK (unimodal, not flat); only such poses can make the filter take a
-  // run of disagreeing poses as the truth (LidarUpdateConfig::recover_after_rejections).
+  // The same as on_imu and on_lidar_pose without the samples' checks and defaults. `cov` is over
+  // [dp world, dtheta right] (6x6). `confident`: the localizer called the pose OK (unimodal, not
+  // flat); only such poses can make the filter take a run of disagreeing poses as the truth
+  // (LidarUpdateConfig::recover_after_rejections).
   bool on_imu(TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
   bool on_pose(TimeNs t, const Eigen::Vector3d& p, const Eigen::Matrix3d& R, const Matrix6d& cov,
                bool confident = true);
 
   // The state at the newest IMU sample; false before the start.
-  bool output(msg::Pva* out) const;
+  bool output(PvaOutput* out) const;
   // The state at time t within the history (linear in position, geodesic in attitude): the
   // localizer's prior at a scan time. False outside the history or before the start.
   bool state_at(TimeNs t, NominalState* out) const;
@@ -167,7 +216,7 @@ class Eskf {
   void replay_from(TimeNs t);  // recomputes every step after the last state before t
   void release_held_poses(TimeNs t);
   bool try_bootstrap(TimeNs t, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel);
-  std::optional<Matrix6d> measurement_covariance(const msg::LidarPose& pose, const Eigen::Matrix3d& R) const;
+  std::optional<Matrix6d> measurement_covariance(const std::array<double, 36>& reported, const Eigen::Matrix3d& R) const;
   TimeNs last_accepted_time() const;
   ProcessNoise noise() const;
   bool lidar_offset_on() const;  // the persistent LiDAR error z is modelled
