@@ -8,6 +8,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(milepost_control_ekf STATIC
   src/truck_model.cpp
   src/control_ekf.cpp
+  src/messages.cpp
   src/sindy.cpp)
 target_include_directories(milepost_control_ekf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(milepost_control_ekf PUBLIC milepost_core milepost_msgs Eigen3::Eigen)

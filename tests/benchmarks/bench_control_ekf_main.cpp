@@ -9,6 +9,7 @@
 #include "milepost/common/time.hpp"
 #include "milepost/common/cli.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
+#include "milepost/control_ekf/messages.hpp"
 
 namespace {
 
@@ -63,9 +64,9 @@ int run(int argc, char** argv) {
     p.header(header(t));
     c.header(header(t));
     const auto a = std::chrono::steady_clock::now();
-    if (k % 2 == 0) ekf.on_command(c);
-    ekf.on_eskf(p);
-    ekf.output(&out);
+    if (k % 2 == 0) on_message(ekf, c);
+    on_message(ekf, p);
+    output_message(ekf, &out);
     const auto b = std::chrono::steady_clock::now();
     ns.push_back(static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count()));
   }

@@ -5,6 +5,7 @@
 #include "milepost/common/node_main.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
+#include "milepost/control_ekf/messages.hpp"
 #include "milepost/control_ekf/node_config.hpp"
 
 
@@ -45,15 +46,15 @@ int main(int argc, char** argv) {
         };
         const TopicSpec& cmd_spec = *find_topic(topics::kVehicleCommand);
         node.subscribe<msg::VehicleCommand>(cmd_spec.name, cmd_spec.qos, [&](const msg::VehicleCommand& c) {
-          ekf.on_command(c);
+          on_message(ekf, c);
           sync();
         });
         const TopicSpec& eskf_spec = *find_topic(topics::kEskf);
         msg::LocalizationOutput sample;
         node.subscribe<msg::Pva>(eskf_spec.name, eskf_spec.qos, [&](const msg::Pva& p) {
-          const bool accepted = ekf.on_eskf(p);
+          const bool accepted = on_message(ekf, p);
           sync();
-          if (!accepted || !ekf.output(&sample)) return;
+          if (!accepted || !output_message(ekf, &sample)) return;
           (out->publish(sample) ? published : publish_failed)++;
           if (sample.status() == msg::STATUS_OK) {
             node.set_health(msg::DIAG_OK, "running");

@@ -7,10 +7,6 @@
 namespace milepost::control_ekf {
 namespace {
 
-TimeNs stamp_of(const msg::Header& h) {
-  return static_cast<TimeNs>(h.stamp().sec()) * 1000000000LL + static_cast<TimeNs>(h.stamp().nanosec());
-}
-
 bool finite(std::initializer_list<double> values) {
   for (double v : values) {
     if (!std::isfinite(v)) return false;
@@ -71,42 +67,38 @@ void ControlEkfConfig::describe(config::Schema<ControlEkfConfig>& s) {
 }
 
 
-void quaternion_to_rpy(const msg::Quaternion& q, double* roll, double* pitch, double* yaw) {
+void quaternion_to_rpy(const Eigen::Quaterniond& q, double* roll, double* pitch, double* yaw) {
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
   *roll = std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
   *pitch = std::asin(std::clamp(2.0 * (w * y - z * x), -1.0, 1.0));
   *yaw = std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }
 
-msg::Quaternion rpy_to_quaternion(double roll, double pitch, double yaw) {
+Eigen::Quaterniond rpy_to_quaternion(double roll, double pitch, double yaw) {
   const double cr = std::cos(roll / 2), sr = std::sin(roll / 2);
   const double cp = std::cos(pitch / 2), sp = std::sin(pitch / 2);
   const double cy = std::cos(yaw / 2), sy = std::sin(yaw / 2);
-  msg::Quaternion q;
-  q.w(cr * cp * cy + sr * sp * sy);
-  q.x(sr * cp * cy - cr * sp * sy);
-  q.y(cr * sp * cy + sr * cp * sy);
-  q.z(cr * cp * sy - sr * sp * cy);
-  return q;
+  return Eigen::Quaterniond(cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+                            cr * cp * sy - sr * sp * cy);
 }
 
-Measurement measurement_from(const msg::Pva& pva, double course_min_speed) {
+Measurement measurement_from(const EskfSample& pva, double course_min_speed) {
   Measurement z;
-  z.stamp = stamp_of(pva.header());
-  z.x = pva.pose().position().x();
-  z.y = pva.pose().position().y();
-  const double vx = pva.velocity().x(), vy = pva.velocity().y();
+  z.stamp = pva.t;
+  z.x = pva.position.x();
+  z.y = pva.position.y();
+  const double vx = pva.velocity.x(), vy = pva.velocity.y();
   z.speed = std::hypot(vx, vy);
-  quaternion_to_rpy(pva.pose().orientation(), &z.roll, &z.pitch, &z.heading);
+  quaternion_to_rpy(pva.orientation, &z.roll, &z.pitch, &z.heading);
   z.has_course = z.speed >= course_min_speed;
   if (z.has_course) z.course = std::atan2(vy, vx);
   // psi_dot = (sin(roll) w_y + cos(roll) w_z) / cos(pitch) for ZYX angles.
-  const msg::Vector3& w = pva.angular_velocity();
+  const Eigen::Vector3d& w = pva.angular_velocity;
   z.yaw_rate = (std::sin(z.roll) * w.y() + std::cos(z.roll) * w.z()) / std::cos(z.pitch);
   z.has_yaw_rate = true;
   // (x, y, v, psi) = J (position, velocity, attitude) to first order.
   Eigen::Matrix<double, 9, 9> P;
-  for (int i = 0; i < 81; ++i) P(i / 9, i % 9) = pva.covariance()[static_cast<size_t>(i)];
+  for (int i = 0; i < 81; ++i) P(i / 9, i % 9) = pva.covariance[static_cast<size_t>(i)];
   const Eigen::Vector2d u = z.speed > 1e-6 ? Eigen::Vector2d(vx / z.speed, vy / z.speed)
                                            : Eigen::Vector2d(std::cos(z.heading), std::sin(z.heading));
   Eigen::Matrix<double, 4, 9> J = Eigen::Matrix<double, 4, 9>::Zero();
@@ -120,41 +112,41 @@ Measurement measurement_from(const msg::Pva& pva, double course_min_speed) {
 
 ControlEkf::ControlEkf(TruckModel model, ControlEkfConfig config) : model_(std::move(model)), config_(config) {}
 
-bool ControlEkf::on_command(const msg::VehicleCommand& command) {
-  const TimeNs t = stamp_of(command.header());
-  if (!finite({command.steering_command(), command.acceleration_command()}) ||
+bool ControlEkf::on_command(const CommandSample& command) {
+  const TimeNs t = command.t;
+  if (!finite({command.steering_command, command.acceleration_command}) ||
       (have_command_ && t <= last_command_stamp_)) {
     ++counters_.commands_rejected;
     return false;
   }
   const TimeNs acts = t + static_cast<TimeNs>(std::llround(model_.command_delay_s * 1e9));
-  commands_.push_back({acts, {command.steering_command(), command.acceleration_command()}});
+  commands_.push_back({acts, {command.steering_command, command.acceleration_command}});
   last_command_stamp_ = t;
   have_command_ = true;
   ++counters_.commands;
   return true;
 }
 
-bool ControlEkf::on_eskf(const msg::Pva& pva) {
+bool ControlEkf::on_eskf(const EskfSample& pva) {
   const Measurement z = measurement_from(pva, config_.course_min_speed_mps);
-  const msg::Quaternion& q = pva.pose().orientation();
-  if (!finite({z.x, z.y, z.speed, z.heading, pva.pose().position().z(), q.x(), q.y(), q.z(), q.w(),
-               pva.angular_velocity().z()}) ||
+  const Eigen::Quaterniond& q = pva.orientation;
+  if (!finite({z.x, z.y, z.speed, z.heading, pva.position.z(), q.x(), q.y(), q.z(), q.w(),
+               pva.angular_velocity.z()}) ||
       (initialized_ && z.stamp <= t_)) {
     ++counters_.measurements_rejected;
     return false;
   }
   roll_ = z.roll;
   pitch_ = z.pitch;
-  z_ = pva.pose().position().z();
+  z_ = pva.position.z();
   // The ESKF reaching OK for the first time since this filter started (its start from GNSS
   // confirmed by LiDAR fixes) moves its state by up to metres and degrees: start over from it
   // rather than converge slowly through the truck model. Later returns to OK (a covariance that
   // grew over a stretch without structure and shrank again) are tracked, not reset.
-  const bool eskf_recovered = initialized_ && !eskf_ok_since_start_ && pva.status() == msg::STATUS_OK;
-  eskf_status_ = pva.status();
+  const bool eskf_recovered = initialized_ && !eskf_ok_since_start_ && pva.status == msg::STATUS_OK;
+  eskf_status_ = pva.status;
   eskf_covariance_ = z.covariance;
-  frame_id_ = pva.header().frame_id();
+  frame_id_ = pva.frame_id;
   ++counters_.measurements;
   const bool ok = eskf_status_ == msg::STATUS_OK;
   if (!initialized_) {
@@ -316,34 +308,26 @@ OutputCovariance ControlEkf::published_covariance() const {
   return C;
 }
 
-bool ControlEkf::output(msg::LocalizationOutput* out) const {
+bool ControlEkf::output(ControlOutput* out) const {
   if (!initialized_) return false;
-  msg::LocalizationOutput& o = *out;
-  o.header().stamp().sec(static_cast<int32_t>(t_ / 1000000000LL));
-  o.header().stamp().nanosec(static_cast<uint32_t>(t_ % 1000000000LL));
-  o.header().frame_id(frame_id_);
-  o.header().seq(counters_.measurements - 1);
-  o.pose().position().x(x_[kX]);
-  o.pose().position().y(x_[kY]);
-  o.pose().position().z(z_);
-  o.pose().orientation(rpy_to_quaternion(roll_, pitch_, x_[kPsi]));
-  o.speed(x_[kV]);
-  o.heading(x_[kPsi]);
-  o.yaw_rate(x_[kR]);
-  o.acceleration(x_[kA]);
-  const OutputCovariance C = published_covariance();
-  for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) o.covariance()[static_cast<size_t>(i * 6 + j)] = C(i, j);
-  }
+  ControlOutput& o = *out;
+  o.t = t_;
+  o.frame_id = frame_id_;
+  o.seq = counters_.measurements - 1;
+  o.position = Eigen::Vector3d(x_[kX], x_[kY], z_);
+  o.orientation = rpy_to_quaternion(roll_, pitch_, x_[kPsi]);
+  o.speed = x_[kV];
+  o.heading = x_[kPsi];
+  o.yaw_rate = x_[kR];
+  o.acceleration = x_[kA];
+  o.covariance = published_covariance();
   const bool stale = !have_command_ || static_cast<double>(t_ - last_command_stamp_) * 1e-9 > config_.command_timeout_s;
-  msg::LocalizationStatus status = eskf_status_;
-  msg::StatusReason reason = msg::REASON_NONE;
-  if (stale && status == msg::STATUS_OK) {
-    status = msg::STATUS_DEGRADED;
-    reason = msg::REASON_MEASUREMENT_TIMEOUT;
+  o.status = eskf_status_;
+  o.reason = msg::REASON_NONE;
+  if (stale && o.status == msg::STATUS_OK) {
+    o.status = msg::STATUS_DEGRADED;
+    o.reason = msg::REASON_MEASUREMENT_TIMEOUT;
   }
-  o.status(status);
-  o.reason(reason);
   return true;
 }
 

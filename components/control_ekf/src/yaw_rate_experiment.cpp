@@ -1,5 +1,7 @@
 #include "milepost/common/time.hpp"
 #include "milepost/control_ekf/yaw_rate_experiment.hpp"
+#include "milepost/control_ekf/messages.hpp"
+#include <milepost/msg/eigen.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -228,17 +230,13 @@ YawRateResult run_yaw_rate_experiment(const sim::DriveLog& log, const std::vecto
       m.acceleration_command(cs.acceleration_command);
       m.measured_speed(cs.measured_speed);
       m.measured_steering_angle(cs.measured_steering_angle);
-      ekf.on_command(m);
+      on_message(ekf, m);
       ++c;
     }
     const Eigen::Vector3d v_world = s.orientation * s.velocity_body;
     double roll, pitch, yaw;
-    msg::Quaternion q;
-    q.x(s.orientation.x());
-    q.y(s.orientation.y());
-    q.z(s.orientation.z());
-    q.w(s.orientation.w());
-    quaternion_to_rpy(q, &roll, &pitch, &yaw);
+    quaternion_to_rpy(Eigen::Quaterniond(s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()), &roll,
+                      &pitch, &yaw);
     const double speed = std::hypot(v_world.x(), v_world.y()) + nv.step(rng);
     const double heading = yaw + npsi.step(rng);
     msg::Pva pva;
@@ -246,7 +244,7 @@ YawRateResult run_yaw_rate_experiment(const sim::DriveLog& log, const std::vecto
     pva.pose().position().x(s.position.x() + nx.step(rng));
     pva.pose().position().y(s.position.y() + ny.step(rng));
     pva.pose().position().z(s.position.z());
-    pva.pose().orientation(rpy_to_quaternion(roll, pitch, heading));
+    pva.pose().orientation(msg::from_eigen(rpy_to_quaternion(roll, pitch, heading)));
     // The velocity's direction carries its own error, as large as the heading's.
     const double course = std::atan2(v_world.y(), v_world.x()) + ncourse.step(rng);
     pva.velocity().x(speed * std::cos(course));
@@ -258,9 +256,9 @@ YawRateResult run_yaw_rate_experiment(const sim::DriveLog& log, const std::vecto
                        (options.extra_gyro_noise > 0.0 ? options.extra_gyro_noise * vibration(vibration_rng) : 0.0);
     pva.angular_velocity().z(raw);
     pva.status(msg::STATUS_OK);
-    ekf.on_eskf(pva);
+    on_message(ekf, pva);
     msg::LocalizationOutput out;
-    ekf.output(&out);
+    output_message(ekf, &out);
     res.t.push_back(static_cast<double>(s.t - t0) * 1e-9);
     res.truth.push_back(s.angular_velocity_body.z());
     res.raw.push_back(raw);

@@ -3,6 +3,7 @@
 #include "milepost/common/config.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
+#include "milepost/control_ekf/messages.hpp"
 #include "milepost/control_ekf/truck_model.hpp"
 #include "milepost/eskf/eskf.hpp"
 #include "milepost/eskf/messages.hpp"
@@ -121,7 +122,7 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
         out.write(topics::kEskf, ts, pva);
         ++st.eskf_states;
         scans.history().add(state_from_pva(pva));
-        if (cekf.on_eskf(pva) && cekf.output(&output)) {
+        if (on_message(cekf, pva) && output_message(cekf, &output)) {
           out.write(topics::kOutput, ts, output);
           ++st.outputs;
         }
@@ -143,7 +144,7 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
     } else if (topic == topics::kVehicleCommand) {
       msg::deserialize(v.message.data, command, context(topic));
       ++st.commands;
-      cekf.on_command(command);
+      on_message(cekf, command);
       on_message(filter, command);
     }
     if (progress && st.imu % 1000 == 0 && topic == topics::kImu) progress(st);

@@ -1,5 +1,7 @@
 #include "milepost/evaluation/recording_input.hpp"
 
+#include <milepost/msg/eigen.hpp>
+
 #include <milepost/msg/serialization.hpp>
 
 #include <filesystem>
@@ -114,10 +116,8 @@ std::vector<TruthSample> read_truth(const std::string& path, const std::string& 
     decode(data, gt, path, topic);
     TruthSample s;
     s.stamp = from_msg_time(gt.header().stamp());
-    const auto& p = gt.pose().position();
-    const auto& q = gt.pose().orientation();
-    s.position = {p.x(), p.y(), p.z()};
-    s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+    s.position = msg::to_eigen(gt.pose().position());
+    s.orientation = msg::to_eigen(gt.pose().orientation());
     s.odometer = gt.odometer();
     out.push_back(s);
   });

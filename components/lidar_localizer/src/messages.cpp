@@ -1,5 +1,7 @@
 #include "milepost/lidar_localizer/messages.hpp"
 
+#include <milepost/msg/eigen.hpp>
+
 #include "milepost/common/topics.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 
@@ -43,14 +45,8 @@ Eigen::Quaterniond quaternion_from_rpy(double roll, double pitch, double yaw) {
 namespace {
 
 void fill_pose(const Eigen::Vector3d& p, double roll, double pitch, double yaw, msg::Pose* out) {
-  out->position().x(p.x());
-  out->position().y(p.y());
-  out->position().z(p.z());
-  const Eigen::Quaterniond q = quaternion_from_rpy(roll, pitch, yaw);
-  out->orientation().x(q.x());
-  out->orientation().y(q.y());
-  out->orientation().z(q.z());
-  out->orientation().w(q.w());
+  out->position(msg::from_eigen(p));
+  out->orientation(msg::from_eigen(quaternion_from_rpy(roll, pitch, yaw)));
 }
 
 void fill_marginal(const Distribution& d, msg::Marginal* m) {
@@ -143,12 +139,10 @@ TruthTrack::TruthTrack(const std::string& path) {
     msg::deserialize(v.message.data, gt, "a " + topics::kGroundTruth + " message in " + path);
     TruthSample s;
     s.t = from_msg_time(gt.header().stamp());
-    const auto& p = gt.pose().position();
-    const auto& q = gt.pose().orientation();
-    s.position = {p.x(), p.y(), p.z()};
-    s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
-    s.velocity_body = {gt.twist().linear().x(), gt.twist().linear().y(), gt.twist().linear().z()};
-    s.angular_velocity_body = {gt.twist().angular().x(), gt.twist().angular().y(), gt.twist().angular().z()};
+    s.position = msg::to_eigen(gt.pose().position());
+    s.orientation = msg::to_eigen(gt.pose().orientation()).normalized();
+    s.velocity_body = msg::to_eigen(gt.twist().linear());
+    s.angular_velocity_body = msg::to_eigen(gt.twist().angular());
     samples_.push_back(s);
     return true;
   });

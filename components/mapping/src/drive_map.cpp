@@ -1,5 +1,7 @@
 #include "milepost/mapping/drive_map.hpp"
 
+#include <milepost/msg/eigen.hpp>
+
 #include <Eigen/Geometry>
 
 #include <milepost/msg/types.hpp>
@@ -78,10 +80,8 @@ PoseTrack read_poses(mcap::IndexedReader& reader, const std::string& path) {
     msg::deserialize(v.message.data, gt, "a " + topics::kGroundTruth + " message in " + path);
     StampedPose p;
     p.t = from_msg_time(gt.header().stamp());
-    const auto& pos = gt.pose().position();
-    const auto& q = gt.pose().orientation();
-    p.position = {pos.x(), pos.y(), pos.z()};
-    p.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+    p.position = msg::to_eigen(gt.pose().position());
+    p.orientation = msg::to_eigen(gt.pose().orientation());
     if (p.orientation.norm() < 1e-9) {
       throw std::runtime_error(path + ": a " + topics::kGroundTruth + " message has a zero quaternion");
     }

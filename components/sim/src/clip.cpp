@@ -2,6 +2,7 @@
 // milepost-record writes live topics, in sensor-time order.
 #include "milepost/sim/clip.hpp"
 
+#include <milepost/msg/eigen.hpp>
 #include <milepost/msg/serialization.hpp>
 
 #include <charconv>
@@ -42,14 +43,6 @@ void stamp_header(Header& h, TimeNs t, const std::string& frame, uint64_t seq) {
   h.seq(seq);
 }
 
-msg::Vector3 vec3(const Eigen::Vector3d& v) {
-  msg::Vector3 m;
-  m.x(v.x());
-  m.y(v.y());
-  m.z(v.z());
-  return m;
-}
-
 
 std::string number(double v) {
   char buf[64];
@@ -88,14 +81,11 @@ void emit_changes(std::ostringstream& o, const char* key, const std::vector<Chan
 msg::GroundTruth to_message(const TruthState& s, uint64_t seq) {
   msg::GroundTruth m;
   stamp_header(m.header(), s.t, "utm", seq);
-  m.pose().position(vec3(s.position));
-  m.pose().orientation().x(s.orientation.x());
-  m.pose().orientation().y(s.orientation.y());
-  m.pose().orientation().z(s.orientation.z());
-  m.pose().orientation().w(s.orientation.w());
-  m.twist().linear(vec3(s.velocity_body));
-  m.twist().angular(vec3(s.angular_velocity_body));
-  m.acceleration(vec3(s.acceleration_body));
+  m.pose().position(msg::from_eigen(s.position));
+  m.pose().orientation(msg::from_eigen(s.orientation));
+  m.twist().linear(msg::from_eigen(s.velocity_body));
+  m.twist().angular(msg::from_eigen(s.angular_velocity_body));
+  m.acceleration(msg::from_eigen(s.acceleration_body));
   m.odometer(s.odometer);
   return m;
 }
@@ -105,8 +95,8 @@ msg::Imu to_message(const ImuSample& s, const ImuSpec& spec, uint64_t seq) {
   stamp_header(m.header(), s.t, "base_link", seq);
   m.orientation().w(1.0);
   m.orientation_covariance()[0] = -1.0;  // a plain IMU: no orientation
-  m.angular_velocity(vec3(s.angular_velocity));
-  m.linear_acceleration(vec3(s.specific_force));
+  m.angular_velocity(msg::from_eigen(s.angular_velocity));
+  m.linear_acceleration(msg::from_eigen(s.specific_force));
   for (int i = 0; i < 3; ++i) {
     m.angular_velocity_covariance()[i * 4] = spec.gyro_noise * spec.gyro_noise;
     m.linear_acceleration_covariance()[i * 4] = spec.accel_noise * spec.accel_noise;

@@ -1,6 +1,8 @@
 // Bird's-eye pictures of a clip pair and PCD export of single scans.
 #include "milepost/sim/pictures.hpp"
 
+#include <milepost/msg/eigen.hpp>
+
 #include <milepost/msg/serialization.hpp>
 
 #include <yaml-cpp/yaml.h>
@@ -45,10 +47,8 @@ DriveRecord read_drive(const std::string& path, const std::string& name) {
       msg::deserialize(v.message.data, gt, "a ground-truth message in " + d.path);
       TruthState s;
       s.t = from_msg_time(gt.header().stamp());
-      const auto& p = gt.pose().position();
-      const auto& q = gt.pose().orientation();
-      s.position = {p.x(), p.y(), p.z()};
-      s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+      s.position = msg::to_eigen(gt.pose().position());
+      s.orientation = msg::to_eigen(gt.pose().orientation());
       s.odometer = gt.odometer();
       d.truth.push_back(s);
     }

@@ -10,6 +10,8 @@
 #include "milepost/common/node.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
+#include "milepost/control_ekf/messages.hpp"
+#include <milepost/msg/eigen.hpp>
 #include "process_util.hpp"
 #include "scratch_dir.hpp"
 
@@ -59,7 +61,7 @@ TEST(ControlEkfNode, OverDdsItMatchesTheLibraryFedTheSameStream) {
       c.header(header(t - 5000000LL));  // between ESKF samples: the order of the two topics does not matter
       c.steering_command(0.015 * std::sin(0.02 * k + 0.3));
       c.acceleration_command(0.1);
-      reference.on_command(c);
+      on_message(reference, c);
       pub_cmd->publish(c);
     }
     msg::Pva p;
@@ -67,13 +69,13 @@ TEST(ControlEkfNode, OverDdsItMatchesTheLibraryFedTheSameStream) {
     p.pose().position().x(x);
     p.pose().position().y(y);
     p.pose().position().z(150.0);
-    p.pose().orientation(rpy_to_quaternion(0.0, 0.0, psi));
+    p.pose().orientation(msg::from_eigen(rpy_to_quaternion(0.0, 0.0, psi)));
     p.velocity().x(30.0 * std::cos(psi));
     p.velocity().y(30.0 * std::sin(psi));
     p.angular_velocity().z(r);
-    reference.on_eskf(p);
+    on_message(reference, p);
     msg::LocalizationOutput o;
-    reference.output(&o);
+    output_message(reference, &o);
     expected.push_back(o);
     pub_eskf->publish(p);
     x += 30.0 * std::cos(psi) * 0.01;

@@ -11,6 +11,8 @@
 
 #include "milepost/common/time.hpp"
 #include "milepost/control_ekf/control_ekf.hpp"
+#include "milepost/control_ekf/messages.hpp"
+#include <milepost/msg/eigen.hpp>
 
 namespace milepost::control_ekf {
 namespace {
@@ -39,7 +41,7 @@ msg::Pva pva(TimeNs t, double x, double y, double speed, double heading, double 
   p.pose().position().x(x);
   p.pose().position().y(y);
   p.pose().position().z(z);
-  p.pose().orientation(rpy_to_quaternion(roll, pitch, heading));
+  p.pose().orientation(msg::from_eigen(rpy_to_quaternion(roll, pitch, heading)));
   p.velocity().x(speed * std::cos(heading));
   p.velocity().y(speed * std::sin(heading));
   p.angular_velocity().z(yaw_rate);
@@ -89,9 +91,9 @@ TEST(ControlEkf, TracksDataOfItsOwnModel) {
     const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
     const double s = k * 0.01;
     const Inputs u{0.01 * std::sin(0.5 * s), 0.5 * std::sin(0.1 * s)};
-    if (k % 2 == 0) ekf.on_command(command(t, u.steer, u.a_cmd));
+    if (k % 2 == 0) on_message(ekf, command(t, u.steer, u.a_cmd));
     const double heading = truth[kPsi] + 0.001 * n(rng);
-    ASSERT_TRUE(ekf.on_eskf(pva(t, truth[kX] + 0.03 * n(rng), truth[kY] + 0.03 * n(rng), truth[kV] + 0.02 * n(rng),
+    ASSERT_TRUE(on_message(ekf, pva(t, truth[kX] + 0.03 * n(rng), truth[kY] + 0.03 * n(rng), truth[kV] + 0.02 * n(rng),
                                 heading, 0.0, 0.0, 0.0, truth[kR] + 0.001 * n(rng))));
     if (k > 500) {
       sq_r += std::pow(ekf.state()[kR] - truth[kR], 2);
@@ -127,7 +129,7 @@ TEST(ControlEkf, ThePublishedCovarianceCoversTheEskfsSlowError) {
   for (int k = 0; k < 30000; ++k) {
     const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
     const Inputs u{0.01 * std::sin(0.5 * k * dt), 0.5 * std::sin(0.1 * k * dt)};
-    if (k % 2 == 0) ekf.on_command(command(t, u.steer, u.a_cmd));
+    if (k % 2 == 0) on_message(ekf, command(t, u.steer, u.a_cmd));
     ex = phi * ex + w * sp * n(rng), ey = phi * ey + w * sp * n(rng);
     ev = phi * ev + w * sv * n(rng), eh = phi * eh + w * sh * n(rng);
     const double heading = truth[kPsi] + eh;
@@ -139,7 +141,7 @@ TEST(ControlEkf, ThePublishedCovarianceCoversTheEskfsSlowError) {
     p.covariance()[3 * 9 + 4] = p.covariance()[4 * 9 + 3] = sv * sv * c * s;
     p.covariance()[4 * 9 + 4] = sv * sv * s * s;
     p.covariance()[80] = sh * sh;
-    ASSERT_TRUE(ekf.on_eskf(p));
+    ASSERT_TRUE(on_message(ekf, p));
     if (k > 500) {
       const OutputCovariance C = ekf.published_covariance();
       Eigen::Matrix3d c3;
@@ -172,11 +174,11 @@ TEST(ControlEkf, ItMovesAlongTheCourseNotTheBody) {
   double worst = 0.0;
   for (int k = 0; k < 1000; ++k) {
     const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
-    if (k % 2 == 0) ekf.on_command(command(t, r * 40.0 / v / 2.0, 0.0));  // r_dot = 0 at this r
+    if (k % 2 == 0) on_message(ekf, command(t, r * 40.0 / v / 2.0, 0.0));  // r_dot = 0 at this r
     msg::Pva p = pva(t, x, y, v, psi, 0.0, 0.0, 0.0, r);
     p.velocity().x(v * std::cos(psi + beta));
     p.velocity().y(v * std::sin(psi + beta));
-    ASSERT_TRUE(ekf.on_eskf(p));
+    ASSERT_TRUE(on_message(ekf, p));
     if (k > 200) worst = std::max(worst, std::hypot(ekf.state()[kX] - x, ekf.state()[kY] - y));
     x += v * std::cos(psi + beta + 0.5 * r * dt) * dt;
     y += v * std::sin(psi + beta + 0.5 * r * dt) * dt;
@@ -200,14 +202,14 @@ TEST(ControlEkf, TheDeviationScaleMultipliesOnlyTheFiltersShareOfThePublishedCov
   for (int k = 0; k < 500; ++k) {
     const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
     if (k % 2 == 0) {
-      a.on_command(command(t, 0.002 * std::sin(0.3 * k * dt), 0.1));
-      b.on_command(command(t, 0.002 * std::sin(0.3 * k * dt), 0.1));
+      on_message(a, command(t, 0.002 * std::sin(0.3 * k * dt), 0.1));
+      on_message(b, command(t, 0.002 * std::sin(0.3 * k * dt), 0.1));
     }
     p = pva(t, x, y, v, psi, 0.0, 0.0, 0.0, r);
     p.covariance()[0] = p.covariance()[10] = 0.01 * 0.01;
     p.covariance()[80] = 1e-8;
-    ASSERT_TRUE(a.on_eskf(p));
-    ASSERT_TRUE(b.on_eskf(p));
+    ASSERT_TRUE(on_message(a, p));
+    ASSERT_TRUE(on_message(b, p));
     x += v * std::cos(psi) * dt;
     y += v * std::sin(psi) * dt;
     psi += r * dt;
@@ -228,8 +230,8 @@ TEST(ControlEkf, HeadingAcrossPlusMinusPiStaysContinuous) {
   double psi = M_PI - 0.05, x = 0, y = 0;
   for (int k = 0; k < 300; ++k) {
     const TimeNs t = kT0 + static_cast<TimeNs>(k) * 10000000LL;
-    if (k % 2 == 0) ekf.on_command(command(t, 0.05 * 40.0 / 20.0 / 2.0, 0.0));
-    ekf.on_eskf(pva(t, x, y, 20.0, wrap_angle(psi), 0.0, 0.0, 0.0, 0.05));
+    if (k % 2 == 0) on_message(ekf, command(t, 0.05 * 40.0 / 20.0 / 2.0, 0.0));
+    on_message(ekf, pva(t, x, y, 20.0, wrap_angle(psi), 0.0, 0.0, 0.0, 0.05));
     if (k > 50) {
       EXPECT_NEAR(ekf.state()[kR], 0.05, 0.01) << k;
     }
@@ -243,13 +245,13 @@ TEST(ControlEkf, HeadingAcrossPlusMinusPiStaysContinuous) {
 
 TEST(ControlEkf, RejectsOutOfOrderDuplicateAndNonFiniteInput) {
   ControlEkf ekf(kModel);
-  EXPECT_TRUE(ekf.on_command(command(kT0, 0.0, 0.0)));
-  EXPECT_FALSE(ekf.on_command(command(kT0, 0.0, 0.0)));
-  EXPECT_FALSE(ekf.on_command(command(kT0 + 1000, NAN, 0.0)));
-  EXPECT_TRUE(ekf.on_eskf(pva(kT0 + 10000000, 0, 0, 20, 0)));
-  EXPECT_FALSE(ekf.on_eskf(pva(kT0 + 10000000, 0, 0, 20, 0)));
-  EXPECT_FALSE(ekf.on_eskf(pva(kT0 + 5000000, 0, 0, 20, 0)));
-  EXPECT_FALSE(ekf.on_eskf(pva(kT0 + 20000000, NAN, 0, 20, 0)));
+  EXPECT_TRUE(on_message(ekf, command(kT0, 0.0, 0.0)));
+  EXPECT_FALSE(on_message(ekf, command(kT0, 0.0, 0.0)));
+  EXPECT_FALSE(on_message(ekf, command(kT0 + 1000, NAN, 0.0)));
+  EXPECT_TRUE(on_message(ekf, pva(kT0 + 10000000, 0, 0, 20, 0)));
+  EXPECT_FALSE(on_message(ekf, pva(kT0 + 10000000, 0, 0, 20, 0)));
+  EXPECT_FALSE(on_message(ekf, pva(kT0 + 5000000, 0, 0, 20, 0)));
+  EXPECT_FALSE(on_message(ekf, pva(kT0 + 20000000, NAN, 0, 20, 0)));
   EXPECT_EQ(ekf.counters().commands, 1u);
   EXPECT_EQ(ekf.counters().commands_rejected, 2u);
   EXPECT_EQ(ekf.counters().measurements, 1u);
@@ -260,15 +262,15 @@ TEST(ControlEkf, RejectsOutOfOrderDuplicateAndNonFiniteInput) {
 TEST(ControlEkf, OutputCarriesHeightRollPitchFromTheEskfAndItsOwnState) {
   ControlEkf ekf(kModel);
   msg::LocalizationOutput out;
-  EXPECT_FALSE(ekf.output(&out));
-  ekf.on_command(command(kT0, 0.0, 0.0));
-  ekf.on_eskf(pva(kT0, 620000.0, 3460000.0, 20.0, 1.0, 181.5, 0.02, -0.01));
-  ekf.on_eskf(pva(kT0 + 10000000, 620000.2 * 1.0, 3460000.0, 20.0, 1.0, 181.6, 0.03, -0.02));
-  ASSERT_TRUE(ekf.output(&out));
+  EXPECT_FALSE(output_message(ekf, &out));
+  on_message(ekf, command(kT0, 0.0, 0.0));
+  on_message(ekf, pva(kT0, 620000.0, 3460000.0, 20.0, 1.0, 181.5, 0.02, -0.01));
+  on_message(ekf, pva(kT0 + 10000000, 620000.2 * 1.0, 3460000.0, 20.0, 1.0, 181.6, 0.03, -0.02));
+  ASSERT_TRUE(output_message(ekf, &out));
   EXPECT_DOUBLE_EQ(out.pose().position().z(), 181.6);
   msg::Quaternion q = out.pose().orientation();
   double roll, pitch, yaw;
-  quaternion_to_rpy(q, &roll, &pitch, &yaw);
+  quaternion_to_rpy(msg::to_eigen(q), &roll, &pitch, &yaw);
   EXPECT_NEAR(roll, 0.03, 1e-12);
   EXPECT_NEAR(pitch, -0.02, 1e-12);
   EXPECT_NEAR(yaw, ekf.state()[kPsi], 1e-12);
@@ -287,13 +289,13 @@ TEST(ControlEkf, WithoutRecentCommandsTheOutputIsDegraded) {
   ControlEkfConfig cfg;
   cfg.command_timeout_s = 0.2;
   ControlEkf ekf(kModel, cfg);
-  ekf.on_command(command(kT0, 0.0, 0.0));
-  ekf.on_eskf(pva(kT0 + 100000000, 0, 0, 20, 0));
+  on_message(ekf, command(kT0, 0.0, 0.0));
+  on_message(ekf, pva(kT0 + 100000000, 0, 0, 20, 0));
   msg::LocalizationOutput out;
-  ekf.output(&out);
+  output_message(ekf, &out);
   EXPECT_EQ(out.status(), msg::STATUS_OK);
-  ekf.on_eskf(pva(kT0 + 300000000, 4, 0, 20, 0));
-  ekf.output(&out);
+  on_message(ekf, pva(kT0 + 300000000, 4, 0, 20, 0));
+  output_message(ekf, &out);
   EXPECT_EQ(out.status(), msg::STATUS_DEGRADED);
   EXPECT_EQ(out.reason(), msg::REASON_MEASUREMENT_TIMEOUT);
 }
@@ -304,20 +306,20 @@ TEST(ControlEkf, CommandActsOnlyAfterTheModelsDelay) {
   ControlEkfConfig cfg;
   cfg.yaw_rate_sigma_radps = 0.0;  // r from the model alone: the ESKF samples here do not turn
   ControlEkf ekf(m, cfg);
-  ekf.on_command(command(kT0, 0.0, 0.0));
-  ekf.on_eskf(pva(kT0, 0, 0, 20, 0));
-  ekf.on_command(command(kT0 + 10000000, 0.05, 0.0));
-  ekf.on_eskf(pva(kT0 + 100000000, 2.0, 0, 20, 0));  // 0.09 s after the step: not yet acting
+  on_message(ekf, command(kT0, 0.0, 0.0));
+  on_message(ekf, pva(kT0, 0, 0, 20, 0));
+  on_message(ekf, command(kT0 + 10000000, 0.05, 0.0));
+  on_message(ekf, pva(kT0 + 100000000, 2.0, 0, 20, 0));  // 0.09 s after the step: not yet acting
   const double before = ekf.state()[kR];
   EXPECT_NEAR(before, 0.0, 1e-6);
-  ekf.on_eskf(pva(kT0 + 200000000, 4.0, 0, 20, 0));
+  on_message(ekf, pva(kT0 + 200000000, 4.0, 0, 20, 0));
   EXPECT_GT(ekf.state()[kR], before + 0.005);
 }
 
 TEST(ControlEkf, LargeJumpOfTheEskfReinitializes) {
   ControlEkf ekf(kModel);
-  ekf.on_eskf(pva(kT0, 0, 0, 20, 0));
-  ekf.on_eskf(pva(kT0 + 10000000, 50.0, 0, 20, 0));
+  on_message(ekf, pva(kT0, 0, 0, 20, 0));
+  on_message(ekf, pva(kT0 + 10000000, 50.0, 0, 20, 0));
   EXPECT_EQ(ekf.counters().resets, 1u);
   EXPECT_DOUBLE_EQ(ekf.state()[kX], 50.0);
 }
@@ -331,11 +333,11 @@ TEST(ControlEkf, AResetWhenTheEskfReachesOkTakesItsYawRate) {
   msg::Pva start = pva(kT0, 0, 0, 20, 0);
   start.status(msg::STATUS_DEGRADED);
   start.angular_velocity().z(0.2);
-  ekf.on_eskf(start);
+  on_message(ekf, start);
   EXPECT_NEAR(ekf.state()[kR], 0.2, 1e-9);
   msg::Pva ok = pva(kT0 + 10000000, 0.2, 0, 20, 0);
   ok.angular_velocity().z(0.001);
-  ekf.on_eskf(ok);
+  on_message(ekf, ok);
   EXPECT_EQ(ekf.counters().resets, 1u);
   EXPECT_NEAR(ekf.state()[kR], 0.001, 1e-9);
   EXPECT_NEAR(ekf.state()[kPsi], 0.0, 1e-9);

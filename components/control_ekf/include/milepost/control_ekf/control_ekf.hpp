@@ -23,15 +23,19 @@
 // may be from the ESKF's track, plus the ESKF's covariance of (x, y, v, psi), which describes how
 // far that track is from the truth.
 //
-// Pure: no DDS, no threads, no wall clock. The node and the offline runner feed it messages in
-// stamp order: on_command() for /vehicle/command, on_eskf() for /localization/eskf (predict to
-// its stamp, then update), output() for /localization/output.
+// Pure: no DDS, no threads, no wall clock; plain structs in and out (messages.hpp converts them
+// from and to the IDL messages). The node and the offline runner feed it in stamp order:
+// on_command() for /vehicle/command, on_eskf() for /localization/eskf (predict to its stamp, then
+// update), output() for /localization/output.
 #include "milepost/common/angles.hpp"
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <deque>
+#include <string>
 
-#include <milepost/msg/types.hpp>
+#include <milepost/msg/Localization.h>
 
 #include "milepost/common/config.hpp"
 #include "milepost/control_ekf/truck_model.hpp"
@@ -116,20 +120,52 @@ struct Inputs {
   double a_cmd = 0.0;
 };
 
+// The commands at their stamp (/vehicle/command).
+struct CommandSample {
+  TimeNs t = 0;
+  double steering_command = 0.0;      // rad, front road-wheel angle, left positive
+  double acceleration_command = 0.0;  // m/s^2
+};
+
+// An ESKF sample (/localization/eskf): what the measurement and the output take from it.
+struct EskfSample {
+  TimeNs t = 0;
+  std::string frame_id = "utm";
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body to world
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();               // world
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();       // body
+  std::array<double, 81> covariance{};  // (position, velocity, attitude), row-major
+  msg::LocalizationStatus status = msg::STATUS_OK;
+};
+
+// The estimate for downstream control (/localization/output).
+struct ControlOutput {
+  TimeNs t = 0;
+  std::string frame_id = "utm";
+  uint64_t seq = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // z and the attitude's roll and pitch: the ESKF's
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  double speed = 0.0, heading = 0.0, yaw_rate = 0.0, acceleration = 0.0;
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // (x, y, v, psi, r, a)
+  msg::LocalizationStatus status = msg::STATUS_LOST;
+  msg::StatusReason reason = msg::REASON_NONE;
+};
+
 class ControlEkf {
  public:
   ControlEkf(TruckModel model, ControlEkfConfig config = {});
 
   // Returns false (and counts it) for a command older than or as old as the previous one, or
   // with a non-finite value.
-  bool on_command(const msg::VehicleCommand& command);
+  bool on_command(const CommandSample& command);
   // Predicts to the sample's stamp and updates with it; false (counted) when the stamp is not
   // after the previous one or a value is not finite. The first accepted sample initializes.
-  bool on_eskf(const msg::Pva& pva);
+  bool on_eskf(const EskfSample& pva);
   // The estimate at the last ESKF stamp; false before the first ESKF sample. Its covariance is
   // the filter's (its error about the ESKF's track) times deviation_covariance_scale plus the
   // ESKF's own on (x, y, v, psi).
-  bool output(msg::LocalizationOutput* out) const;
+  bool output(ControlOutput* out) const;
   // What output() publishes as the covariance.
   OutputCovariance published_covariance() const;
 
@@ -178,13 +214,13 @@ State propagate(const TruckModel& model, const State& x, const Inputs& u, double
                 InputJacobian* G = nullptr);
 
 // Heading (yaw, counter-clockwise from east) and roll, pitch of a body-to-world quaternion (ZYX).
-void quaternion_to_rpy(const msg::Quaternion& q, double* roll, double* pitch, double* yaw);
-msg::Quaternion rpy_to_quaternion(double roll, double pitch, double yaw);
+void quaternion_to_rpy(const Eigen::Quaterniond& q, double* roll, double* pitch, double* yaw);
+Eigen::Quaterniond rpy_to_quaternion(double roll, double pitch, double yaw);
 // The ESKF sample as the measurement: position, horizontal speed, yaw, the yaw's rate from the
 // body angular velocity, the velocity's direction from course_min_speed on, and the ESKF's
 // covariance of (x, y, v, psi) from its 9x9 (position, velocity, attitude in the world frame:
 // psi's error is the attitude error about up).
-Measurement measurement_from(const msg::Pva& pva, double course_min_speed = 3.0);
+Measurement measurement_from(const EskfSample& pva, double course_min_speed = 3.0);
 using milepost::wrap_angle;
 
 }  // namespace milepost::control_ekf
