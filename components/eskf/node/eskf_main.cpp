@@ -3,6 +3,7 @@
 // /localization/eskf (Pva) out, one output per accepted IMU sample; the filter's counters, status
 // and learned wheel-speed scale on /diagnostics.
 #include "milepost/common/node_main.hpp"
+#include "milepost/common/status.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/eskf/eskf.hpp"
 #include "milepost/eskf/messages.hpp"
@@ -11,14 +12,6 @@
 
 namespace milepost {
 namespace {
-
-const char* status_name(msg::LocalizationStatus s) {
-  switch (s) {
-    case msg::STATUS_OK: return "OK";
-    case msg::STATUS_DEGRADED: return "DEGRADED";
-    default: return "LOST";
-  }
-}
 
 int run(Node& node, const eskf::EskfConfig& cfg, const cli::ArgParser&) {
   eskf::Eskf filter(cfg);

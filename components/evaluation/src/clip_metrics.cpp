@@ -130,7 +130,7 @@ FrameError frame_error(const TruthSample& truth, const EstimateSample& estimate,
 }
 
 bool FrameError::flagged() const {
-  if (status != Status::Ok) return true;
+  if (status != msg::STATUS_OK) return true;
   if (!fails()) return false;
   auto covers = [](bool fails_axis, double error, double sigma) { return !fails_axis || std::fabs(error) <= 3.0 * sigma; };
   return covers(fails_longitudinal, longitudinal_m, sigma_longitudinal_m) && covers(fails_lateral, lateral_m, sigma_lateral_m) &&
@@ -150,7 +150,7 @@ ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateS
                    [](const EstimateSample& a, const EstimateSample& b) { return a.stamp < b.stamp; });
   if (config.from_first_ok) {
     const auto first_ok = std::find_if(estimates.begin(), estimates.end(),
-                                       [](const EstimateSample& e) { return e.status == Status::Ok; });
+                                       [](const EstimateSample& e) { return e.status == msg::STATUS_OK; });
     m.before_first_ok = static_cast<uint64_t>(first_ok - estimates.begin());
     estimates.erase(estimates.begin(), first_ok);
   }
@@ -190,13 +190,13 @@ ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateS
       if (f.flagged()) ++m.integrity.good_flagged;
     }
     switch (f.status) {
-      case Status::Ok:
+      case msg::STATUS_OK:
         ++m.status.ok;
         break;
-      case Status::Degraded:
+      case msg::STATUS_DEGRADED:
         ++m.status.degraded;
         break;
-      case Status::Lost:
+      case msg::STATUS_LOST:
         ++m.status.lost;
         break;
     }

@@ -1,27 +1,18 @@
 #include "milepost/evaluation/estimate.hpp"
 
+#include <milepost/msg/eigen.hpp>
+
 #include <array>
 
 namespace milepost::evaluation {
 namespace {
 
-Eigen::Vector3d position_of(const msg::Pose& p) {
-  return {p.position().x(), p.position().y(), p.position().z()};
-}
+Eigen::Vector3d position_of(const msg::Pose& p) { return msg::to_eigen(p.position()); }
+Eigen::Quaterniond orientation_of(const msg::Pose& p) { return msg::to_eigen(p.orientation()); }
 
-Eigen::Quaterniond orientation_of(const msg::Pose& p) {
-  return Eigen::Quaterniond(p.orientation().w(), p.orientation().x(), p.orientation().y(), p.orientation().z());
-}
-
-Status status_of(msg::LocalizationStatus s) {
-  switch (s) {
-    case msg::STATUS_OK:
-      return Status::Ok;
-    case msg::STATUS_DEGRADED:
-      return Status::Degraded;
-    default:
-      return Status::Lost;
-  }
+// A value outside the enumeration (a corrupt or newer recording) counts as LOST.
+msg::LocalizationStatus status_of(msg::LocalizationStatus s) {
+  return s == msg::STATUS_OK || s == msg::STATUS_DEGRADED ? s : msg::STATUS_LOST;
 }
 
 // The (x, y, yaw) block of a row-major n x n covariance whose x, y and yaw sit at rows i.
@@ -54,18 +45,6 @@ std::string type_name(EstimateType type) {
       return "milepost::msg::Pva";
     case EstimateType::LocalizationOutput:
       return "milepost::msg::LocalizationOutput";
-  }
-  return "";
-}
-
-const char* status_name(Status status) {
-  switch (status) {
-    case Status::Ok:
-      return "OK";
-    case Status::Degraded:
-      return "DEGRADED";
-    case Status::Lost:
-      return "LOST";
   }
   return "";
 }

@@ -8,6 +8,7 @@
 
 #include "metrics_json.hpp"
 #include "milepost/common/json_writer.hpp"
+#include "milepost/common/status.hpp"
 
 namespace milepost::evaluation {
 namespace {

@@ -216,7 +216,7 @@ ClipResult run_clip(const Options& o, const ClipSpec& c, Log& log) {
     report.estimate_type = stream.type;
     // A topic that never reports OK is scored over all its frames (its availability says the rest).
     const bool any_ok = std::any_of(stream.samples.begin(), stream.samples.end(),
-                                    [](const EstimateSample& e) { return e.status == Status::Ok; });
+                                    [](const EstimateSample& e) { return e.status == msg::STATUS_OK; });
     EvaluationConfig topic_config = config;
     topic_config.from_first_ok = any_ok;
     report.evaluation = evaluate_clip(truth, std::move(stream.samples), topic_config);

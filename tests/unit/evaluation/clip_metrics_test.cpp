@@ -83,12 +83,12 @@ TEST(FrameErrors, AFailedFrameIsFlaggedByItsStatusOrByA3SigmaThatCoversItsError)
   e.covariance = world_cov(0.02, 0.3);  // the same variance across the road covers nothing
   f = frame_error(t, e, {});
   EXPECT_FALSE(f.flagged());
-  e.status = Status::Degraded;
+  e.status = msg::STATUS_DEGRADED;
   EXPECT_TRUE(frame_error(t, e, {}).flagged());
   EstimateSample good = offset_estimate(t, 0.1, 0.05, 0.0);
   good.covariance = world_cov(0.02, 0.02);
   EXPECT_FALSE(frame_error(t, good, {}).flagged());
-  good.status = Status::Lost;
+  good.status = msg::STATUS_LOST;
   EXPECT_TRUE(frame_error(t, good, {}).flagged());
 }
 
@@ -99,8 +99,8 @@ TEST(ClipMetrics, IntegrityCountsFlaggedFailedAndGoodFrames) {
   std::vector<EstimateSample> est = offsets_along(road, 9.9, 10.0, 0.0, 0.0, 0.0);  // 100 frames
   for (size_t i = 0; i < est.size(); ++i) {
     if (i < 10) est[i] = offset_estimate(road.sample(i / 10.0), 0.0, 0.5, 0.0);  // fail laterally
-    if (i < 4) est[i].status = Status::Degraded;  // 4 of the 10 flagged
-    if (i >= 90) est[i].status = Status::Degraded;  // 10 good frames flagged
+    if (i < 4) est[i].status = msg::STATUS_DEGRADED;  // 4 of the 10 flagged
+    if (i >= 90) est[i].status = msg::STATUS_DEGRADED;  // 10 good frames flagged
   }
   const IntegrityMetrics m = evaluate_clip(truth, est, {}).metrics.integrity;
   EXPECT_EQ(m.failed, 10u);
@@ -246,7 +246,7 @@ TEST(ClipMetrics, FromFirstOkSkipsTheStartUpAndCountsIt) {
   for (int i = 0; i <= 30; ++i) {
     // A start-up 5 m off and LOST for 1 s, then a good estimate; one DEGRADED later stays in.
     est.push_back(offset_estimate(road.sample(i * 0.1), i < 10 ? 5.0 : 0.0, 0.0));
-    est.back().status = i < 10 ? Status::Lost : i == 20 ? Status::Degraded : Status::Ok;
+    est.back().status = i < 10 ? msg::STATUS_LOST : i == 20 ? msg::STATUS_DEGRADED : msg::STATUS_OK;
   }
   EvaluationConfig c;
   c.from_first_ok = true;
@@ -276,7 +276,7 @@ TEST(ClipMetrics, AvailabilityIsTheShareOfOkFramesWithStatusCounts) {
   std::vector<EstimateSample> est;
   for (int i = 0; i < 100; ++i) {
     EstimateSample e = offset_estimate(road.sample(i * 0.1), 0.0, 0.0);
-    e.status = i < 70 ? Status::Ok : (i < 90 ? Status::Degraded : Status::Lost);
+    e.status = i < 70 ? msg::STATUS_OK : (i < 90 ? msg::STATUS_DEGRADED : msg::STATUS_LOST);
     est.push_back(e);
   }
   const ClipMetrics m = evaluate_clip(truth, est, {}).metrics;
@@ -373,7 +373,7 @@ TEST(Estimates, EachMessageTypeGivesItsCovarianceBlock) {
   lp.status(msg::STATUS_DEGRADED);
   const EstimateSample a = from_message(lp);
   EXPECT_EQ(a.stamp, 1700000000000000005LL);
-  EXPECT_EQ(a.status, Status::Degraded);
+  EXPECT_EQ(a.status, msg::STATUS_DEGRADED);
   EXPECT_EQ(a.frame, CovarianceFrame::BodyRightPerturbation);
   EXPECT_EQ(a.covariance(0, 0), 0.0);
   EXPECT_EQ(a.covariance(1, 2), 1 * 6 + 5);   // (y, yaw)
@@ -386,7 +386,7 @@ TEST(Estimates, EachMessageTypeGivesItsCovarianceBlock) {
   EXPECT_EQ(b.frame, CovarianceFrame::WorldPositionRightAttitude);
   EXPECT_EQ(b.covariance(0, 2), 0 * 9 + 8);
   EXPECT_EQ(b.covariance(2, 2), 8 * 9 + 8);
-  EXPECT_EQ(b.status, Status::Ok);
+  EXPECT_EQ(b.status, msg::STATUS_OK);
 
   msg::LocalizationOutput out;
   for (size_t i = 0; i < 36; ++i) out.covariance()[i] = static_cast<double>(i);
@@ -396,7 +396,7 @@ TEST(Estimates, EachMessageTypeGivesItsCovarianceBlock) {
   EXPECT_EQ(c.frame, CovarianceFrame::WorldHeading);
   EXPECT_EQ(c.covariance(2, 2), 3 * 6 + 3);  // psi
   EXPECT_EQ(c.covariance(1, 0), 1 * 6 + 0);
-  EXPECT_EQ(c.status, Status::Lost);
+  EXPECT_EQ(c.status, msg::STATUS_LOST);
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ struct FrameError {
   double lateral_m = 0.0;
   double vertical_m = 0.0;
   double yaw_rad = 0.0;  // wrap(yaw_est - yaw_gt)
-  Status status = Status::Ok;
+  msg::LocalizationStatus status = msg::STATUS_OK;
   bool fails_lateral = false;
   bool fails_longitudinal = false;
   bool fails_yaw = false;

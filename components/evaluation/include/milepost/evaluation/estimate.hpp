@@ -17,8 +17,6 @@ enum class EstimateType { LidarPose, Pva, LocalizationOutput };
 // "milepost::msg::LidarPose", ...
 std::string type_name(EstimateType type);
 
-enum class Status { Ok, Degraded, Lost };
-const char* status_name(Status status);
 
 // How the covariance's x / y / yaw are defined, so the NEES uses the same error.
 enum class CovarianceFrame {
@@ -36,7 +34,7 @@ struct EstimateSample {
   TimeNs stamp = 0;  // header stamp (sensor time)
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-  Status status = Status::Ok;
+  msg::LocalizationStatus status = msg::STATUS_OK;  // never outside the enumeration
   // Covariance of (x, y, yaw) in `frame`; a dimension whose variance is not positive and finite
   // is taken as not reported.
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
