@@ -13,6 +13,7 @@ add_library(milepost_lidar_localizer STATIC
   src/localizer.cpp
   src/prefetcher.cpp
   src/tile_source.cpp
+  src/worker_pool.cpp
   src/pose_scoring.cpp
   src/scoring_kernels_portable.cpp
   src/scoring_kernels_avx512.cpp)

@@ -12,7 +12,6 @@
 #include <limits>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 
 namespace milepost::lidar_localizer {
 namespace {
@@ -398,6 +397,109 @@ std::optional<RefinementResult> LidarLocalizer::refine(const LocalMap& map, cons
   return r;
 }
 
+// The deskewed, cropped scan sampled twice: voxel-grid NDT points and road-band intensity points.
+LidarLocalizer::Samples LidarLocalizer::sample_scan(RawScan* scan, const Prior& prior, uint64_t seed,
+                                                    PreprocessStats* stats) {
+  const BodyPoints kept = deskew_and_crop(scan, prior.velocity_body, prior.angular_velocity_body, config_.crop, stats,
+                                         config_.scoring.threads, &scorer_.pool());
+  const uint64_t s = splitmix(config_.sampler.seed, seed);  // per-scan seeds that differ in every bit
+  Samples out;
+  // The two samplers are independent: with a second scoring thread, the intensity one runs beside.
+  auto sample_intensity = [&] {
+    out.intensity = sample_grid_2d(road_band(kept, config_.sampler.intensity_max_range_m, config_.sampler.intensity_max_z_m),
+                                   config_.sampler.intensity_grid_m, config_.sampler.intensity_points, splitmix(s, 1));
+  };
+  auto sample_ndt = [&] { out.ndt = sample_voxel_grid(kept, config_.sampler.ndt_voxel_m, config_.sampler.ndt_points, s); };
+  if (config_.scoring.threads > 1) {
+    scorer_.pool().run(2, [&](int w) { w == 1 ? sample_intensity() : sample_ndt(); });
+  } else {
+    sample_intensity();
+    sample_ndt();
+  }
+  return out;
+}
+
+// z, roll and pitch come from the NDT layer in every mode: the intensity layer has no height.
+// With a poor prior the association is wrong and so would be the optimized attitude: the wide
+// passes keep the prior's and optimize after each.
+InitialOptimizationResult LidarLocalizer::initial_attitude(const LocalMap& map, LocalPose pose,
+                                                           const BodyPoints& ndt_points, bool wide_search) const {
+  if (!wide_search) return optimize_height_attitude(map, pose, ndt_points, config_.optimization);
+  // The prior's height may be metres off (GNSS altitude): take the road's height under the
+  // vehicle from the map (base_link sits on the road).
+  double ground = 0.0;
+  if (map.ground_height(static_cast<float>(pose.x), static_cast<float>(pose.y), 6.0f, &ground)) pose.z = ground;
+  InitialOptimizationResult held;
+  held.attitude = {pose.z, pose.roll, pose.pitch};
+  return held;
+}
+
+// The coarse search that centres the fine grid, the fine pass, and the passes re-centred where the
+// peak lies far from the prior: the height and attitude held for every hypothesis were optimized at
+// the centre, and the window's edges are the centre's.
+LidarLocalizer::Pass LidarLocalizer::search(const LocalMap& map, const Prior& prior, const Eigen::Vector2d& prior_xy,
+                                            bool wide_search, const Samples& points, std::optional<Distribution>* coarse,
+                                            LocalizationResult* out) {
+  const BodyPoints empty;
+  const BodyPoints& use_ndt = mode_ == Mode::IntensityOnly ? empty : points.ndt;
+  const BodyPoints& use_int = mode_ == Mode::NdtOnly ? empty : points.intensity;
+  Eigen::Vector2d center = prior_xy;
+  double heading = prior.yaw;
+  *coarse = coarse_search(map, prior, prior_xy, wide_search, points.ndt, use_ndt, use_int, &center, &heading, out);
+  Pass pass = fine_pass(map, config_.grid, center, heading, use_ndt, use_int, out);
+  const Eigen::Vector3d half(config_.grid.longitudinal_range_m, config_.grid.lateral_range_m,
+                             config_.grid.yaw_range_deg * M_PI / 180.0);
+  while (out->recentres < config_.search.max_recentres) {
+    const Distribution& d = out->posterior.chosen();
+    bool far = false;
+    for (int axis = 0; axis < 3; ++axis) {
+      far = far || (!d.flat_axis[axis] && std::abs(d.estimate[axis]) > config_.search.recentre_fraction * half[axis]);
+    }
+    if (!far) break;
+    const LocalPose peak = pose_at(pass.grid, out->optimization.attitude, config_.scoring, d.estimate);
+    center = {peak.x, peak.y};
+    heading = peak.yaw;
+    const PoseGridConfig window = recentred_window(d);
+    out->optimization = optimize_height_attitude(map, peak, points.ndt, config_.optimization);
+    pass = fine_pass(map, window, center, heading, use_ndt, use_int, out);
+    ++out->recentres;
+  }
+  return pass;
+}
+
+// The pose in UTM, its status (DEGRADED where the coarse search saw several modes) and its 6x6
+// covariance: x, y, yaw from the chosen distribution, z, roll, pitch from the LM.
+void LidarLocalizer::report_pose(const LocalMap& map, const LocalPose& pose, const Eigen::Vector3d& offsets,
+                                 const Distribution* coarse, LocalizationResult* out) const {
+  out->position = map.origin() + Eigen::Vector3d(pose.x, pose.y, pose.z);
+  out->yaw = wrap_angle(pose.yaw);
+  out->roll = pose.roll;
+  out->pitch = pose.pitch;
+  Eigen::Matrix3d cov = out->posterior.chosen().covariance;
+  out->status = out->posterior.status;
+  out->reason = out->posterior.reason;
+  if (coarse && coarse->multi_modal) {
+    // The search saw several modes: the fine grid holds one of them. Its spread covers the others.
+    for (int axis = 0; axis < 3; ++axis) cov(axis, axis) = std::max(cov(axis, axis), coarse->spread[axis] * coarse->spread[axis]);
+    if (out->status == Status::Ok) {
+      out->status = Status::Degraded;
+      out->reason = Reason::MultiModal;
+    }
+  }
+  // Translation offsets were along the centre's axes; the right perturbation is along the reported
+  // pose's, turned by the yaw offset.
+  const double c = std::cos(-offsets.z()), sn = std::sin(-offsets.z());
+  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+  J.topLeftCorner<2, 2>() << c, -sn, sn, c;
+  const Eigen::Matrix3d planar = J * cov * J.transpose();
+  out->covariance.setZero();
+  const int idx[3] = {0, 1, 5};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) out->covariance(idx[i], idx[j]) = planar(i, j);
+  }
+  out->covariance.block<3, 3>(2, 2) = out->optimization.covariance;
+}
+
 LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, uint64_t seed, bool wide_search) {
   const auto t0 = Clock::now();
   struct Scanning {  // the window prefetcher waits until this scan is done
@@ -409,119 +511,41 @@ LocalizationResult LidarLocalizer::localize(RawScan scan, const Prior& prior, ui
   out.mode = mode_;
   out.input_points = static_cast<uint32_t>(scan.points.size());
 
-  const BodyPoints kept = deskew_and_crop(&scan, prior.velocity_body, prior.angular_velocity_body, config_.crop,
-                                         &out.preprocess, config_.scoring.threads);
-  const uint64_t s = splitmix(config_.sampler.seed, seed);  // per-scan seeds that differ in every bit
-  // The two samplers are independent: with a second scoring thread, the intensity one runs beside.
-  BodyPoints int_points;
-  auto sample_intensity = [&] {
-    int_points = sample_grid_2d(road_band(kept, config_.sampler.intensity_max_range_m, config_.sampler.intensity_max_z_m),
-                                config_.sampler.intensity_grid_m, config_.sampler.intensity_points, splitmix(s, 1));
-  };
-  std::thread intensity_sampler;
-  if (config_.scoring.threads > 1) {
-    intensity_sampler = std::thread(sample_intensity);
-  } else {
-    sample_intensity();
-  }
-  const BodyPoints ndt_points = sample_voxel_grid(kept, config_.sampler.ndt_voxel_m, config_.sampler.ndt_points, s);
-  if (intensity_sampler.joinable()) intensity_sampler.join();
-  const BodyPoints empty;
-  const BodyPoints& use_ndt = mode_ == Mode::IntensityOnly ? empty : ndt_points;
-  const BodyPoints& use_int = mode_ == Mode::NdtOnly ? empty : int_points;
+  const Samples points = sample_scan(&scan, prior, seed, &out.preprocess);
   out.times.preprocess_ms = ms_since(t0);
 
   auto t = Clock::now();
   const LocalMap& map = window_for(prior, &out.window);
   out.times.map_ms = ms_since(t);
   const Eigen::Vector3d local = prior.position - map.origin();
-  LocalPose lp{local.x(), local.y(), local.z(), prior.roll, prior.pitch, prior.yaw};
 
   t = Clock::now();
-  // z, roll and pitch come from the NDT layer in every mode: the intensity layer has no height.
-  // With a poor prior the association is wrong and so would be the optimized attitude: the wide
-  // passes keep the prior's and optimize after each.
-  if (wide_search) {
-    // The prior's height may be metres off (GNSS altitude): take the road's height under the
-    // vehicle from the map (base_link sits on the road).
-    double ground = 0.0;
-    if (map.ground_height(static_cast<float>(lp.x), static_cast<float>(lp.y), 6.0f, &ground)) lp.z = ground;
-    out.optimization.attitude = {lp.z, lp.roll, lp.pitch};
-  } else {
-    out.optimization = optimize_height_attitude(map, lp, ndt_points, config_.optimization);
-  }
+  out.optimization =
+      initial_attitude(map, LocalPose{local.x(), local.y(), local.z(), prior.roll, prior.pitch, prior.yaw}, points.ndt, wide_search);
   out.times.optimization_ms = ms_since(t);
 
   t = Clock::now();
-  Eigen::Vector2d center = local.head<2>();
-  double heading = prior.yaw;
   out.wide_search = wide_search;
-  const std::optional<Distribution> coarse =
-      coarse_search(map, prior, local.head<2>(), wide_search, ndt_points, use_ndt, use_int, &center, &heading, &out);
-  Pass pass = fine_pass(map, config_.grid, center, heading, use_ndt, use_int, &out);
-  // Re-centred where the peak lies far from the prior: the height and attitude held for every
-  // hypothesis were optimized at the centre, and the window's edges are the centre's.
-  const Eigen::Vector3d half(config_.grid.longitudinal_range_m, config_.grid.lateral_range_m,
-                             config_.grid.yaw_range_deg * M_PI / 180.0);
-  while (out.recentres < config_.search.max_recentres) {
-    const Distribution& d = out.posterior.chosen();
-    bool far = false;
-    for (int axis = 0; axis < 3; ++axis) {
-      far = far || (!d.flat_axis[axis] && std::abs(d.estimate[axis]) > config_.search.recentre_fraction * half[axis]);
-    }
-    if (!far) break;
-    const LocalPose peak = pose_at(pass.grid, out.optimization.attitude, config_.scoring, d.estimate);
-    center = {peak.x, peak.y};
-    heading = peak.yaw;
-    const PoseGridConfig window = recentred_window(d);
-    out.optimization = optimize_height_attitude(map, peak, ndt_points, config_.optimization);
-    pass = fine_pass(map, window, center, heading, use_ndt, use_int, &out);
-    ++out.recentres;
-  }
+  std::optional<Distribution> coarse;
+  const Pass pass = search(map, prior, local.head<2>(), wide_search, points, &coarse, &out);
   out.times.sampling_ms = ms_since(t) - out.times.posterior_ms;
   out.times.sampling = scorer_.last_times();
 
   t = Clock::now();
-  const PoseGrid& grid = pass.grid;
   const Distribution& d = out.posterior.chosen();
-  LocalPose pose = pose_at(grid, out.optimization.attitude, config_.scoring, d.estimate);
+  LocalPose pose = pose_at(pass.grid, out.optimization.attitude, config_.scoring, d.estimate);
   Eigen::Vector3d offsets = d.estimate;
-  if (const std::optional<RefinementResult> refined = refine(map, grid, pose, ndt_points, out)) {
+  if (const std::optional<RefinementResult> refined = refine(map, pass.grid, pose, points.ndt, out)) {
     pose = refined->pose;
     offsets += refined->offset;
     out.refinement = *refined;
     out.refined = true;
   }
   out.times.refinement_ms = ms_since(t);
+
   t = Clock::now();
-  out.position = map.origin() + Eigen::Vector3d(pose.x, pose.y, pose.z);
-  out.yaw = wrap_angle(pose.yaw);
-  out.roll = pose.roll;
-  out.pitch = pose.pitch;
-  Eigen::Matrix3d cov = d.covariance;
-  out.status = out.posterior.status;
-  out.reason = out.posterior.reason;
-  if (coarse && coarse->multi_modal) {
-    // The search saw several modes: the fine grid holds one of them. Its spread covers the others.
-    for (int axis = 0; axis < 3; ++axis) cov(axis, axis) = std::max(cov(axis, axis), coarse->spread[axis] * coarse->spread[axis]);
-    if (out.status == Status::Ok) {
-      out.status = Status::Degraded;
-      out.reason = Reason::MultiModal;
-    }
-  }
-  // Translation offsets were along the centre's axes; the right perturbation is along the reported
-  // pose's, turned by the yaw offset.
-  const double c = std::cos(-offsets.z()), sn = std::sin(-offsets.z());
-  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
-  J.topLeftCorner<2, 2>() << c, -sn, sn, c;
-  const Eigen::Matrix3d planar = J * cov * J.transpose();
-  out.covariance.setZero();
-  const int idx[3] = {0, 1, 5};
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) out.covariance(idx[i], idx[j]) = planar(i, j);
-  }
-  out.covariance.block<3, 3>(2, 2) = out.optimization.covariance;
-  out.grid.emplace(grid);
+  report_pose(map, pose, offsets, coarse ? &*coarse : nullptr, &out);
+  out.grid.emplace(pass.grid);
   out.times.posterior_ms += ms_since(t);
   out.times.total_ms = ms_since(t0);
   return out;

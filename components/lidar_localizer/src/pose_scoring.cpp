@@ -10,7 +10,6 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
-#include <thread>
 
 namespace milepost::lidar_localizer {
 namespace {
@@ -324,12 +323,7 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
   using Clock = std::chrono::steady_clock;
   auto ms = [](Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); };
   auto t0 = Clock::now();
-  auto run_parallel = [&](auto&& work) {
-    std::vector<std::thread> pool;
-    for (int w = 1; w < threads; ++w) pool.emplace_back(work, w);
-    work(0);
-    for (auto& th : pool) th.join();
-  };
+  auto run_parallel = [&](auto&& work) { pool_->run(threads, [&](int w) { work(w); }); };
   if (!reuse) {
     run_parallel(place_yaws);
     placed_ = key;

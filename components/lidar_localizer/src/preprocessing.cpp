@@ -1,4 +1,5 @@
 #include "milepost/lidar_localizer/preprocessing.hpp"
+#include "milepost/lidar_localizer/worker_pool.hpp"
 
 #include <Eigen/Geometry>
 
@@ -7,9 +8,9 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 namespace milepost::lidar_localizer {
@@ -301,7 +302,7 @@ BodyPoints crop(const BodyPoints& points, const CropConfig& c, PreprocessStats* 
 }
 
 BodyPoints deskew_and_crop(RawScan* scan, const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity,
-                           const CropConfig& config, PreprocessStats* stats, int threads) {
+                           const CropConfig& config, PreprocessStats* stats, int threads, WorkerPool* pool) {
   check_time_offsets(*scan);
   const size_t n = scan->points.size();
   if (threads < 2 || n < 4096) {
@@ -313,14 +314,18 @@ BodyPoints deskew_and_crop(RawScan* scan, const Eigen::Vector3d& velocity, const
   PreprocessStats first, second;
   BodyPoints tail;
   const bool moved = !scan->deskewed;
-  std::thread worker([&] {
-    if (moved) deskew_range(velocity, angular_velocity, scan, half, n);
-    crop_range(scan->points, config, half, n, &tail, &second);
-  });
   BodyPoints out;
-  if (moved) deskew_range(velocity, angular_velocity, scan, 0, half);
-  crop_range(scan->points, config, 0, half, &out, &first);
-  worker.join();
+  std::optional<WorkerPool> own;
+  if (!pool) pool = &own.emplace();
+  pool->run(2, [&](int half_index) {
+    if (half_index == 1) {
+      if (moved) deskew_range(velocity, angular_velocity, scan, half, n);
+      crop_range(scan->points, config, half, n, &tail, &second);
+    } else {
+      if (moved) deskew_range(velocity, angular_velocity, scan, 0, half);
+      crop_range(scan->points, config, 0, half, &out, &first);
+    }
+  });
   scan->deskewed = true;
   out.x.insert(out.x.end(), tail.x.begin(), tail.x.end());
   out.y.insert(out.y.end(), tail.y.begin(), tail.y.end());

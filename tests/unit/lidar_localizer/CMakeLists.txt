@@ -1,5 +1,6 @@
 milepost_gtest(milepost_lidar_localizer_test
   SOURCES pose_scoring_test.cpp localizer_test.cpp preprocessing_test.cpp posterior_test.cpp refinement_test.cpp
+    worker_pool_test.cpp
   LIBS milepost_lidar_localizer milepost_mapping milepost_core)
 # Two real HDL-32E scans (fast_gicp's test pair, under /work/shared/data/real); skipped without them.
 milepost_gtest(milepost_lidar_localizer_real_scan_test

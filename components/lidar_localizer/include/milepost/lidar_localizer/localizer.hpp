@@ -175,9 +175,22 @@ class LidarLocalizer {
   std::vector<std::shared_ptr<const mapping::Tile>> window_tiles(const mapping::TileIndex& center,
                                                                  const std::function<void()>& pause = {}) const;
   bool height_fits(const LocalMap& map, double z) const;
-  // The steps of localize(): one pass of the configured grid around a pose with its edge growth,
-  // and the wide or prior-following coarse search that centres it.
+  // The steps of localize(), in order: the scan's two samples, the height and attitude, the
+  // search (coarse search, fine pass, re-centring), the refinement, the reported pose.
+  struct Samples {
+    BodyPoints ndt;        // for the LM and the refinement, whatever the mode
+    BodyPoints intensity;
+  };
+  Samples sample_scan(RawScan* scan, const Prior& prior, uint64_t seed, PreprocessStats* stats);
+  InitialOptimizationResult initial_attitude(const LocalMap& map, LocalPose pose, const BodyPoints& ndt_points,
+                                             bool wide_search) const;
   struct Pass;
+  Pass search(const LocalMap& map, const Prior& prior, const Eigen::Vector2d& prior_xy, bool wide_search,
+              const Samples& points, std::optional<Distribution>* coarse, LocalizationResult* out);
+  void report_pose(const LocalMap& map, const LocalPose& pose, const Eigen::Vector3d& offsets,
+                   const Distribution* coarse, LocalizationResult* out) const;
+  // Within the search: one pass of the configured grid around a pose with its edge growth, and
+  // the wide or prior-following coarse search that centres it.
   Pass fine_pass(const LocalMap& map, const PoseGridConfig& window, const Eigen::Vector2d& center, double heading,
                  const BodyPoints& ndt, const BodyPoints& intensity, LocalizationResult* out);
   PoseGridConfig recentred_window(const Distribution& peak) const;

@@ -13,8 +13,11 @@
 //
 // score_reference is the plain evaluation, hypothesis by hypothesis and point by point;
 // PoseScorer is the fast one and must agree with it (tests/unit/lidar_localizer).
+#include <memory>
+
 #include "milepost/lidar_localizer/local_map.hpp"
 #include "milepost/lidar_localizer/pose_grid.hpp"
+#include "milepost/lidar_localizer/worker_pool.hpp"
 
 #include <Eigen/Core>
 
@@ -201,9 +204,13 @@ class PoseScorer {
   };
   const PhaseTimes& last_times() const { return times_; }
 
+  // The threads of score() (ScoringConfig::threads), also lent to the localizer's other steps.
+  WorkerPool& pool() { return *pool_; }
+
  private:
   Kernel kernel_;
   PhaseTimes times_;
+  std::unique_ptr<WorkerPool> pool_ = std::make_unique<WorkerPool>();
   // The intensity layer resampled at the lattice nodes the points can reach, row by row.
   std::vector<float> lattice_mean_, lattice_weight_;
   std::vector<float> place_x_, place_y_, place_z_;   // NDT points placed, per yaw

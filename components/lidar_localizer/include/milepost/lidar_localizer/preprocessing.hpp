@@ -11,6 +11,8 @@
 
 namespace milepost::lidar_localizer {
 
+class WorkerPool;
+
 // A scan as it arrives: body frame, each point with its time from the scan stamp (s, negative =
 // measured earlier).
 struct RawScan {
@@ -86,9 +88,10 @@ void deskew(const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velo
 BodyPoints crop(const BodyPoints& points, const CropConfig& config, PreprocessStats* stats = nullptr);
 
 // deskew, then crop, with `threads` >= 2 on two halves of the scan at once: the same points in
-// the same order (a test compares them).
+// the same order (a test compares them). The second half runs on `pool` (the localizer's), or
+// without one on a thread of a pool made for the call.
 BodyPoints deskew_and_crop(RawScan* scan, const Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity,
-                           const CropConfig& config, PreprocessStats* stats, int threads);
+                           const CropConfig& config, PreprocessStats* stats, int threads, WorkerPool* pool = nullptr);
 
 // SplitMix64 of a + 0x9E3779B97F4A7C15 (b + 1): numbers that differ in every bit for neighbouring
 // inputs (the per-scan sampler seeds, the samplers' ranks).
