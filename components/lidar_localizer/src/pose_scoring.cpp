@@ -247,65 +247,121 @@ PoseScorer::PoseScorer(Kernel kernel) : kernel_(kernel) {
   }
 }
 
+// The hypotheses' translations from the centre, padded to a multiple of 16 with the last, and
+// their bounds (the kernels' early exits).
+struct HypothesisOffsets {
+  std::vector<float> x, y, z;
+  float x_min = 0, x_max = 0, y_min = 0, y_max = 0, z_min = 0, z_max = 0;
+  size_t hyp = 0, padded = 0;
+};
+
+namespace {
+
+HypothesisOffsets hypothesis_offsets(const PoseGrid& grid, const Attitude& att, const ScoringConfig& config) {
+  HypothesisOffsets o;
+  o.hyp = static_cast<size_t>(grid.n_lon()) * grid.n_lat();
+  o.padded = (o.hyp + 15) / 16 * 16;
+  translation_offsets(grid, att, config, &o.x, &o.y, &o.z);
+  const auto [x_min, x_max] = std::minmax_element(o.x.begin(), o.x.end());
+  const auto [y_min, y_max] = std::minmax_element(o.y.begin(), o.y.end());
+  const auto [z_min, z_max] = std::minmax_element(o.z.begin(), o.z.end());
+  o.x_min = *x_min, o.x_max = *x_max, o.y_min = *y_min, o.y_max = *y_max, o.z_min = *z_min, o.z_max = *z_max;
+  o.x.resize(o.padded, o.x.back());
+  o.y.resize(o.padded, o.y.back());
+  o.z.resize(o.padded, o.z.back());
+  return o;
+}
+
+// The lattice's first row and column: no point lands farther from the centre than its range, so
+// the nodes are numbered from that bound and no pass over the placed points has to find them.
+std::pair<int, int> lattice_base(const BodyPoints& intensity_points, const IntensityLattice& lattice) {
+  double r_max = 0.0;
+  for (size_t i = 0; i < intensity_points.size(); ++i) {
+    const double x = intensity_points.x[i], y = intensity_points.y[i], z = intensity_points.z[i];
+    r_max = std::max(r_max, x * x + y * y + z * z);
+  }
+  r_max = std::sqrt(r_max);
+  return {-static_cast<int>(std::ceil(r_max / lattice.step_lon)) - 1, -static_cast<int>(std::ceil(r_max / lattice.step_lat)) - 1};
+}
+
+// Only the nodes some hypothesis reads: per row, the span [lo, hi] of columns of the points whose
+// first row is within n_lon rows above, widened by n_lat.
+void lattice_spans(const std::vector<int32_t>& row, const std::vector<int32_t>& col, size_t rows, size_t cols,
+                   const PoseGrid& grid, std::vector<int>* lo, std::vector<int>* hi) {
+  lo->assign(rows, std::numeric_limits<int>::max());
+  hi->assign(rows, std::numeric_limits<int>::min());
+  std::vector<int> first_lo(rows, std::numeric_limits<int>::max()), first_hi(rows, std::numeric_limits<int>::min());
+  for (size_t j = 0; j < row.size(); ++j) {
+    const size_t r = static_cast<size_t>(row[j]);
+    if (r >= rows || static_cast<size_t>(col[j]) >= cols) throw std::logic_error("pose scoring: a point beyond the lattice");
+    first_lo[r] = std::min(first_lo[r], col[j]);
+    first_hi[r] = std::max(first_hi[r], col[j] + grid.n_lat() - 1);
+  }
+  for (size_t r = 0; r < rows; ++r) {
+    if (first_lo[r] > first_hi[r]) continue;
+    for (size_t q = r; q < std::min(rows, r + static_cast<size_t>(grid.n_lon())); ++q) {
+      (*lo)[q] = std::min((*lo)[q], first_lo[r]);
+      (*hi)[q] = std::max((*hi)[q], first_hi[r]);
+    }
+  }
+}
+
+}  // namespace
+
 void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude& att, const BodyPoints& ndt_points,
                        const BodyPoints& intensity_points, const ScoringConfig& config, CostVolume* out) {
   check_inputs(ndt_points, intensity_points);
   out->ndt.assign(grid.size(), 0.0);
   out->intensity.assign(grid.size(), 0.0);
-  const size_t hyp = static_cast<size_t>(grid.n_lon()) * grid.n_lat();
-  const size_t padded = (hyp + 15) / 16 * 16;
-  std::vector<float> off_x, off_y, off_z;
-  translation_offsets(grid, att, config, &off_x, &off_y, &off_z);
-  const auto [x_min, x_max] = std::minmax_element(off_x.begin(), off_x.end());
-  const auto [y_min, y_max] = std::minmax_element(off_y.begin(), off_y.end());
-  const auto [z_min, z_max] = std::minmax_element(off_z.begin(), off_z.end());
-  const float ox_min = *x_min, ox_max = *x_max, oy_min = *y_min, oy_max = *y_max, oz_min = *z_min, oz_max = *z_max;
-  off_x.resize(padded, off_x.back());
-  off_y.resize(padded, off_y.back());
-  off_z.resize(padded, off_z.back());
-  const Eigen::Vector3d t = centre_translation(grid, att);
+  const HypothesisOffsets off = hypothesis_offsets(grid, att, config);
   const IntensityLattice lattice(grid, map.cell_size());
+  const int threads = std::max(1, std::min(config.threads, grid.n_yaw()));
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); };
+
+  auto t0 = Clock::now();
+  const auto [m_base, n_base] = lattice_base(intensity_points, lattice);
+  place_points(grid, att, lattice, ndt_points, intensity_points, m_base, n_base, threads);
+  times_.placement_ms = ms(t0);
+
+  t0 = Clock::now();
+  const int m_max = -m_base + grid.n_lon() - 1, n_max = -n_base + grid.n_lat() - 1;
+  const size_t rows = static_cast<size_t>(m_max - m_base + 1), cols = static_cast<size_t>(n_max - n_base + 1);
+  resample_lattice(map, grid, lattice, m_base, n_base, rows, cols, threads);
+  times_.lattice_ms = ms(t0);
+
+  t0 = Clock::now();
+  run_kernels(map, grid, off, ndt_points.size(), intensity_points, cols, config, threads, out);
+  times_.kernels_ms = ms(t0);
+}
+
+// Every point placed for every yaw (double, as the reference): the NDT points in the map frame
+// about the centre, the intensity points as lattice nodes counted from (m_base, n_base). Kept in
+// members, so a scan reuses the last one's pages (6 MB at the paper configuration) instead of
+// faulting in new ones, and skipped when the last call placed the same points the same way.
+void PoseScorer::place_points(const PoseGrid& grid, const Attitude& att, const IntensityLattice& lattice,
+                              const BodyPoints& ndt_points, const BodyPoints& intensity_points, int m_base, int n_base,
+                              int threads) {
   const int n_yaw = grid.n_yaw();
   const size_t n_ndt = ndt_points.size(), n_int = intensity_points.size();
-  const int threads = std::max(1, std::min(config.threads, n_yaw));
-
-  // Placement of every point for every yaw (double, as the reference), then the lattice nodes.
-  // Members, so a scan reuses the last one's pages (6 MB at the paper configuration) instead of
-  // faulting in new ones; every element is written below.
-  std::vector<float>& bx = place_x_;
-  std::vector<float>& by = place_y_;
-  std::vector<float>& bz = place_z_;
-  std::vector<int32_t>& row = place_row_;
-  std::vector<int32_t>& col = place_col_;
   const PlacementKey key{grid.center().x(), grid.center().y(), grid.heading(), grid.yaw_offset(0), grid.yaw_step(),
                          lattice.step_lon, lattice.step_lat, att.z, att.roll, att.pitch, n_yaw, n_ndt, n_int,
                          fingerprint(ndt_points, intensity_points)};
-  const bool reuse = placed_ && *placed_ == key;
-  times_.placement_reused = reuse;
-  if (!reuse) {
-    placed_.reset();
-    for (auto* v : {&bx, &by, &bz}) v->resize(n_ndt * n_yaw);
-    for (auto* v : {&row, &col}) v->resize(n_int * n_yaw);
-  }
-  // The lattice's first row and column: no point lands farther from the centre than its range, so
-  // the nodes are numbered from that bound and no pass over the placed points has to find them.
-  double r_max = 0.0;
-  for (size_t i = 0; i < n_int; ++i) {
-    const double x = intensity_points.x[i], y = intensity_points.y[i], z = intensity_points.z[i];
-    r_max = std::max(r_max, x * x + y * y + z * z);
-  }
-  r_max = std::sqrt(r_max);
-  const int m_base = -static_cast<int>(std::ceil(r_max / lattice.step_lon)) - 1;
-  const int n_base = -static_cast<int>(std::ceil(r_max / lattice.step_lat)) - 1;
-  auto place_yaws = [&](int first) {
+  times_.placement_reused = placed_ && *placed_ == key;
+  if (times_.placement_reused) return;
+  placed_.reset();
+  for (auto* v : {&place_x_, &place_y_, &place_z_}) v->resize(n_ndt * n_yaw);
+  for (auto* v : {&place_row_, &place_col_}) v->resize(n_int * n_yaw);
+  const Eigen::Vector3d t = centre_translation(grid, att);
+  pool_->run(threads, [&](int first) {
     for (int k = first; k < n_yaw; k += threads) {
       const Eigen::Matrix3d R = hypothesis_rotation(grid, att, k);
       const size_t o = static_cast<size_t>(k) * n_ndt;
       for (size_t i = 0; i < n_ndt; ++i) {
         const Eigen::Vector3d q = place(R, t, ndt_points, i);
-        bx[o + i] = static_cast<float>(q.x());
-        by[o + i] = static_cast<float>(q.y());
-        bz[o + i] = static_cast<float>(q.z());
+        place_x_[o + i] = static_cast<float>(q.x());
+        place_y_[o + i] = static_cast<float>(q.y());
+        place_z_[o + i] = static_cast<float>(q.z());
       }
       const size_t oi = static_cast<size_t>(k) * n_int;
       const IntensityLattice::Projection P = lattice.projection(grid, R);
@@ -315,84 +371,64 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
       for (size_t i = 0; i < n_int; ++i) {
         int m = 0, n = 0;
         IntensityLattice::nearest(P, px[i], py[i], pz[i], &m, &n);
-        row[oi + i] = m - m_base;
-        col[oi + i] = n - n_base;
+        place_row_[oi + i] = m - m_base;
+        place_col_[oi + i] = n - n_base;
       }
     }
-  };
-  using Clock = std::chrono::steady_clock;
-  auto ms = [](Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); };
-  auto t0 = Clock::now();
-  auto run_parallel = [&](auto&& work) { pool_->run(threads, [&](int w) { work(w); }); };
-  if (!reuse) {
-    run_parallel(place_yaws);
-    placed_ = key;
-  }
-  times_.placement_ms = ms(t0);
-  t0 = Clock::now();
+  });
+  placed_ = key;
+}
 
-  const int m_min = m_base, m_max = -m_base + grid.n_lon() - 1;
-  const int n_min = n_base, n_max = -n_base + grid.n_lat() - 1;
-  const size_t rows = static_cast<size_t>(m_max - m_min + 1), cols = static_cast<size_t>(n_max - n_min + 1);
-  // Only the nodes some hypothesis reads: per row, the span of columns of the points whose first
-  // row is within n_lon rows above, widened by n_lat.
-  std::vector<int> lo(rows, std::numeric_limits<int>::max()), hi(rows, std::numeric_limits<int>::min());
-  {
-    std::vector<int> first_lo(rows, std::numeric_limits<int>::max()), first_hi(rows, std::numeric_limits<int>::min());
-    for (size_t j = 0; j < row.size(); ++j) {
-      const size_t r = static_cast<size_t>(row[j]);
-      if (r >= rows || static_cast<size_t>(col[j]) >= cols) throw std::logic_error("pose scoring: a point beyond the lattice");
-      first_lo[r] = std::min(first_lo[r], col[j]);
-      first_hi[r] = std::max(first_hi[r], col[j] + grid.n_lat() - 1);
-    }
-    for (size_t r = 0; r < rows; ++r) {
-      if (first_lo[r] > first_hi[r]) continue;
-      for (size_t q = r; q < std::min(rows, r + static_cast<size_t>(grid.n_lon())); ++q) {
-        lo[q] = std::min(lo[q], first_lo[r]);
-        hi[q] = std::max(hi[q], first_hi[r]);
-      }
-    }
-  }
+// The intensity layer's mean and weight at the lattice nodes some hypothesis reads, row by row.
+void PoseScorer::resample_lattice(const LocalMap& map, const PoseGrid& grid, const IntensityLattice& lattice, int m_base,
+                                  int n_base, size_t rows, size_t cols, int threads) {
+  std::vector<int> lo, hi;
+  lattice_spans(place_row_, place_col_, rows, cols, grid, &lo, &hi);
   lattice_mean_.resize(rows * cols);
   lattice_weight_.resize(rows * cols);
   times_.lattice_nodes = 0;
   for (size_t r = 0; r < rows; ++r) times_.lattice_nodes += lo[r] <= hi[r] ? static_cast<size_t>(hi[r] - lo[r] + 1) : 0;
-  run_parallel([&](int first) {
+  pool_->run(threads, [&](int first) {
     for (size_t r = static_cast<size_t>(first); r < rows; r += static_cast<size_t>(threads)) {
       for (int c = lo[r]; c <= hi[r]; ++c) {
-        const Eigen::Vector2d node = lattice.node(grid, m_min + static_cast<int>(r), n_min + c);
+        const Eigen::Vector2d node = lattice.node(grid, m_base + static_cast<int>(r), n_base + c);
         const IntensityStat& s = map.cell_at(node.x(), node.y());
         lattice_mean_[r * cols + static_cast<size_t>(c)] = s.mean;
         lattice_weight_[r * cols + static_cast<size_t>(c)] = s.weight;
       }
     }
   });
-  times_.lattice_ms = ms(t0);
-  t0 = Clock::now();
+}
 
+// The costs of every hypothesis. Each thread scores all its yaws with one likelihood, then with the
+// other: interleaved per yaw, the voxel layer and the intensity lattice evict each other from the
+// caches (measured in four alternating benchmark runs: kernels 25.7 ms mean split, 28.6 ms
+// interleaved).
+void PoseScorer::run_kernels(const LocalMap& map, const PoseGrid& grid, const HypothesisOffsets& off, size_t n_ndt,
+                             const BodyPoints& intensity_points, size_t cols, const ScoringConfig& config, int threads,
+                             CostVolume* out) {
+  const int n_yaw = grid.n_yaw();
+  const size_t n_int = intensity_points.size();
   const bool avx = kernel_ == Kernel::Avx512;
-  // Each thread scores all its yaws with one likelihood, then with the other: interleaved per yaw,
-  // the voxel layer and the intensity lattice evict each other from the caches (measured in four
-  // alternating benchmark runs: kernels 25.7 ms mean split, 28.6 ms interleaved).
-  run_parallel([&](int first) {
+  pool_->run(threads, [&](int first) {
     std::vector<kernels::NdtYawInput> ndt_yaws;
     for (int k = first; k < n_yaw; k += threads) {
       kernels::NdtYawInput ni{&map,
-                              bx.data() + static_cast<size_t>(k) * n_ndt,
-                              by.data() + static_cast<size_t>(k) * n_ndt,
-                              bz.data() + static_cast<size_t>(k) * n_ndt,
+                              place_x_.data() + static_cast<size_t>(k) * n_ndt,
+                              place_y_.data() + static_cast<size_t>(k) * n_ndt,
+                              place_z_.data() + static_cast<size_t>(k) * n_ndt,
                               n_ndt,
-                              off_x.data(),
-                              off_y.data(),
-                              off_z.data(),
-                              hyp,
-                              padded,
-                              ox_min,
-                              ox_max,
-                              oy_min,
-                              oy_max,
-                              oz_min,
-                              oz_max,
+                              off.x.data(),
+                              off.y.data(),
+                              off.z.data(),
+                              off.hyp,
+                              off.padded,
+                              off.x_min,
+                              off.x_max,
+                              off.y_min,
+                              off.y_max,
+                              off.z_min,
+                              off.z_max,
                               static_cast<float>(config.ndt_bound),
                               ndt_empty_cost(config),
                               out->ndt.data() + grid.index(k, 0, 0)};
@@ -409,8 +445,8 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
       kernels::IntensityYawInput ii{lattice_mean_.data(),
                                     lattice_weight_.data(),
                                     cols,
-                                    row.data() + static_cast<size_t>(k) * n_int,
-                                    col.data() + static_cast<size_t>(k) * n_int,
+                                    place_row_.data() + static_cast<size_t>(k) * n_int,
+                                    place_col_.data() + static_cast<size_t>(k) * n_int,
                                     intensity_points.intensity.data(),
                                     n_int,
                                     grid.n_lon(),
@@ -427,7 +463,6 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
     }
   });
   (void)avx;
-  times_.kernels_ms = ms(t0);
 }
 
 }  // namespace milepost::lidar_localizer

@@ -182,6 +182,8 @@ UnmatchedCounts count_unmatched(const LocalMap& map, const PoseGrid& grid, const
                                 int k, int a, int b,
                                 const BodyPoints& ndt_points, const BodyPoints& intensity_points);
 
+struct HypothesisOffsets;  // pose_scoring.cpp
+
 class PoseScorer {
  public:
   enum class Kernel { Auto, Portable, Avx512 };
@@ -211,6 +213,15 @@ class PoseScorer {
   Kernel kernel_;
   PhaseTimes times_;
   std::unique_ptr<WorkerPool> pool_ = std::make_unique<WorkerPool>();
+  // The steps of score(): the points placed for every yaw, the intensity lattice resampled, the
+  // kernels over every hypothesis.
+  void place_points(const PoseGrid& grid, const Attitude& att, const IntensityLattice& lattice, const BodyPoints& ndt_points,
+                    const BodyPoints& intensity_points, int m_base, int n_base, int threads);
+  void resample_lattice(const LocalMap& map, const PoseGrid& grid, const IntensityLattice& lattice, int m_base, int n_base,
+                        size_t rows, size_t cols, int threads);
+  void run_kernels(const LocalMap& map, const PoseGrid& grid, const HypothesisOffsets& off, size_t n_ndt,
+                   const BodyPoints& intensity_points, size_t cols, const ScoringConfig& config, int threads,
+                   CostVolume* out);
   // The intensity layer resampled at the lattice nodes the points can reach, row by row.
   std::vector<float> lattice_mean_, lattice_weight_;
   std::vector<float> place_x_, place_y_, place_z_;   // NDT points placed, per yaw
