@@ -1,6 +1,7 @@
 # Three libraries, from the bottom up (README "Layout"):
 # milepost_core: what every library may use, with no DDS: logging, configuration, command lines,
-#   chi-square, the topic contract and its QoS presets, time, angles, text and JSON (headers).
+#   chi-square, the topic contract and its QoS presets, the status names, time, angles, text and
+#   JSON (headers).
 add_library(milepost_core STATIC
   src/log.cpp
   src/config.cpp

@@ -15,7 +15,6 @@ using Eigen::Vector3d;
 using detail::finite;
 using detail::kDeg;
 
-
 std::vector<std::pair<std::string, uint64_t>> EskfCounters::named() const {
   return {{"imu accepted", imu_accepted},
           {"imu rejected invalid", imu_rejected_invalid},
@@ -493,7 +492,7 @@ TimeNs Eskf::last_accepted_time() const {
 bool Eskf::output(PvaOutput* out) const {
   if (!started()) return false;
   const Step& s = history_.back();
-  PvaOutput o;
+  PvaOutput& o = *out;
   o.t = s.t;
   o.seq = output_seq_;
   o.position = s.x.p;
@@ -507,7 +506,6 @@ bool Eskf::output(PvaOutput* out) const {
   o.status = status();
   o.lidar_updates_accepted = counters_.lidar_accepted;
   o.lidar_updates_rejected = counters_.lidar_rejected();
-  *out = o;
   return true;
 }
 

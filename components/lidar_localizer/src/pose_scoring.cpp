@@ -247,6 +247,11 @@ PoseScorer::PoseScorer(Kernel kernel) : kernel_(kernel) {
   }
 }
 
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+}  // namespace
+
 // The hypotheses' translations from the centre, padded to a multiple of 16 with the last, and
 // their bounds (the kernels' early exits).
 struct HypothesisOffsets {
@@ -316,23 +321,18 @@ void PoseScorer::score(const LocalMap& map, const PoseGrid& grid, const Attitude
   const HypothesisOffsets off = hypothesis_offsets(grid, att, config);
   const IntensityLattice lattice(grid, map.cell_size());
   const int threads = std::max(1, std::min(config.threads, grid.n_yaw()));
-  using Clock = std::chrono::steady_clock;
-  auto ms = [](Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); };
-
-  auto t0 = Clock::now();
   const auto [m_base, n_base] = lattice_base(intensity_points, lattice);
   place_points(grid, att, lattice, ndt_points, intensity_points, m_base, n_base, threads);
-  times_.placement_ms = ms(t0);
 
-  t0 = Clock::now();
+  auto t0 = Clock::now();
   const int m_max = -m_base + grid.n_lon() - 1, n_max = -n_base + grid.n_lat() - 1;
   const size_t rows = static_cast<size_t>(m_max - m_base + 1), cols = static_cast<size_t>(n_max - n_base + 1);
   resample_lattice(map, grid, lattice, m_base, n_base, rows, cols, threads);
-  times_.lattice_ms = ms(t0);
+  times_.lattice_ms = ms_since(t0);
 
   t0 = Clock::now();
   run_kernels(map, grid, off, ndt_points.size(), intensity_points, cols, config, threads, out);
-  times_.kernels_ms = ms(t0);
+  times_.kernels_ms = ms_since(t0);
 }
 
 // Every point placed for every yaw (double, as the reference): the NDT points in the map frame
@@ -347,7 +347,9 @@ void PoseScorer::place_points(const PoseGrid& grid, const Attitude& att, const I
   const PlacementKey key{grid.center().x(), grid.center().y(), grid.heading(), grid.yaw_offset(0), grid.yaw_step(),
                          lattice.step_lon, lattice.step_lat, att.z, att.roll, att.pitch, n_yaw, n_ndt, n_int,
                          fingerprint(ndt_points, intensity_points)};
+  const auto t0 = Clock::now();  // placement_ms: the placement itself, 0 when reused
   times_.placement_reused = placed_ && *placed_ == key;
+  times_.placement_ms = 0.0;
   if (times_.placement_reused) return;
   placed_.reset();
   for (auto* v : {&place_x_, &place_y_, &place_z_}) v->resize(n_ndt * n_yaw);
@@ -377,6 +379,7 @@ void PoseScorer::place_points(const PoseGrid& grid, const Attitude& att, const I
     }
   });
   placed_ = key;
+  times_.placement_ms = ms_since(t0);
 }
 
 // The intensity layer's mean and weight at the lattice nodes some hypothesis reads, row by row.

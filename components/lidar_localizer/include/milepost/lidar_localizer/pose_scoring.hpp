@@ -13,8 +13,6 @@
 //
 // score_reference is the plain evaluation, hypothesis by hypothesis and point by point;
 // PoseScorer is the fast one and must agree with it (tests/unit/lidar_localizer).
-#include <memory>
-
 #include "milepost/lidar_localizer/local_map.hpp"
 #include "milepost/lidar_localizer/pose_grid.hpp"
 #include "milepost/lidar_localizer/worker_pool.hpp"
@@ -22,6 +20,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
