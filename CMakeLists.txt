@@ -30,6 +30,7 @@ find_package(Threads REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
 
 # Warnings for our own code only (generated code is compiled without them).
 function(milepost_warnings target)

@@ -1,7 +1,7 @@
 # Three libraries, from the bottom up (README "Layout"):
 # milepost_core: what every library may use, with no DDS: logging, configuration, command lines,
-#   chi-square, the topic contract and its QoS presets, the status names, time, angles, text and
-#   JSON (headers).
+#   chi-square, the topic contract and its QoS presets, the status names, time, angles, pose
+#   tracks, text and JSON (headers).
 add_library(milepost_core STATIC
   src/log.cpp
   src/config.cpp
@@ -11,7 +11,7 @@ add_library(milepost_core STATIC
   src/topics.cpp
   src/chi_square.cpp)
 target_include_directories(milepost_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(milepost_core PUBLIC milepost_msgs yaml-cpp Threads::Threads)
+target_link_libraries(milepost_core PUBLIC milepost_msgs Eigen3::Eigen yaml-cpp Threads::Threads)
 milepost_warnings(milepost_core)
 
 # milepost_idl: the IDL reflection (parse our IDL text, describe a type) and CDR decoding of

@@ -2,7 +2,6 @@
 # milepost_control_ekf_io: drives from recordings; milepost_control_ekf_experiment: the paper's
 # yaw-rate experiment on the simulator. Executables: milepost-control-ekf (the node),
 # milepost-sindy (identification), milepost-yaw-rate-experiment.
-find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_library(milepost_control_ekf STATIC

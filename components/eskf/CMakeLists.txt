@@ -1,5 +1,4 @@
 # milepost_eskf: the error-state Kalman filter (pure library); milepost-eskf: its node.
-find_package(Eigen3 REQUIRED NO_MODULE)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 

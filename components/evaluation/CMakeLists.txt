@@ -1,7 +1,6 @@
 # milepost_evaluation: the paper's pass/fail metrics of a localization run against ground truth
 # (truth interpolation, per-frame body-frame errors, per-clip RMSE / max / fail share, NEES,
 # availability), reading both from MCAP recordings. A pure library: no DDS, no threads.
-find_package(Eigen3 REQUIRED NO_MODULE)
 
 add_library(milepost_evaluation STATIC
   src/truth.cpp

@@ -1,6 +1,5 @@
 # milepost_lidar_localizer: the dual-likelihood LiDAR localizer (DESIGN.md section 4): local map
 # window, preprocessing, initial optimization (Ceres), pose-sampling MLE and its posterior.
-find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 
 add_library(milepost_lidar_localizer STATIC

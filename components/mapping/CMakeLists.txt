@@ -1,6 +1,5 @@
 # milepost_mapping: NDT and intensity map tiles (statistics, tile grid, on-disk format) and the
 # builder that distributes world points into tiles. A pure library: no DDS.
-find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(MILEPOST_MAPPING_ZSTD IMPORTED_TARGET libzstd)

@@ -1,7 +1,6 @@
 # milepost_sim: the highway simulator (world, truck, sensors, LiDAR), a pure library;
 # milepost_sim_clip: clip pairs as MCAP; milepost-sim (generate, catalog, render, export) and
 # milepost-sim-sensors (the live sensors node).
-find_package(Eigen3 REQUIRED NO_MODULE)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "milepost/common/track.hpp"
+
 namespace milepost::evaluation {
 namespace {
 
@@ -32,27 +34,23 @@ TimeNs TruthTrajectory::end() const { return samples_.empty() ? 0 : samples_.bac
 
 TruthLookup TruthTrajectory::at(TimeNs stamp) const {
   TruthLookup out;
-  if (samples_.empty() || stamp < samples_.front().stamp || stamp > samples_.back().stamp) return out;
-  auto hi = std::lower_bound(samples_.begin(), samples_.end(), stamp,
-                             [](const TruthSample& s, TimeNs t) { return s.stamp < t; });
-  if (hi->stamp == stamp) {
-    out.coverage = TruthCoverage::Inside;
-    out.sample = *hi;
+  const track::Span span = track::locate(samples_, stamp, [](const TruthSample& s) { return s.stamp; });
+  if (span.where != track::Where::Inside) return out;
+  out.coverage = TruthCoverage::Inside;
+  if (span.exact()) {
+    out.sample = samples_[span.upper];
     return out;
   }
-  const TruthSample& b = *hi;
-  const TruthSample& a = *(hi - 1);
+  const TruthSample& a = samples_[span.lower];
+  const TruthSample& b = samples_[span.upper];
   if (b.stamp - a.stamp > max_gap_) {
     out.coverage = TruthCoverage::Gap;
     return out;
   }
-  // The fraction from integer nanoseconds, so UTM-scale positions keep full double precision.
-  const double f = static_cast<double>(stamp - a.stamp) / static_cast<double>(b.stamp - a.stamp);
-  out.coverage = TruthCoverage::Inside;
   out.sample.stamp = stamp;
-  out.sample.position = a.position + f * (b.position - a.position);
-  out.sample.orientation = a.orientation.slerp(f, b.orientation).normalized();
-  out.sample.odometer = a.odometer + f * (b.odometer - a.odometer);
+  out.sample.position = track::lerp(a.position, b.position, span.fraction);
+  out.sample.orientation = track::slerp(a.orientation, b.orientation, span.fraction);
+  out.sample.odometer = track::lerp(a.odometer, b.odometer, span.fraction);
   return out;
 }
 

@@ -3,6 +3,7 @@
 #include <milepost/msg/eigen.hpp>
 
 #include "milepost/common/topics.hpp"
+#include "milepost/common/track.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 
 #include <milepost/msg/serialization.hpp>
@@ -151,20 +152,20 @@ TruthTrack::TruthTrack(const std::string& path) {
 }
 
 bool TruthTrack::at(TimeNs t, TruthSample* out) const {
-  if (samples_.empty() || t < samples_.front().t || t > samples_.back().t) return false;
-  auto hi = std::lower_bound(samples_.begin(), samples_.end(), t, [](const TruthSample& s, TimeNs x) { return s.t < x; });
-  if (hi->t == t || hi == samples_.begin()) {
-    *out = *hi;
+  const track::Span span = track::locate(samples_, t);
+  if (span.where != track::Where::Inside) return false;
+  if (span.exact()) {
+    *out = samples_[span.upper];
     return true;
   }
-  const TruthSample& a = *(hi - 1);
-  const TruthSample& b = *hi;
-  const double s = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+  const TruthSample& a = samples_[span.lower];
+  const TruthSample& b = samples_[span.upper];
+  const double f = span.fraction;
   out->t = t;
-  out->position = a.position + s * (b.position - a.position);
-  out->orientation = a.orientation.slerp(s, b.orientation).normalized();
-  out->velocity_body = a.velocity_body + s * (b.velocity_body - a.velocity_body);
-  out->angular_velocity_body = a.angular_velocity_body + s * (b.angular_velocity_body - a.angular_velocity_body);
+  out->position = track::lerp(a.position, b.position, f);
+  out->orientation = track::slerp(a.orientation, b.orientation, f);
+  out->velocity_body = track::lerp(a.velocity_body, b.velocity_body, f);
+  out->angular_velocity_body = track::lerp(a.angular_velocity_body, b.angular_velocity_body, f);
   return true;
 }
 

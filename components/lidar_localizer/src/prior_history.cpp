@@ -1,9 +1,9 @@
 #include "milepost/lidar_localizer/prior_history.hpp"
 
-#include "milepost/lidar_localizer/messages.hpp"
-
-#include <algorithm>
 #include <cmath>
+
+#include "milepost/common/track.hpp"
+#include "milepost/lidar_localizer/messages.hpp"
 
 namespace milepost::lidar_localizer {
 namespace {
@@ -85,20 +85,20 @@ bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out) const {
     *out = to_prior(e);
     return true;
   }
-  const auto hi = std::lower_bound(samples_.begin(), samples_.end(), t, [](const StateSample& s, TimeNs x) { return s.t < x; });
-  if (hi->t == t) {
-    *out = to_prior(*hi);
+  const track::Span span = track::locate(samples_, t);
+  if (span.exact()) {
+    *out = to_prior(samples_[span.upper]);
     return true;
   }
-  const StateSample& a = *(hi - 1);
-  const StateSample& b = *hi;
-  const double f = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+  const StateSample& a = samples_[span.lower];
+  const StateSample& b = samples_[span.upper];
+  const double f = span.fraction;
   StateSample m;
   m.t = t;
-  m.position = a.position + f * (b.position - a.position);
-  m.orientation = a.orientation.slerp(f, b.orientation).normalized();
-  m.velocity_world = a.velocity_world + f * (b.velocity_world - a.velocity_world);
-  m.angular_velocity_body = a.angular_velocity_body + f * (b.angular_velocity_body - a.angular_velocity_body);
+  m.position = track::lerp(a.position, b.position, f);
+  m.orientation = track::slerp(a.orientation, b.orientation, f);
+  m.velocity_world = track::lerp(a.velocity_world, b.velocity_world, f);
+  m.angular_velocity_body = track::lerp(a.angular_velocity_body, b.angular_velocity_body, f);
   m.position_std_m = b.position_std_m;  // the uncertainty of the sample after t
   m.yaw_std_rad = b.yaw_std_rad;
   m.longitudinal_std_m = b.longitudinal_std_m;

@@ -17,6 +17,7 @@
 #include <milepost/msg/serialization.hpp>
 
 #include "milepost/common/topics.hpp"
+#include "milepost/common/track.hpp"
 #include "milepost/mcap/indexed_reader.hpp"
 
 namespace milepost::mapping {
@@ -44,19 +45,17 @@ class PoseTrack {
   }
 
   bool at(TimeNs t, StampedPose* out) const {
-    if (poses_.empty() || t < poses_.front().t || t > poses_.back().t) return false;
-    auto hi = std::lower_bound(poses_.begin(), poses_.end(), t,
-                               [](const StampedPose& p, TimeNs time) { return p.t < time; });
-    if (hi->t == t || hi == poses_.begin()) {
-      *out = *hi;
+    const track::Span span = track::locate(poses_, t);
+    if (span.where != track::Where::Inside) return false;
+    if (span.exact()) {
+      *out = poses_[span.upper];
       return true;
     }
-    const StampedPose& b = *hi;
-    const StampedPose& a = *(hi - 1);
-    const double s = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+    const StampedPose& a = poses_[span.lower];
+    const StampedPose& b = poses_[span.upper];
     out->t = t;
-    out->position = a.position + s * (b.position - a.position);
-    out->orientation = a.orientation.slerp(s, b.orientation).normalized();
+    out->position = track::lerp(a.position, b.position, span.fraction);
+    out->orientation = track::slerp(a.orientation, b.orientation, span.fraction);
     return true;
   }
 

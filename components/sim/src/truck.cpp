@@ -14,6 +14,7 @@
 #include <deque>
 
 #include "gaussian_noise.hpp"
+#include "milepost/common/track.hpp"
 #include "milepost/sim/truck.hpp"
 
 namespace milepost::sim {
@@ -377,22 +378,21 @@ TruthState interpolate(const std::vector<TruthState>& log, TimeNs t) {
   if (log.empty()) return TruthState{};
   if (t <= log.front().t) return log.front();
   if (t >= log.back().t) return log.back();
-  const auto it = std::upper_bound(log.begin(), log.end(), t,
-                                   [](TimeNs value, const TruthState& s) { return value < s.t; });
-  const TruthState& b = *it;
-  const TruthState& a = *(it - 1);
-  const double span = static_cast<double>(b.t - a.t);
-  const double w = span > 0 ? static_cast<double>(t - a.t) / span : 0.0;
+  const track::Span span = track::locate(log, t);
+  if (span.exact()) return log[span.upper];
+  const TruthState& a = log[span.lower];
+  const TruthState& b = log[span.upper];
+  const double w = span.fraction;
   TruthState out;
   out.t = t;
-  out.position = a.position + w * (b.position - a.position);
-  out.orientation = a.orientation.slerp(w, b.orientation);
-  out.velocity_body = a.velocity_body + w * (b.velocity_body - a.velocity_body);
-  out.angular_velocity_body = a.angular_velocity_body + w * (b.angular_velocity_body - a.angular_velocity_body);
-  out.acceleration_body = a.acceleration_body + w * (b.acceleration_body - a.acceleration_body);
-  out.steering_angle = a.steering_angle + w * (b.steering_angle - a.steering_angle);
-  out.odometer = a.odometer + w * (b.odometer - a.odometer);
-  out.s = a.s + w * (b.s - a.s);
+  out.position = track::lerp(a.position, b.position, w);
+  out.orientation = a.orientation.slerp(w, b.orientation);  // not normalized again: the clips' bytes depend on it
+  out.velocity_body = track::lerp(a.velocity_body, b.velocity_body, w);
+  out.angular_velocity_body = track::lerp(a.angular_velocity_body, b.angular_velocity_body, w);
+  out.acceleration_body = track::lerp(a.acceleration_body, b.acceleration_body, w);
+  out.steering_angle = track::lerp(a.steering_angle, b.steering_angle, w);
+  out.odometer = track::lerp(a.odometer, b.odometer, w);
+  out.s = track::lerp(a.s, b.s, w);
   return out;
 }
 
