@@ -1,15 +1,16 @@
-#include "milepost/common/time.hpp"
 #include "milepost/control_ekf/yaw_rate_experiment.hpp"
-#include "milepost/control_ekf/messages.hpp"
+
 #include <milepost/msg/eigen.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <random>
 #include <stdexcept>
 
+#include "milepost/common/noise.hpp"
+#include "milepost/common/time.hpp"
+#include "milepost/control_ekf/messages.hpp"
 #include "milepost/sim/sensors.hpp"
 #include "milepost/sim/truck.hpp"
 
@@ -31,25 +32,6 @@ double shifted(const std::vector<double>& x, double index) {
   const double w = index - static_cast<double>(i);
   return (1.0 - w) * x[i] + w * x[i + 1];
 }
-
-class GaussMarkov {
- public:
-  GaussMarkov(double sigma, double tau, double dt) : sigma_(sigma), phi_(tau > 0 ? std::exp(-dt / tau) : 0.0) {}
-  double step(std::mt19937_64& rng) {
-    if (first_) {
-      first_ = false;
-      value_ = sigma_ * n_(rng);
-    } else {
-      value_ = phi_ * value_ + sigma_ * std::sqrt(1.0 - phi_ * phi_) * n_(rng);
-    }
-    return value_;
-  }
-
- private:
-  double sigma_, phi_, value_ = 0.0;
-  bool first_ = true;
-  std::normal_distribution<double> n_{0.0, 1.0};
-};
 
 msg::Header header(sim::TimeNs t, uint64_t seq) {
   msg::Header h;
@@ -201,13 +183,13 @@ YawRateResult run_yaw_rate_experiment(const sim::DriveLog& log, const std::vecto
   YawRateResult res;
   const sim::TimeNs t0 = log.truth.front().t;
   const double dt = static_cast<double>(log.truth[1].t - log.truth[0].t) * 1e-9;
-  std::mt19937_64 rng(options.seed);
+  GaussianNoise rng(options.seed);
   const EskfNoise& en = options.eskf_noise;
-  GaussMarkov nx(en.position_sigma_m, en.correlation_s, dt), ny(en.position_sigma_m, en.correlation_s, dt);
-  GaussMarkov nv(en.speed_sigma_mps, en.correlation_s, dt), npsi(en.heading_sigma_rad, en.correlation_s, dt);
-  GaussMarkov ncourse(en.heading_sigma_rad, en.correlation_s, dt);
-  std::mt19937_64 vibration_rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
-  std::normal_distribution<double> vibration(0.0, 1.0);
+  const GaussMarkov::Start start = GaussMarkov::Start::Stationary;
+  GaussMarkov nx(en.position_sigma_m, en.correlation_s, dt, start), ny(en.position_sigma_m, en.correlation_s, dt, start);
+  GaussMarkov nv(en.speed_sigma_mps, en.correlation_s, dt, start), npsi(en.heading_sigma_rad, en.correlation_s, dt, start);
+  GaussMarkov ncourse(en.heading_sigma_rad, en.correlation_s, dt, start);
+  GaussianNoise vibration(options.seed ^ 0x9e3779b97f4a7c15ULL);
 
   // The filter is told what it measures: the stand-in's errors (one LiDAR period of correlation is
   // short against the truck's dynamics, so they count as white) and the gyro with its vibration.
@@ -253,7 +235,7 @@ YawRateResult run_yaw_rate_experiment(const sim::DriveLog& log, const std::vecto
     // The ESKF's yaw rate: the gyro, bias-corrected. The IMU runs on the truth's stamps.
     while (k + 1 < imu.size() && imu[k + 1].t <= s.t) ++k;
     const double raw = imu[k].angular_velocity.z() - imu[k].gyro_bias.z() +
-                       (options.extra_gyro_noise > 0.0 ? options.extra_gyro_noise * vibration(vibration_rng) : 0.0);
+                       (options.extra_gyro_noise > 0.0 ? options.extra_gyro_noise * vibration.normal() : 0.0);
     pva.angular_velocity().z(raw);
     pva.status(msg::STATUS_OK);
     on_message(ekf, pva);

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "gaussian_noise.hpp"
+#include "milepost/common/noise.hpp"
 #include "milepost/sim/truck.hpp"
 
 namespace milepost::sim {

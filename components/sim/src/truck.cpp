@@ -13,7 +13,7 @@
 #include <cmath>
 #include <deque>
 
-#include "gaussian_noise.hpp"
+#include "milepost/common/noise.hpp"
 #include "milepost/common/track.hpp"
 #include "milepost/sim/truck.hpp"
 

@@ -119,8 +119,8 @@ TEST(YawRateExperiment, ScoresThreeSignalsOnAHighwayDriveAt120Kph) {
 }
 
 // The paper's regime: a raw yaw rate as noisy as a vibrating truck's IMU (1 deg/s white noise
-// added), the filter told so. Measured: low-pass matched at 0.125 deg/s and 291 ms, Control EKF
-// 0.126 deg/s at 74 ms, 217 ms earlier. The test holds 80 ms less delay at matched noise.
+// added), the filter told so. Measured: low-pass matched at 0.130 deg/s and 271 ms, Control EKF
+// 0.130 deg/s at 68 ms, 203 ms earlier. The test holds 80 ms less delay at matched noise.
 TEST(YawRateExperiment, WithANoisyGyroTheControlEkfLeadsTheMatchedLowPass) {
   sim::ClipOptions co;
   const sim::DriveData d = sim::prepare_drive(highway(120.0), sim::DriveKind::Test, co);
@@ -133,6 +133,9 @@ TEST(YawRateExperiment, WithANoisyGyroTheControlEkfLeadsTheMatchedLowPass) {
   EXPECT_LE(r.ekf_score.noise_rms, 1.02 * r.low_pass_score.noise_rms);
   EXPECT_GE(r.low_pass_score.delay_s - r.ekf_score.delay_s, 0.08);
   EXPECT_LT(r.ekf_score.delay_s, 0.1);
+  std::printf("vibrating gyro: low-pass %.4f deg/s at %.0f ms, Control EKF %.4f deg/s at %.0f ms\n",
+              r.low_pass_score.noise_rms * 180.0 / M_PI, 1e3 * r.low_pass_score.delay_s,
+              r.ekf_score.noise_rms * 180.0 / M_PI, 1e3 * r.ekf_score.delay_s);
 }
 
 }  // namespace

@@ -1,10 +1,11 @@
 #pragma once
-// A seeded normal generator whose stream is fixed by this file alone (splitmix64 + Box-Muller),
-// so "same seed, same bytes" holds across standard libraries, unlike std::normal_distribution.
+// The noise model: a seeded normal generator whose stream is fixed by this file alone
+// (splitmix64 + Box-Muller), so "same seed, same bytes" holds across standard libraries, unlike
+// std::normal_distribution; and the first-order Gauss-Markov process driven by it.
 #include <cmath>
 #include <cstdint>
 
-namespace milepost::sim {
+namespace milepost {
 
 class GaussianNoise {
  public:
@@ -43,21 +44,34 @@ class GaussianNoise {
 };
 
 // A first-order Gauss-Markov (Ornstein-Uhlenbeck) process with stationary std dev `sigma` and
-// correlation time `tau`, advanced in steps of `dt`: the driver's slow steering and speed noise.
+// correlation time `tau` (0: white), advanced in steps of `dt`: the simulated driver's slow
+// steering and speed noise, the yaw-rate experiment's stand-in for the ESKF's errors. It starts
+// at zero (a process just switched on) or with a draw from its stationary distribution.
 class GaussMarkov {
  public:
-  GaussMarkov(double sigma, double tau, double dt)
-      : phi_(std::exp(-dt / tau)), drive_(sigma * std::sqrt(1.0 - phi_ * phi_)) {}
+  enum class Start { Zero, Stationary };
+  GaussMarkov(double sigma, double tau, double dt, Start start = Start::Zero)
+      : sigma_(sigma),
+        phi_(tau > 0.0 ? std::exp(-dt / tau) : 0.0),
+        drive_(sigma * std::sqrt(1.0 - phi_ * phi_)),
+        draw_first_(start == Start::Stationary) {}
   double step(GaussianNoise& noise) {
-    value_ = phi_ * value_ + drive_ * noise.normal();
+    if (draw_first_) {
+      draw_first_ = false;
+      value_ = sigma_ * noise.normal();
+    } else {
+      value_ = phi_ * value_ + drive_ * noise.normal();
+    }
     return value_;
   }
   double value() const { return value_; }
 
  private:
+  double sigma_;
   double phi_;
   double drive_;
+  bool draw_first_;
   double value_ = 0.0;
 };
 
-}  // namespace milepost::sim
+}  // namespace milepost
