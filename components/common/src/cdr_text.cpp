@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "milepost/common/cdr_value.hpp"
+#include "milepost/common/text.hpp"
 
 namespace milepost::cdr {
 
@@ -44,15 +45,6 @@ std::string float_text(double v, bool as_float) {
 }
 
 // Length of the valid UTF-8 sequence starting at s[i], or 0.
-size_t utf8_length(std::string_view s, size_t i) {
-  unsigned char c = static_cast<unsigned char>(s[i]);
-  size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
-  if (n == 0 || i + n > s.size()) return 0;
-  for (size_t k = 1; k < n; ++k)
-    if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return 0;
-  return n;
-}
-
 void hex_escape(std::string& out, const char* prefix, unsigned value, int digits) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "%s%0*x", prefix, digits, value);
@@ -75,7 +67,7 @@ bool looks_special_in_yaml(std::string_view s) {
 std::string yaml_string(std::string_view s) {
   bool printable = true;
   for (size_t i = 0; i < s.size() && printable;) {
-    size_t n = utf8_length(s, i);
+    size_t n = text::utf8_length(s, i);
     unsigned char c = static_cast<unsigned char>(s[i]);
     printable = n > 0 && !(n == 1 && (c < 0x20 || c == 0x7f));
     i += n ? n : 1;
@@ -83,7 +75,7 @@ std::string yaml_string(std::string_view s) {
   if (!printable) {
     std::string out = "\"";
     for (size_t i = 0; i < s.size();) {
-      size_t n = utf8_length(s, i);
+      size_t n = text::utf8_length(s, i);
       unsigned char c = static_cast<unsigned char>(s[i]);
       if (n > 1) {
         out.append(s.substr(i, n));
@@ -115,39 +107,11 @@ std::string yaml_string(std::string_view s) {
   return out + "'";
 }
 
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (size_t i = 0; i < s.size();) {
-    size_t n = utf8_length(s, i);
-    unsigned char c = static_cast<unsigned char>(s[i]);
-    if (n > 1) {
-      out.append(s.substr(i, n));
-      i += n;
-      continue;
-    }
-    ++i;
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        // Bytes that are not UTF-8 become the Latin-1 code point of the byte: JSON must be UTF-8.
-        if (c < 0x20 || n == 0 || c == 0x7f)
-          hex_escape(out, "\\u", c, 4);
-        else
-          out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
-
 std::string scalar_text(const Scalar& s, Primitive p, bool json) {
   if (auto b = std::get_if<bool>(&s)) return *b ? "true" : "false";
   if (auto i = std::get_if<int64_t>(&s)) return std::to_string(*i);
   if (auto u = std::get_if<uint64_t>(&s)) return std::to_string(*u);
-  if (auto str = std::get_if<std::string>(&s)) return json ? json_string(*str) : yaml_string(*str);
+  if (auto str = std::get_if<std::string>(&s)) return json ? text::json_string(*str) : yaml_string(*str);
   double d = std::get<double>(s);
   if (std::isnan(d)) return json ? "null" : ".nan";
   if (std::isinf(d)) return json ? "null" : (d > 0 ? ".inf" : "-.inf");
@@ -158,7 +122,7 @@ std::string scalar_text(const Scalar& s, Primitive p, bool json) {
 // The enumerator's name, or its number when it has none.
 std::string enum_text(const Value& v, bool json) {
   const std::string_view label = v.enum_label();
-  return json && !label.empty() ? json_string(label) : v.as_string();
+  return json && !label.empty() ? text::json_string(label) : v.as_string();
 }
 
 // Text of a value that fits on its key's line, or "" when it needs a block of its own.
@@ -242,7 +206,7 @@ void write_json(std::string& out, const Value& v) {
       out += '{';
       for (size_t i = 0; i < v.items.size(); ++i) {
         if (i) out += ',';
-        out += json_string(v.decl->members[i].name);
+        out += text::json_string(v.decl->members[i].name);
         out += ':';
         write_json(out, v.items[i]);
       }

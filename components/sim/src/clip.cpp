@@ -17,6 +17,7 @@
 
 #include <milepost/msg/types.hpp>
 
+#include "milepost/common/text.hpp"
 #include "milepost/common/time.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/mcap/writer.hpp"
@@ -50,14 +51,8 @@ std::string number(double v) {
   return std::string(buf, r.ptr);
 }
 
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+// A YAML double-quoted scalar: the escapes of a JSON string are YAML's too.
+std::string quoted(const std::string& s) { return text::json_string(s); }
 
 void emit_changes(std::ostringstream& o, const char* key, const std::vector<ChangeSpec>& changes) {
   if (changes.empty()) {

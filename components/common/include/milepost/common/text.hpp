@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace milepost::text {
 
@@ -21,22 +22,13 @@ inline std::string json_number(double v) {
   return buf;
 }
 
-// A JSON string: quotes, backslashes and control characters escaped.
-inline std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
+// A JSON string: quotes and backslashes escaped, \n \t \r by name, other control characters as
+// \u00XX; valid UTF-8 sequences kept, and a byte that is not UTF-8 becomes the Latin-1 code point
+// of the byte (\u00XX), so that the JSON is valid UTF-8 whatever the input.
+std::string json_string(std::string_view s);
+
+// The length of the UTF-8 sequence starting at s[i]: 1 to 4, or 0 where none starts there (a
+// continuation byte, a truncated or malformed sequence).
+size_t utf8_length(std::string_view s, size_t i);
 
 }  // namespace milepost::text
