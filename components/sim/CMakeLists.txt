@@ -36,9 +36,15 @@ milepost_warnings(milepost-sim-sensors)
 set(MILEPOST_SCENARIOS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "")
 target_compile_definitions(milepost_sim_clip PUBLIC MILEPOST_SCENARIOS_DIR="${MILEPOST_SCENARIOS_DIR}")
 
-# The simulator's version for clip caches (milepost-benchmark): a hash of what makes a clip.
+# The simulator's version for clip caches (milepost-benchmark): a hash of what makes a clip (its
+# sources and headers, the core's noise model and pose track it draws and interpolates with, the
+# scenarios).
 file(GLOB_RECURSE MILEPOST_SIM_VERSION_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/include/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.yaml)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/include/*.hpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.yaml)
+list(APPEND MILEPOST_SIM_VERSION_SOURCES
+  ${CMAKE_SOURCE_DIR}/components/common/include/milepost/common/noise.hpp
+  ${CMAKE_SOURCE_DIR}/components/common/include/milepost/common/track.hpp)
 list(SORT MILEPOST_SIM_VERSION_SOURCES)
 set(MILEPOST_SIM_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/milepost/sim/version.hpp)
 string(REPLACE ";" "\n" MILEPOST_SIM_VERSION_LIST "${MILEPOST_SIM_VERSION_SOURCES}")
@@ -46,7 +52,7 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/version_sources.txt "${MILEPOST_SIM_VERSI
 add_custom_command(OUTPUT ${MILEPOST_SIM_VERSION_HEADER}
   COMMAND ${CMAKE_COMMAND} -DLIST=${CMAKE_CURRENT_BINARY_DIR}/version_sources.txt -DOUT=${MILEPOST_SIM_VERSION_HEADER}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
-  DEPENDS ${MILEPOST_SIM_VERSION_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  DEPENDS ${MILEPOST_SIM_VERSION_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/version_sources.txt ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
   COMMENT "simulator version" VERBATIM)
 add_custom_target(milepost_sim_version DEPENDS ${MILEPOST_SIM_VERSION_HEADER})
 add_library(milepost_sim_version_header INTERFACE)
