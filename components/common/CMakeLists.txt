@@ -10,7 +10,8 @@ add_library(milepost_core STATIC
   src/qos.cpp
   src/topics.cpp
   src/chi_square.cpp
-  src/text.cpp)
+  src/text.cpp
+  src/frame_error.cpp)
 target_include_directories(milepost_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(milepost_core PUBLIC milepost_msgs Eigen3::Eigen yaml-cpp Threads::Threads)
 milepost_warnings(milepost_core)

@@ -66,16 +66,13 @@ Eigen::Vector3d body_sigmas(const TruthSample& truth, const EstimateSample& est)
   return {root(xy(0, 0)), root(xy(1, 1)), root(c(2, 2))};
 }
 
-void accumulate(AxisMetrics& m, double value, bool failed) {
-  m.rmse += value * value;
-  m.mean += value;
-  m.max_abs = std::max(m.max_abs, std::fabs(value));
-  if (failed) ++m.failed;
-}
-
-void finish(AxisMetrics& m, uint64_t n) {
-  m.rmse = std::sqrt(m.rmse / static_cast<double>(n));
-  m.mean /= static_cast<double>(n);
+AxisMetrics axis_metrics(const ErrorStats& e) {
+  AxisMetrics m;
+  m.rmse = e.rmse();
+  m.mean = e.mean();
+  m.max_abs = e.max_abs;
+  m.failed = e.failed;
+  return m;
 }
 
 bool finite(const EstimateSample& s) {
@@ -83,13 +80,6 @@ bool finite(const EstimateSample& s) {
 }
 
 }  // namespace
-
-void Thresholds::describe(config::Schema<Thresholds>& s) {
-  s.field("lateral_m", &Thresholds::lateral_m, "a frame fails when |lateral error| exceeds this, m").range(1e-6, 100.0);
-  s.field("longitudinal_m", &Thresholds::longitudinal_m, "a frame fails when |longitudinal error| exceeds this, m")
-      .range(1e-6, 100.0);
-  s.field("yaw_deg", &Thresholds::yaw_deg, "a frame fails when |yaw error| exceeds this, deg").range(1e-6, 180.0);
-}
 
 void EvaluationConfig::describe(config::Schema<EvaluationConfig>& s) {
   s.section("thresholds", &EvaluationConfig::thresholds, "the paper's pass/fail thresholds");
@@ -102,25 +92,13 @@ void EvaluationConfig::describe(config::Schema<EvaluationConfig>& s) {
   s.field("from_first_ok", &EvaluationConfig::from_first_ok, "score from the first estimate with status OK on");
 }
 
-double yaw_of(const Eigen::Quaterniond& q) {
-  const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
-  return std::atan2(r(1, 0), r(0, 0));
-}
-
 FrameError frame_error(const TruthSample& truth, const EstimateSample& estimate, const Thresholds& thresholds) {
   FrameError f;
+  static_cast<PoseError&>(f) =
+      pose_error(truth.position, truth.orientation, estimate.position, yaw_of(estimate.orientation), thresholds);
   f.stamp = estimate.stamp;
   f.distance_m = truth.odometer;
-  const Eigen::Matrix3d r_gt = truth.orientation.normalized().toRotationMatrix();
-  const Eigen::Vector3d e = r_gt.transpose() * (estimate.position - truth.position);
-  f.longitudinal_m = e.x();
-  f.lateral_m = e.y();
-  f.vertical_m = e.z();
-  f.yaw_rad = wrap_angle(yaw_of(estimate.orientation) - yaw_of(truth.orientation));
   f.status = estimate.status;
-  f.fails_lateral = std::fabs(f.lateral_m) > thresholds.lateral_m;
-  f.fails_longitudinal = std::fabs(f.longitudinal_m) > thresholds.longitudinal_m;
-  f.fails_yaw = std::fabs(f.yaw_rad) * kDegPerRad > thresholds.yaw_deg;
   nees_of(covariance_error(truth, estimate), estimate.covariance, f.nees, f.nees_dof);
   const Eigen::Vector3d sigma = body_sigmas(truth, estimate);
   f.sigma_longitudinal_m = sigma.x();
@@ -130,11 +108,7 @@ FrameError frame_error(const TruthSample& truth, const EstimateSample& estimate,
 }
 
 bool FrameError::flagged() const {
-  if (status != msg::STATUS_OK) return true;
-  if (!fails()) return false;
-  auto covers = [](bool fails_axis, double error, double sigma) { return !fails_axis || std::fabs(error) <= 3.0 * sigma; };
-  return covers(fails_longitudinal, longitudinal_m, sigma_longitudinal_m) && covers(fails_lateral, lateral_m, sigma_lateral_m) &&
-         covers(fails_yaw, yaw_rad, sigma_yaw_rad);
+  return status != msg::STATUS_OK || (fails() && covered(sigma_longitudinal_m, sigma_lateral_m, sigma_yaw_rad));
 }
 
 ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateSample> estimates,
@@ -157,6 +131,7 @@ ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateS
   std::map<int, double> bounds;  // dof -> chi-square quantile
   uint64_t within = 0;
   double normalized = 0.0, dof_sum = 0.0;
+  ErrorStats lateral, longitudinal, vertical, yaw_deg;
   bool have_previous = false;
   TimeNs previous = 0;
   for (const EstimateSample& est : estimates) {
@@ -177,10 +152,10 @@ ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateS
     }
     FrameError f = frame_error(look.sample, est, config.thresholds);
     f.time_s = to_seconds(est.stamp - truth.start());
-    accumulate(m.lateral, f.lateral_m, f.fails_lateral);
-    accumulate(m.longitudinal, f.longitudinal_m, f.fails_longitudinal);
-    accumulate(m.vertical, f.vertical_m, false);
-    accumulate(m.yaw, f.yaw_rad * kDegPerRad, f.fails_yaw);
+    lateral.add(f.lateral_m, f.fails_lateral);
+    longitudinal.add(f.longitudinal_m, f.fails_longitudinal);
+    vertical.add(f.vertical_m);
+    yaw_deg.add(f.yaw_rad * kDegPerRad, f.fails_yaw);
     if (f.fails()) {
       ++m.failed_frames;
       ++m.integrity.failed;
@@ -222,10 +197,10 @@ ClipEvaluation evaluate_clip(const TruthTrajectory& truth, std::vector<EstimateS
                      " rejected, " + std::to_string(m.before_first_ok) + " before the first OK)");
   }
   m.frames = out.frames.size();
-  finish(m.lateral, m.frames);
-  finish(m.longitudinal, m.frames);
-  finish(m.vertical, m.frames);
-  finish(m.yaw, m.frames);
+  m.lateral = axis_metrics(lateral);
+  m.longitudinal = axis_metrics(longitudinal);
+  m.vertical = axis_metrics(vertical);
+  m.yaw = axis_metrics(yaw_deg);
   m.fail_percent = 100.0 * static_cast<double>(m.failed_frames) / static_cast<double>(m.frames);
   m.availability = static_cast<double>(m.status.ok) / static_cast<double>(m.frames);
   m.nees.confidence = config.nees_confidence;

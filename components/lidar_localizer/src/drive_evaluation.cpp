@@ -1,6 +1,7 @@
 #include "milepost/lidar_localizer/drive_evaluation.hpp"
 
 #include "milepost/common/angles.hpp"
+#include "milepost/common/frame_error.hpp"
 #include "milepost/common/topics.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
 #include "milepost/lidar_localizer/tile_source.hpp"
@@ -31,41 +32,38 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
   s.frames = frames.size();
   if (frames.empty()) return s;
   std::vector<double> totals;
+  ErrorStats lateral, longitudinal, yaw, vertical, roll, pitch;
   size_t failed = 0, unflagged = 0;
   for (const auto& f : frames) {
-    s.lateral_rmse += f.lateral * f.lateral;
-    s.longitudinal_rmse += f.longitudinal * f.longitudinal;
-    s.yaw_rmse_deg += f.yaw * f.yaw;
-    s.vertical_rmse += f.vertical * f.vertical;
-    s.roll_rmse_deg += f.roll * f.roll;
-    s.pitch_rmse_deg += f.pitch * f.pitch;
-    s.lateral_max = std::max(s.lateral_max, std::abs(f.lateral));
-    s.longitudinal_max = std::max(s.longitudinal_max, std::abs(f.longitudinal));
-    s.yaw_max_deg = std::max(s.yaw_max_deg, std::abs(f.yaw) * 180.0 / M_PI);
-    const bool over_lat = std::abs(f.lateral) > 0.20, over_lon = std::abs(f.longitudinal) > 0.50,
-               over_yaw = std::abs(f.yaw) * 180.0 / M_PI > 0.30;
-    if (over_lat || over_lon || over_yaw) {
+    lateral.add(f.lateral_m);
+    longitudinal.add(f.longitudinal_m);
+    yaw.add(f.yaw_rad);
+    vertical.add(f.vertical_m);
+    roll.add(f.roll);
+    pitch.add(f.pitch);
+    if (f.fails()) {
       ++failed;
-      const bool covered = (!over_lat || std::abs(f.lateral) <= 3.0 * f.std_lateral) &&
-                           (!over_lon || std::abs(f.longitudinal) <= 3.0 * f.std_longitudinal) &&
-                           (!over_yaw || std::abs(f.yaw) <= 3.0 * f.std_yaw);
-      if (f.status == Status::Ok && !covered) ++unflagged;
+      if (f.status == Status::Ok && !f.covered(f.std_longitudinal, f.std_lateral, f.std_yaw)) ++unflagged;
     }
     s.nees_mean += f.nees;
     if (f.status == Status::Ok) s.nees_ok_mean += f.nees;
-    if (f.std_longitudinal > 0.0) s.nees_longitudinal += std::pow(f.longitudinal / f.std_longitudinal, 2);
-    if (f.std_lateral > 0.0) s.nees_lateral += std::pow(f.lateral / f.std_lateral, 2);
-    if (f.std_yaw > 0.0) s.nees_yaw += std::pow(f.yaw / f.std_yaw, 2);
+    if (f.std_longitudinal > 0.0) s.nees_longitudinal += std::pow(f.longitudinal_m / f.std_longitudinal, 2);
+    if (f.std_lateral > 0.0) s.nees_lateral += std::pow(f.lateral_m / f.std_lateral, 2);
+    if (f.std_yaw > 0.0) s.nees_yaw += std::pow(f.yaw_rad / f.std_yaw, 2);
     (f.status == Status::Ok ? s.ok : f.status == Status::Degraded ? s.degraded : s.lost)++;
     totals.push_back(f.times.total_ms);
   }
   const double n = static_cast<double>(frames.size());
-  s.lateral_rmse = std::sqrt(s.lateral_rmse / n);
-  s.longitudinal_rmse = std::sqrt(s.longitudinal_rmse / n);
-  s.yaw_rmse_deg = std::sqrt(s.yaw_rmse_deg / n) * 180.0 / M_PI;
-  s.vertical_rmse = std::sqrt(s.vertical_rmse / n);
-  s.roll_rmse_deg = std::sqrt(s.roll_rmse_deg / n) * 180.0 / M_PI;
-  s.pitch_rmse_deg = std::sqrt(s.pitch_rmse_deg / n) * 180.0 / M_PI;
+  constexpr double kDeg = 180.0 / M_PI;
+  s.lateral_rmse = lateral.rmse();
+  s.longitudinal_rmse = longitudinal.rmse();
+  s.yaw_rmse_deg = yaw.rmse() * kDeg;
+  s.vertical_rmse = vertical.rmse();
+  s.roll_rmse_deg = roll.rmse() * kDeg;
+  s.pitch_rmse_deg = pitch.rmse() * kDeg;
+  s.lateral_max = lateral.max_abs;
+  s.longitudinal_max = longitudinal.max_abs;
+  s.yaw_max_deg = yaw.max_abs * kDeg;
   s.failed_share = static_cast<double>(failed) / n;
   s.unflagged_failed_share = static_cast<double>(unflagged) / n;
   s.nees_mean /= n;
@@ -138,16 +136,10 @@ std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std:
   for_each_drive_scan(drive_mcap, options, [&](DriveScan& d) {
     const TruthSample& gt = d.truth;
     const Eigen::Vector3d truth_rpy = roll_pitch_yaw(gt.orientation);
-    const double truth_yaw = truth_rpy.z();
-    const Eigen::Matrix3d R = gt.orientation.toRotationMatrix();
     const LocalizationResult r = localizer.localize(std::move(d.scan), d.prior, static_cast<uint64_t>(d.stamp), options.start);
     FrameError f;
     f.stamp_ns = d.stamp;
-    const Eigen::Vector3d e = R.transpose() * (r.position - gt.position);
-    f.longitudinal = e.x();
-    f.lateral = e.y();
-    f.vertical = e.z();
-    f.yaw = wrap_angle(r.yaw - truth_yaw);
+    static_cast<PoseError&>(f) = pose_error(gt.position, gt.orientation, r.position, r.yaw, Thresholds{});
     f.roll = wrap_angle(r.roll - truth_rpy.x());
     f.pitch = wrap_angle(r.pitch - truth_rpy.y());
     f.prior_longitudinal = d.prior_longitudinal;
@@ -156,7 +148,7 @@ std::vector<FrameError> evaluate_drive(const std::string& drive_mcap, const std:
     // NEES over (x, y, yaw) in the reported pose's body frame.
     const Eigen::Vector2d dp = (r.position - gt.position).head<2>();
     const double c = std::cos(r.yaw), sn = std::sin(r.yaw);
-    const Eigen::Vector3d err(c * dp.x() + sn * dp.y(), -sn * dp.x() + c * dp.y(), f.yaw);
+    const Eigen::Vector3d err(c * dp.x() + sn * dp.y(), -sn * dp.x() + c * dp.y(), f.yaw_rad);
     Eigen::Matrix3d P;
     const int idx[3] = {0, 1, 5};
     for (int i = 0; i < 3; ++i) {

@@ -378,7 +378,7 @@ int run_drive(const cli::ArgParser& args, const LocalizerConfig& config) {
     }
     ++n;
     if (csv.is_open()) {
-      csv << f.stamp_ns << ',' << f.longitudinal << ',' << f.lateral << ',' << f.vertical << ',' << f.yaw * 180.0 / M_PI << ','
+      csv << f.stamp_ns << ',' << f.longitudinal_m << ',' << f.lateral_m << ',' << f.vertical_m << ',' << f.yaw_rad * 180.0 / M_PI << ','
           << f.prior_longitudinal << ',' << f.prior_lateral << ',' << f.prior_yaw * 180.0 / M_PI << ',' << f.nees << ',' << f.std_longitudinal << ','
           << f.std_lateral << ',' << f.std_yaw * 180.0 / M_PI << ',' << status_name(f.status) << ',' << reason_name(f.reason) << ',' << f.times.total_ms << ',' << f.times.sampling_ms
           << ',' << f.times.optimization_ms << ',' << f.roll * 180.0 / M_PI << ',' << f.pitch * 180.0 / M_PI << '\n';

@@ -215,7 +215,7 @@ struct Clip {
     size_t starts = 0, landed = 0, wrong_ok = 0;
     for (const FrameError& f : evaluate_drive((dir / "clip/test.mcap").string(), (dir / "map").string(), LocalizerConfig{}, options)) {
       ++starts;
-      const bool wrong = std::abs(f.longitudinal) > 0.5 || std::abs(f.lateral) > 0.2 || std::abs(f.yaw) * 180.0 / M_PI > 0.3;
+      const bool wrong = f.fails();
       landed += !wrong;
       wrong_ok += wrong && f.status == Status::Ok;
     }

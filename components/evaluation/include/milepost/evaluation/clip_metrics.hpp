@@ -13,6 +13,7 @@
 
 #include "milepost/common/angles.hpp"
 #include "milepost/common/config.hpp"
+#include "milepost/common/frame_error.hpp"
 #include "milepost/evaluation/estimate.hpp"
 #include "milepost/evaluation/truth.hpp"
 
@@ -26,13 +27,7 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct Thresholds {
-  double lateral_m = 0.20;
-  double longitudinal_m = 0.50;
-  double yaw_deg = 0.30;
-
-  static void describe(config::Schema<Thresholds>& s);
-};
+using milepost::Thresholds;  // the paper's (common/frame_error.hpp)
 
 struct EvaluationConfig {
   Thresholds thresholds;
@@ -48,21 +43,15 @@ struct EvaluationConfig {
 };
 
 using milepost::wrap_angle;  // to (-pi, pi]
-// heading counter-clockwise from east of the body x axis
-double yaw_of(const Eigen::Quaterniond& q);
+using milepost::yaw_of;      // heading counter-clockwise from east of the body x axis
 
-struct FrameError {
+// The pose error (longitudinal_m, lateral_m, vertical_m, yaw_rad and which fail) with what the
+// evaluation adds: when and where, the status, the NEES and the reported standard deviations.
+struct FrameError : PoseError {
   TimeNs stamp = 0;
   double time_s = 0.0;      // since the first truth sample
   double distance_m = 0.0;  // truth odometer at the stamp
-  double longitudinal_m = 0.0;
-  double lateral_m = 0.0;
-  double vertical_m = 0.0;
-  double yaw_rad = 0.0;  // wrap(yaw_est - yaw_gt)
   msg::LocalizationStatus status = msg::STATUS_OK;
-  bool fails_lateral = false;
-  bool fails_longitudinal = false;
-  bool fails_yaw = false;
   // NEES over the reported dimensions of x / y / yaw; dof 0 when none or not positive definite.
   double nees = 0.0;
   int nees_dof = 0;
@@ -71,7 +60,6 @@ struct FrameError {
   double sigma_lateral_m = 0.0;
   double sigma_yaw_rad = 0.0;
 
-  bool fails() const { return fails_lateral || fails_longitudinal || fails_yaw; }
   // Integrity: the estimate said it might be wrong, by its status (DEGRADED or LOST) or by a
   // 3-sigma that covers its error on every axis over its threshold.
   bool flagged() const;

@@ -2,6 +2,7 @@
 // Runs the localizer over every scan of a recorded drive with a prior made from ground truth plus
 // seeded noise (the stand-in for the ESKF in tests and calibration), and measures its error with
 // the conventions of DESIGN.md section 3.
+#include "milepost/common/frame_error.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
 
@@ -49,9 +50,10 @@ struct DriveScan {
 void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOptions& options,
                          const std::function<bool(DriveScan&)>& on_scan);
 
-struct FrameError {
+// The pose error against the paper's thresholds (common/frame_error.hpp: longitudinal_m,
+// lateral_m, vertical_m, yaw_rad and which fail) with what the localizer adds.
+struct FrameError : PoseError {
   int64_t stamp_ns = 0;
-  double longitudinal = 0.0, lateral = 0.0, vertical = 0.0, yaw = 0.0;  // m, m, m, rad
   double roll = 0.0, pitch = 0.0;                                        // rad (the initial optimization's)
   double prior_longitudinal = 0.0, prior_lateral = 0.0, prior_yaw = 0.0;
   double nees = 0.0;  // over x, y, yaw of the reported covariance
