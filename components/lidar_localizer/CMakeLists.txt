@@ -30,7 +30,7 @@ endif()
 milepost_warnings(milepost_lidar_localizer)
 
 # Message conversions and recorded-drive evaluation (reads MCAP; kept out of the pure core).
-add_library(milepost_lidar_localizer_io STATIC src/messages.cpp src/drive_evaluation.cpp src/prior_history.cpp src/scan_localizer.cpp)
+add_library(milepost_lidar_localizer_io STATIC src/messages.cpp src/drive_evaluation.cpp src/prior_noise.cpp src/prior_history.cpp src/scan_localizer.cpp)
 target_link_libraries(milepost_lidar_localizer_io PUBLIC milepost_lidar_localizer milepost_msgs milepost_core PRIVATE milepost_mcap)
 milepost_warnings(milepost_lidar_localizer_io)
 

@@ -14,7 +14,6 @@
 #include <chrono>
 #include <condition_variable>
 #include <optional>
-#include <random>
 #include <thread>
 
 namespace milepost {
@@ -66,8 +65,7 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
   }, 2);
 
   std::thread worker([&] {
-    std::mt19937_64 rng(cfg.ground_truth_noise_seed);
-    std::normal_distribution<double> n01(0.0, 1.0);
+    PriorNoiseSource noise(cfg.ground_truth_noise);
     bool first = true;
     msg::LidarPose out;
     for (;;) {
@@ -89,12 +87,7 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
       // The node's own steps around the shared per-scan path: the ground-truth prior's noise,
       // and the map window moved to the prior (waited for at the first scan).
       auto prepare = [&](Prior& prior) {
-        if (cfg.prior_source == "ground_truth") {
-          const Eigen::Vector2d fwd(std::cos(prior.yaw), std::sin(prior.yaw)), left(-fwd.y(), fwd.x());
-          prior.position.head<2>() += cfg.ground_truth_noise_longitudinal_m * n01(rng) * fwd +
-                                      cfg.ground_truth_noise_lateral_m * n01(rng) * left;
-          prior.yaw += cfg.ground_truth_noise_yaw_deg * M_PI / 180.0 * n01(rng);
-        }
+        if (cfg.prior_source == "ground_truth") prior = PriorNoiseSource::apply(prior, noise.next());
         cache.update(prior.position.x(), prior.position.y());
         if (first) {
           first = false;

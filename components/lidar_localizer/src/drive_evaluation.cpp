@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 namespace milepost::lidar_localizer {
 namespace {
@@ -79,8 +78,7 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
 void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOptions& options,
                          const std::function<bool(DriveScan&)>& on_scan) {
   const TruthTrack truth(drive_mcap);
-  std::mt19937_64 rng(options.noise.seed);
-  std::normal_distribution<double> n01(0.0, 1.0);
+  PriorNoiseSource noise(options.noise);
   mcap::IndexedReader reader(drive_mcap);
   mcap::ReadMessagesOptions opt;
   opt.topics = {topics::kLidarPoints};
@@ -97,23 +95,20 @@ void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOpt
     if (to_seconds(d.stamp - first) < options.skip_first_s) return true;
     if (!truth.at(d.stamp, &d.truth)) return true;
     const Eigen::Vector3d rpy = roll_pitch_yaw(d.truth.orientation);
-    const PriorNoise& pn = options.noise;
     // Noise drawn for every scan in the same order, so a run repeats.
-    d.prior_longitudinal = pn.longitudinal_m * n01(rng);
-    d.prior_lateral = pn.lateral_m * n01(rng);
-    const double e_z = pn.vertical_m * n01(rng);
-    d.prior_yaw = pn.yaw_deg * M_PI / 180.0 * n01(rng);
-    const double e_roll = pn.roll_pitch_deg * M_PI / 180.0 * n01(rng), e_pitch = pn.roll_pitch_deg * M_PI / 180.0 * n01(rng);
-    const Eigen::Vector2d fwd(std::cos(rpy.z()), std::sin(rpy.z())), left(-fwd.y(), fwd.x());
-    d.prior = Prior{};
-    d.prior.position = d.truth.position;
-    d.prior.position.head<2>() += d.prior_longitudinal * fwd + d.prior_lateral * left;
-    d.prior.position.z() += e_z;
-    d.prior.roll = rpy.x() + e_roll;
-    d.prior.pitch = rpy.y() + e_pitch;
-    d.prior.yaw = wrap_angle(rpy.z() + d.prior_yaw);
+    const PriorOffset offset = noise.next();
+    d.prior_longitudinal = offset.longitudinal;
+    d.prior_lateral = offset.lateral;
+    d.prior_yaw = offset.yaw;
+    Prior truth;
+    truth.position = d.truth.position;
+    truth.roll = rpy.x();
+    truth.pitch = rpy.y();
+    truth.yaw = rpy.z();
+    d.prior = PriorNoiseSource::apply(truth, offset);
     // The prior says how uncertain it is, as an ESKF's would: the search window follows it.
     if (options.prior_reports_noise || options.start) {
+      const PriorNoise& pn = options.noise;
       d.prior.longitudinal_std_m = pn.longitudinal_m;
       d.prior.lateral_std_m = pn.lateral_m;
       d.prior.yaw_std_rad = pn.yaw_deg * M_PI / 180.0;

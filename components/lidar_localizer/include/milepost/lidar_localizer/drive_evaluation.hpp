@@ -5,21 +5,13 @@
 #include "milepost/common/frame_error.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
 #include "milepost/lidar_localizer/messages.hpp"
+#include "milepost/lidar_localizer/prior_noise.hpp"
 
 #include <functional>
 #include <string>
 #include <vector>
 
 namespace milepost::lidar_localizer {
-
-struct PriorNoise {
-  double longitudinal_m = 0.3;  // standard deviations, body frame
-  double lateral_m = 0.2;
-  double vertical_m = 0.1;
-  double yaw_deg = 0.2;
-  double roll_pitch_deg = 0.1;
-  uint64_t seed = 7;
-};
 
 struct DriveEvaluationOptions {
   PriorNoise noise;

@@ -3,6 +3,7 @@
 // localizer's section), shared with the offline runner so both read the same file the same way.
 #include "milepost/common/config.hpp"
 #include "milepost/lidar_localizer/localizer.hpp"
+#include "milepost/lidar_localizer/prior_noise.hpp"
 
 #include <cmath>
 #include <string>
@@ -12,10 +13,7 @@ namespace milepost::lidar_localizer {
 struct LidarLocalizerNodeConfig {
   std::string map_dir;
   std::string prior_source = "eskf";  // eskf | ground_truth
-  double ground_truth_noise_longitudinal_m = 0.3;
-  double ground_truth_noise_lateral_m = 0.2;
-  double ground_truth_noise_yaw_deg = 0.2;
-  uint64_t ground_truth_noise_seed = 7;
+  PriorNoise ground_truth_noise;           // with prior_source ground_truth
   double prior_wait_s = 0.1;               // wait this long for the prior source to pass the scan time
   double max_prior_extrapolation_s = 0.15;
   double map_radius_m = 150.0;
@@ -36,10 +34,7 @@ struct LidarLocalizerNodeConfig {
     s.field("map_dir", &C::map_dir, "map directory (milepost-map build or import)")
         .check([](const std::string& v) { return v.empty() ? std::string("is required") : std::string(); }, "a directory");
     s.field("prior_source", &C::prior_source, "where the prior comes from").one_of({"eskf", "ground_truth"});
-    s.field("ground_truth_noise_longitudinal_m", &C::ground_truth_noise_longitudinal_m, "ground_truth prior noise, m").range(0.0, 5.0);
-    s.field("ground_truth_noise_lateral_m", &C::ground_truth_noise_lateral_m, "ground_truth prior noise, m").range(0.0, 5.0);
-    s.field("ground_truth_noise_yaw_deg", &C::ground_truth_noise_yaw_deg, "ground_truth prior noise, deg").range(0.0, 5.0);
-    s.field("ground_truth_noise_seed", &C::ground_truth_noise_seed, "seed of the ground_truth prior noise");
+    s.section("ground_truth_noise", &C::ground_truth_noise, "the noise on the truth that makes a ground_truth prior");
     s.field("prior_wait_s", &C::prior_wait_s, "longest wait for the prior to reach the scan time, s").range(0.0, 2.0);
     s.field("max_prior_extrapolation_s", &C::max_prior_extrapolation_s, "longest extrapolation of the prior, s").range(0.0, 2.0);
     s.field("map_radius_m", &C::map_radius_m, "tiles within this distance are kept loaded, m").range(50.0, 2000.0);
