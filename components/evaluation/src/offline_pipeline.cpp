@@ -97,7 +97,7 @@ OfflineStats run_offline(const OfflineInputs& in, const std::function<void(const
       lidar_pose.sampling_ms(0.0);
       lidar_pose.total_ms(0.0);
       ++st.scans_localized;
-      (o.status == Status::Ok ? st.lidar_ok : o.status == Status::Degraded ? st.lidar_degraded : st.lidar_lost)++;
+      (o.status == msg::STATUS_OK ? st.lidar_ok : o.status == msg::STATUS_DEGRADED ? st.lidar_degraded : st.lidar_lost)++;
       publish(log_time);
       pending.pop_front();
     }

@@ -115,7 +115,7 @@ int run(Node& node, const LidarLocalizerNodeConfig& cfg, const cli::ArgParser&) 
       }
       if (r.wide_search) wide_searches++;
       if (pub->publish(out)) published++;
-      (r.status == Status::Ok ? ok : r.status == Status::Degraded ? degraded : lost)++;
+      (r.status == msg::STATUS_OK ? ok : r.status == msg::STATUS_DEGRADED ? degraded : lost)++;
     }
   });
 

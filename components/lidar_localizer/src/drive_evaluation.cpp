@@ -42,14 +42,14 @@ DriveSummary summarize(const std::vector<FrameError>& frames) {
     pitch.add(f.pitch);
     if (f.fails()) {
       ++failed;
-      if (f.status == Status::Ok && !f.covered(f.std_longitudinal, f.std_lateral, f.std_yaw)) ++unflagged;
+      if (f.status == msg::STATUS_OK && !f.covered(f.std_longitudinal, f.std_lateral, f.std_yaw)) ++unflagged;
     }
     s.nees_mean += f.nees;
-    if (f.status == Status::Ok) s.nees_ok_mean += f.nees;
+    if (f.status == msg::STATUS_OK) s.nees_ok_mean += f.nees;
     if (f.std_longitudinal > 0.0) s.nees_longitudinal += std::pow(f.longitudinal_m / f.std_longitudinal, 2);
     if (f.std_lateral > 0.0) s.nees_lateral += std::pow(f.lateral_m / f.std_lateral, 2);
     if (f.std_yaw > 0.0) s.nees_yaw += std::pow(f.yaw_rad / f.std_yaw, 2);
-    (f.status == Status::Ok ? s.ok : f.status == Status::Degraded ? s.degraded : s.lost)++;
+    (f.status == msg::STATUS_OK ? s.ok : f.status == msg::STATUS_DEGRADED ? s.degraded : s.lost)++;
     totals.push_back(f.times.total_ms);
   }
   const double n = static_cast<double>(frames.size());

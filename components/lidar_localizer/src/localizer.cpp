@@ -358,7 +358,7 @@ std::optional<RefinementResult> LidarLocalizer::refine(const LocalMap& map, cons
                                                        const LocalizationResult& out) const {
   const RefinementConfig& rc = config_.refinement;
   const Posterior& post = out.posterior;
-  if (!rc.enabled || post.status == Status::Lost || mode_ == Mode::IntensityOnly ||
+  if (!rc.enabled || post.status == msg::STATUS_LOST || mode_ == Mode::IntensityOnly ||
       post.source == Posterior::Source::Intensity || ndt_points.size() < 6) {
     return std::nullopt;
   }
@@ -481,8 +481,8 @@ void LidarLocalizer::report_pose(const LocalMap& map, const LocalPose& pose, con
   if (coarse && coarse->multi_modal) {
     // The search saw several modes: the fine grid holds one of them. Its spread covers the others.
     for (int axis = 0; axis < 3; ++axis) cov(axis, axis) = std::max(cov(axis, axis), coarse->spread[axis] * coarse->spread[axis]);
-    if (out->status == Status::Ok) {
-      out->status = Status::Degraded;
+    if (out->status == msg::STATUS_OK) {
+      out->status = msg::STATUS_DEGRADED;
       out->reason = Reason::MultiModal;
     }
   }

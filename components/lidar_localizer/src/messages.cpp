@@ -87,7 +87,7 @@ void fill_lidar_pose(const LocalizationResult& r, const Prior& prior, const msg:
   for (int i = 0; i < 6; ++i) {
     for (int j = 0; j < 6; ++j) out->covariance()[static_cast<size_t>(i * 6 + j)] = r.covariance(i, j);
   }
-  out->status(r.status == Status::Ok ? msg::STATUS_OK : r.status == Status::Degraded ? msg::STATUS_DEGRADED : msg::STATUS_LOST);
+  out->status(r.status);
   out->reason(reason_msg(r.reason));
   out->mode(r.mode == Mode::Fused ? msg::MODE_FUSED : r.mode == Mode::NdtOnly ? msg::MODE_NDT_ONLY : msg::MODE_INTENSITY_ONLY);
   fill_pose(prior.position, prior.roll, prior.pitch, prior.yaw, &out->prior());

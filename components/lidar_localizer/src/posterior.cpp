@@ -28,15 +28,6 @@ bool parse_mode(const std::string& text, Mode* mode) {
   return false;
 }
 
-const char* status_name(Status s) {
-  switch (s) {
-    case Status::Ok: return "OK";
-    case Status::Degraded: return "DEGRADED";
-    case Status::Lost: return "LOST";
-  }
-  return "?";
-}
-
 const char* reason_name(Reason r) {
   switch (r) {
     case Reason::None: return "none";
@@ -329,13 +320,13 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
     }
   };
   if ((use_ndt && counts.ndt < config.min_ndt_points) || (use_int && counts.intensity < config.min_intensity_points)) {
-    set(Status::Lost, Reason::TooFewPoints);
+    set(msg::STATUS_LOST, Reason::TooFewPoints);
   }
   auto off_map = [&](uint32_t unmatched, uint32_t used) {
     return used > 0 && static_cast<double>(unmatched) > config.max_unmatched_fraction * used;
   };
   if ((use_ndt && off_map(counts.ndt_unmatched, counts.ndt)) || (use_int && off_map(counts.intensity_unmatched, counts.intensity))) {
-    set(Status::Lost, Reason::OutOfMap);
+    set(msg::STATUS_LOST, Reason::OutOfMap);
   }
   if (mode == Mode::Fused && !post.ndt.flat && !post.intensity.flat && post.disagreement > config.disagreement_chi2) {
     // Environment changes usually fool one likelihood at a time, and the fooled one fits worse
@@ -346,7 +337,7 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
       post.source = chi2_from_centre(post.ndt) <= chi2_from_centre(post.intensity) ? Posterior::Source::Ndt
                                                                                    : Posterior::Source::Intensity;
     }
-    set(Status::Degraded, Reason::LikelihoodsDisagree);
+    set(msg::STATUS_DEGRADED, Reason::LikelihoodsDisagree);
     // The better fit is a guess between two confident answers: the covariance covers the other's
     // estimate as well (the spread of the two-component mixture), so a filter that takes the pose
     // is not locked onto the wrong one.
@@ -355,8 +346,8 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
     const Eigen::Vector3d gap = other.estimate - chosen.estimate;
     chosen.covariance += gap * gap.transpose();
   }
-  if (post.chosen().flat) set(Status::Degraded, Reason::FlatDistribution);
-  if (post.chosen().multi_modal) set(Status::Degraded, Reason::MultiModal);
+  if (post.chosen().flat) set(msg::STATUS_DEGRADED, Reason::FlatDistribution);
+  if (post.chosen().multi_modal) set(msg::STATUS_DEGRADED, Reason::MultiModal);
   return post;
 }
 

@@ -109,7 +109,7 @@ struct Clip {
             prior.yaw += yaw_deg * M_PI / 180.0;
             LocalizationResult r = localizer.localize(d.scan, prior, static_cast<uint64_t>(d.stamp));
             ++answers;
-            if (r.status == Status::Ok) sure.push_back(std::move(r));
+            if (r.status == msg::STATUS_OK) sure.push_back(std::move(r));
           }
         }
       }
@@ -174,13 +174,13 @@ struct Clip {
       prior.lateral_std_m = 0.05;
       const LocalizationResult r = localizer.localize(d.scan, prior, static_cast<uint64_t>(d.stamp));
       const double error = (r.position - d.truth.position).head<2>().dot(fwd);
-      if (r.status != Status::Lost) {
+      if (r.status != msg::STATUS_LOST) {
         const double k = variance / (variance + r.covariance(0, 0));
         offset += k * (error - offset);
         variance *= 1.0 - k;
       }
       variance += 0.05 * 0.05;
-      if (r.status == Status::Ok) {
+      if (r.status == msg::STATUS_OK) {
         if (first_ok < 0) first_ok = scan;
         wrong_ok += std::abs(error) > 0.5;
       }
@@ -217,7 +217,7 @@ struct Clip {
       ++starts;
       const bool wrong = f.fails();
       landed += !wrong;
-      wrong_ok += wrong && f.status == Status::Ok;
+      wrong_ok += wrong && f.status == msg::STATUS_OK;
     }
     std::printf("starts from GNSS: %zu, landed %zu, wrong with status OK %zu\n", starts, landed, wrong_ok);
     ASSERT_GT(starts, 12u);

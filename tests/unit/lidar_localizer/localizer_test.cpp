@@ -61,7 +61,7 @@ TEST(LidarLocalizer, RecoversThePoseFromAPriorOffBy30cmAnd03Degrees) {
   EXPECT_LT(std::abs(e.x()), 0.10) << "longitudinal error";
   EXPECT_LT(std::abs(e.z()), 0.05) << "height error";
   EXPECT_LT(std::abs(r.yaw - yaw) * 180.0 / M_PI, 0.1);
-  EXPECT_EQ(r.status, Status::Ok) << reason_name(r.reason);
+  EXPECT_EQ(r.status, msg::STATUS_OK) << reason_name(r.reason);
   EXPECT_GT(r.covariance(0, 0), 0.0);
   EXPECT_GT(r.covariance(5, 5), 0.0);
 }
@@ -145,7 +145,7 @@ TEST(LidarLocalizer, APeakOnTheGridsEdgeGrowsTheGrid) {
   EXPECT_EQ(r.grid->n_lon(), 20);
   EXPECT_LT(std::abs((r.position - truth).y()), 0.05) << "lateral error";
   EXPECT_LT(std::abs((r.position - truth).x()), 0.10) << "longitudinal error";
-  EXPECT_NE(r.status, Status::Lost) << reason_name(r.reason);
+  EXPECT_NE(r.status, msg::STATUS_LOST) << reason_name(r.reason);
   Prior far = prior;
   far.position = truth + Eigen::Vector3d(0.1, -0.95, 0.0);
   const LocalizationResult twice = loc.localize(raw_scan(scan), far, 1);
@@ -233,7 +233,7 @@ TEST(LidarLocalizer, OutsideTheMapIsLost) {
   Prior prior;
   prior.position = kUtm + Eigen::Vector3d(2000.0, 0.0, 0.0);
   const LocalizationResult r = loc.localize(raw_scan(scan), prior, 1);
-  EXPECT_EQ(r.status, Status::Lost);
+  EXPECT_EQ(r.status, msg::STATUS_LOST);
   EXPECT_EQ(r.reason, Reason::OutOfMap);
 }
 
@@ -244,7 +244,7 @@ TEST(LidarLocalizer, TooFewPointsIsLost) {
   Prior prior;
   prior.position = kUtm;
   const LocalizationResult r = loc.localize(raw_scan(scan), prior, 1);
-  EXPECT_EQ(r.status, Status::Lost);
+  EXPECT_EQ(r.status, msg::STATUS_LOST);
   EXPECT_EQ(r.reason, Reason::TooFewPoints);
 }
 

@@ -160,7 +160,7 @@ TEST(Posterior, AFlatAxisSaysNothingAndReportsTheCentreWithItsFlatStd) {
   // In the decision: DEGRADED, flat.
   const CostVolume both{c, c};
   const Posterior post = decide(g, both, PointCounts{1000, 1000, 0, 0}, Mode::Fused, config);
-  EXPECT_EQ(post.status, Status::Degraded);
+  EXPECT_EQ(post.status, msg::STATUS_DEGRADED);
   EXPECT_EQ(post.reason, Reason::FlatDistribution);
 }
 
@@ -224,7 +224,7 @@ TEST(Posterior, TwoSeparatedPeaksAreMultiModal) {
   EXPECT_TRUE(distribution(g, two, T, config).multi_modal);
   EXPECT_FALSE(distribution(g, one, T, config).multi_modal);
   const Posterior post = decide(g, CostVolume{two, two}, PointCounts{1000, 1000, 0, 0}, Mode::NdtOnly, config);
-  EXPECT_EQ(post.status, Status::Degraded);
+  EXPECT_EQ(post.status, msg::STATUS_DEGRADED);
   EXPECT_EQ(post.reason, Reason::MultiModal);
 }
 
@@ -264,12 +264,12 @@ TEST(Posterior, WhereNeitherLikelihoodInformsTheFusionIsFlatToo) {
   const Posterior before = decide(g, c, counts, Mode::Fused, off);
   ASSERT_TRUE(before.ndt.uninformative_axis[0] && before.intensity.uninformative_axis[0]);
   ASSERT_FALSE(before.fused.flat_axis[0]) << "spread " << before.fused.spread.x();
-  EXPECT_EQ(before.status, Status::Ok);
+  EXPECT_EQ(before.status, msg::STATUS_OK);
 
   const Posterior post = decide(g, c, counts, Mode::Fused, config);
   EXPECT_TRUE(post.fused.flat_axis[0]);
   EXPECT_FALSE(post.fused.flat_axis[1] || post.fused.flat_axis[2]);
-  EXPECT_EQ(post.status, Status::Degraded);
+  EXPECT_EQ(post.status, msg::STATUS_DEGRADED);
   EXPECT_EQ(post.reason, Reason::FlatDistribution);
   const double floor = config.resolution_floor * g.lon_step();
   EXPECT_NEAR(post.fused.covariance(0, 0), post.fused.spread.x() * post.fused.spread.x() + floor * floor, 1e-12);
@@ -297,7 +297,7 @@ TEST(Posterior, WhenConfidentLikelihoodsDisagreeTheBetterFitDecides) {
     EXPECT_NEAR(post.ndt_misfit, ndt_fit, 0.05);
     EXPECT_NEAR(post.intensity_misfit, int_fit, 0.05);
     EXPECT_GT(post.disagreement, config.disagreement_chi2);
-    EXPECT_EQ(post.status, Status::Degraded);
+    EXPECT_EQ(post.status, msg::STATUS_DEGRADED);
     EXPECT_EQ(post.reason, Reason::LikelihoodsDisagree) << reason_name(post.reason);
     EXPECT_EQ(post.source, intensity_fooled ? Posterior::Source::Ndt : Posterior::Source::Intensity);
     EXPECT_NEAR(post.chosen().mean.y(), intensity_fooled ? 0.4 : -0.4, 0.02);

@@ -155,7 +155,7 @@ TEST_P(RealHdl32ScanPair, LocalizesTheSecondScanInAMapOfTheFirstWithin5cmAnd05De
   // nominal costs, so the posterior is tempered wide and its mean lands between that peak and the
   // prior. A change that breaks yaw still fails here.
   EXPECT_LT(std::abs(yaw_deg), 0.5) << "yaw error, deg";
-  EXPECT_NE(r.status, Status::Lost) << reason_name(r.reason);
+  EXPECT_NE(r.status, msg::STATUS_LOST) << reason_name(r.reason);
 }
 
 INSTANTIATE_TEST_SUITE_P(PriorOff, RealHdl32ScanPair,

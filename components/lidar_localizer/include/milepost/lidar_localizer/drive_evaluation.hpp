@@ -50,7 +50,7 @@ struct FrameError : PoseError {
   double prior_longitudinal = 0.0, prior_lateral = 0.0, prior_yaw = 0.0;
   double nees = 0.0;  // over x, y, yaw of the reported covariance
   double std_longitudinal = 0.0, std_lateral = 0.0, std_yaw = 0.0;  // reported, m, m, rad
-  Status status = Status::Lost;
+  Status status = msg::STATUS_LOST;
   Reason reason = Reason::None;
   StageTimes times;
 };

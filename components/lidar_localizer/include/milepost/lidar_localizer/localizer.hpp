@@ -124,7 +124,7 @@ struct LocalizationResult {
   double roll = 0.0, pitch = 0.0, yaw = 0.0;
   // Over the right perturbation at the reported pose, order x, y, z, roll, pitch, yaw.
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
-  Status status = Status::Lost;
+  Status status = msg::STATUS_LOST;
   Reason reason = Reason::None;
   Mode mode = Mode::Fused;
   Posterior posterior;

@@ -2,6 +2,9 @@
 // From the two cost volumes to a pose with honest uncertainty (DESIGN.md section 4, step 5):
 // probabilities proportional to exp(-L / T), the weighted mean and covariance of the hypothesis
 // offsets, each likelihood's marginals for diagnostics, and a status a downstream filter can trust.
+#include <milepost/msg/Common.h>
+
+#include "milepost/common/status.hpp"
 #include "milepost/lidar_localizer/pose_grid.hpp"
 #include "milepost/lidar_localizer/pose_scoring.hpp"
 
@@ -18,9 +21,9 @@ enum class Mode { Fused, NdtOnly, IntensityOnly };
 const char* mode_name(Mode mode);
 bool parse_mode(const std::string& text, Mode* mode);  // "fused", "ndt-only", "intensity-only"
 
-enum class Status { Ok, Degraded, Lost };
+// The status is the graph's (idl/Common.idl LocalizationStatus; status_name in common/status.hpp).
+using Status = msg::LocalizationStatus;
 enum class Reason { None, TooFewPoints, OutOfMap, FlatDistribution, MultiModal, LikelihoodsDisagree };
-const char* status_name(Status s);
 const char* reason_name(Reason r);
 
 struct PosteriorConfig {
@@ -198,7 +201,7 @@ struct Posterior {
   const Distribution& chosen() const {
     return source == Source::Ndt ? ndt : source == Source::Intensity ? intensity : fused;
   }
-  Status status = Status::Ok;
+  Status status = msg::STATUS_OK;
   Reason reason = Reason::None;
   double disagreement = 0.0;  // chi-square distance between the two likelihoods' means
   double ndt_misfit = 1.0, intensity_misfit = 1.0;  // mean best cost per point / nominal

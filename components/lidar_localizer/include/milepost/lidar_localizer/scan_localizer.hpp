@@ -16,7 +16,7 @@ namespace milepost::lidar_localizer {
 struct ScanOutcome {
   bool has_prior = false;  // false: answered LOST / NO_PRIOR
   bool wide_search = false;
-  Status status = Status::Lost;
+  Status status = msg::STATUS_LOST;
   double total_ms = 0.0;  // the localization's wall time (0 without a prior)
 };
 
