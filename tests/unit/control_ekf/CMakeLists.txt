@@ -3,8 +3,6 @@ milepost_gtest(milepost_control_ekf_test
   SOURCES truck_model_test.cpp control_ekf_test.cpp sindy_test.cpp
   LIBS milepost_control_ekf_io)
 target_compile_definitions(milepost_control_ekf_test PRIVATE
-  MILEPOST_SINDY_BIN="$<TARGET_FILE:milepost-sindy>"
-  MILEPOST_CONTROL_EKF_BIN="$<TARGET_FILE:milepost-control-ekf>"
   MILEPOST_CONTROL_EKF_MODELS_DIR="${MILEPOST_CONTROL_EKF_MODELS_DIR}")
 add_dependencies(milepost_control_ekf_test milepost-sindy milepost-control-ekf)
 

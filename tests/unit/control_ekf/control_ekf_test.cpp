@@ -5,7 +5,6 @@
 #include <Eigen/Cholesky>
 
 #include <cmath>
-#include <cstdlib>
 #include <random>
 #include <string>
 
@@ -13,6 +12,8 @@
 #include "milepost/control_ekf/control_ekf.hpp"
 #include "milepost/control_ekf/messages.hpp"
 #include <milepost/msg/eigen.hpp>
+
+#include "tool_run.hpp"
 
 namespace milepost::control_ekf {
 namespace {
@@ -343,17 +344,15 @@ TEST(ControlEkf, AResetWhenTheEskfReachesOkTakesItsYawRate) {
   EXPECT_NEAR(ekf.state()[kPsi], 0.0, 1e-9);
 }
 
-int run(const std::string& cmd) {
-  const int rc = std::system((cmd + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
+// The tool's exit code.
+int run(const std::string& args) { return test_tools::run_tool("milepost-control-ekf", args).code; }
 
 TEST(ControlEkfNode, HelpExitsZeroAndAMissingOrBadModelExitsTwo) {
-  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN) + " --help"), 0);
-  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN)), 2);  // no model_file
-  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN) + " --set model_file=/nonexistent.yaml"), 2);
-  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN) + " --set filter.max_step_s=5"), 2);
-  EXPECT_EQ(run(std::string(MILEPOST_CONTROL_EKF_BIN) + " --set model_file=" + MILEPOST_CONTROL_EKF_MODELS_DIR +
+  EXPECT_EQ(run("--help"), 0);
+  EXPECT_EQ(run(""), 2);  // no model_file
+  EXPECT_EQ(run("--set model_file=/nonexistent.yaml"), 2);
+  EXPECT_EQ(run("--set filter.max_step_s=5"), 2);
+  EXPECT_EQ(run(std::string("--set model_file=") + MILEPOST_CONTROL_EKF_MODELS_DIR +
                 "/sim_truck.yaml --print-config"),
             0);
 }

@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <random>
 #include <string>
 
@@ -19,6 +18,7 @@
 #include "milepost/record/recording.hpp"
 
 #include "scratch_dir.hpp"
+#include "tool_run.hpp"
 
 namespace milepost::control_ekf {
 namespace {
@@ -178,10 +178,8 @@ void write_recording(const std::string& path, const std::vector<DriveSample>& dr
   w.close();
 }
 
-int run(const std::string& cmd) {
-  const int rc = std::system((cmd + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
+// The tool's exit code.
+int run(const std::string& args) { return test_tools::run_tool("milepost-sindy", args).code; }
 
 TEST(SindyTool, IdentifiesFromRecordingsAndWritesAModelTheFilterReads) {
   const TruckModel truth = TruckModel::paper(-45.0, -0.035, 2.2, 1.8);
@@ -190,19 +188,19 @@ TEST(SindyTool, IdentifiesFromRecordingsAndWritesAModelTheFilterReads) {
   write_recording(b, own_model_drive(truth, 150.0, 5));
   const std::vector<DriveSample> back = read_drive(a);
   EXPECT_EQ(back.size(), 15001u);
-  ASSERT_EQ(run(std::string(MILEPOST_SINDY_BIN) + " --drive " + a + " --drive " + b + " --out " + model +
+  ASSERT_EQ(run(std::string("--drive ") + a + " --drive " + b + " --out " + model +
                 " --ridge 0"),
             0);
   const TruckModel m = load_truck_model(model);
   EXPECT_NEAR(m.w1(), -45.0, 0.05 * 45.0);
   EXPECT_NEAR(m.w3(), 2.2, 0.05 * 2.2);
   EXPECT_NEAR(m.w4(), 1.8, 0.05 * 1.8);
-  EXPECT_EQ(run(std::string(MILEPOST_SINDY_BIN) + " --help"), 0);
-  EXPECT_EQ(run(std::string(MILEPOST_SINDY_BIN) + " --out " + model), 2);                          // no drive
-  EXPECT_EQ(run(std::string(MILEPOST_SINDY_BIN) + " --drive " + a + " --out " + model + " --holdout 1.5"), 2);
-  EXPECT_EQ(run(std::string(MILEPOST_SINDY_BIN) + " --drive " + a + " --out " + model + " --yaw-library r,q"), 2);
-  EXPECT_NE(run(std::string(MILEPOST_SINDY_BIN) + " --drive /nonexistent.mcap --out " + model), 0);
-  EXPECT_NE(run(std::string(MILEPOST_SINDY_BIN) + " --drive " + a + " --out " + model + " --state-topic /vehicle/command"), 0);
+  EXPECT_EQ(run("--help"), 0);
+  EXPECT_EQ(run(std::string("--out ") + model), 2);                          // no drive
+  EXPECT_EQ(run(std::string("--drive ") + a + " --out " + model + " --holdout 1.5"), 2);
+  EXPECT_EQ(run(std::string("--drive ") + a + " --out " + model + " --yaw-library r,q"), 2);
+  EXPECT_NE(run(std::string("--drive /nonexistent.mcap --out ") + model), 0);
+  EXPECT_NE(run(std::string("--drive ") + a + " --out " + model + " --state-topic /vehicle/command"), 0);
   std::remove(a.c_str());
   std::remove(b.c_str());
   std::remove(model.c_str());
