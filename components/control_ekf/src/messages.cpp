@@ -30,8 +30,7 @@ EskfSample eskf_from_msg(const msg::Pva& pva) {
 
 msg::LocalizationOutput to_msg(const ControlOutput& out) {
   msg::LocalizationOutput o;
-  o.header().stamp().sec(static_cast<int32_t>(out.t / 1000000000LL));
-  o.header().stamp().nanosec(static_cast<uint32_t>(out.t % 1000000000LL));
+  o.header().stamp(to_msg_time(out.t));
   o.header().frame_id(out.frame_id);
   o.header().seq(out.seq);
   o.pose().position().x(out.position.x());
