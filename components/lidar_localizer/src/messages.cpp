@@ -152,21 +152,14 @@ TruthTrack::TruthTrack(const std::string& path) {
 }
 
 bool TruthTrack::at(TimeNs t, TruthSample* out) const {
-  const track::Span span = track::locate(samples_, t);
-  if (span.where != track::Where::Inside) return false;
-  if (span.exact()) {
-    *out = samples_[span.upper];
-    return true;
-  }
-  const TruthSample& a = samples_[span.lower];
-  const TruthSample& b = samples_[span.upper];
-  const double f = span.fraction;
-  out->t = t;
-  out->position = track::lerp(a.position, b.position, f);
-  out->orientation = track::slerp(a.orientation, b.orientation, f);
-  out->velocity_body = track::lerp(a.velocity_body, b.velocity_body, f);
-  out->angular_velocity_body = track::lerp(a.angular_velocity_body, b.angular_velocity_body, f);
-  return true;
+  return track::at(samples_, t, [](const TruthSample& a, const TruthSample& b, double f) {
+    TruthSample m;
+    m.position = track::lerp(a.position, b.position, f);
+    m.orientation = track::slerp(a.orientation, b.orientation, f);
+    m.velocity_body = track::lerp(a.velocity_body, b.velocity_body, f);
+    m.angular_velocity_body = track::lerp(a.angular_velocity_body, b.angular_velocity_body, f);
+    return m;
+  }, out);
 }
 
 }  // namespace milepost::lidar_localizer

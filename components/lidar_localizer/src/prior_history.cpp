@@ -85,24 +85,19 @@ bool PriorHistory::at(TimeNs t, double max_extrapolation_s, Prior* out) const {
     *out = to_prior(e);
     return true;
   }
-  const track::Span span = track::locate(samples_, t);
-  if (span.exact()) {
-    *out = to_prior(samples_[span.upper]);
-    return true;
-  }
-  const StateSample& a = samples_[span.lower];
-  const StateSample& b = samples_[span.upper];
-  const double f = span.fraction;
   StateSample m;
-  m.t = t;
-  m.position = track::lerp(a.position, b.position, f);
-  m.orientation = track::slerp(a.orientation, b.orientation, f);
-  m.velocity_world = track::lerp(a.velocity_world, b.velocity_world, f);
-  m.angular_velocity_body = track::lerp(a.angular_velocity_body, b.angular_velocity_body, f);
-  m.position_std_m = b.position_std_m;  // the uncertainty of the sample after t
-  m.yaw_std_rad = b.yaw_std_rad;
-  m.longitudinal_std_m = b.longitudinal_std_m;
-  m.lateral_std_m = b.lateral_std_m;
+  track::at(samples_, t, [](const StateSample& a, const StateSample& b, double f) {
+    StateSample blend;
+    blend.position = track::lerp(a.position, b.position, f);
+    blend.orientation = track::slerp(a.orientation, b.orientation, f);
+    blend.velocity_world = track::lerp(a.velocity_world, b.velocity_world, f);
+    blend.angular_velocity_body = track::lerp(a.angular_velocity_body, b.angular_velocity_body, f);
+    blend.position_std_m = b.position_std_m;  // the uncertainty of the sample after t
+    blend.yaw_std_rad = b.yaw_std_rad;
+    blend.longitudinal_std_m = b.longitudinal_std_m;
+    blend.lateral_std_m = b.lateral_std_m;
+    return blend;
+  }, &m);
   *out = to_prior(m);
   return true;
 }

@@ -45,18 +45,12 @@ class PoseTrack {
   }
 
   bool at(TimeNs t, StampedPose* out) const {
-    const track::Span span = track::locate(poses_, t);
-    if (span.where != track::Where::Inside) return false;
-    if (span.exact()) {
-      *out = poses_[span.upper];
-      return true;
-    }
-    const StampedPose& a = poses_[span.lower];
-    const StampedPose& b = poses_[span.upper];
-    out->t = t;
-    out->position = track::lerp(a.position, b.position, span.fraction);
-    out->orientation = track::slerp(a.orientation, b.orientation, span.fraction);
-    return true;
+    return track::at(poses_, t, [](const StampedPose& a, const StampedPose& b, double f) {
+      StampedPose m;
+      m.position = track::lerp(a.position, b.position, f);
+      m.orientation = track::slerp(a.orientation, b.orientation, f);
+      return m;
+    }, out);
   }
 
  private:

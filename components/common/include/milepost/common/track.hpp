@@ -64,6 +64,21 @@ Span locate(const Samples& samples, TimeNs t) {
   return locate(samples, t, [](const auto& s) { return s.t; });
 }
 
+// The sample at t on a track of samples with a member `t`: a sample's own, or between two
+// `blend(a, b, fraction)` with its t set to t. False outside the track (nothing extrapolated).
+template <class Samples, class Sample, class Blend>
+bool at(const Samples& samples, TimeNs t, Blend blend, Sample* out) {
+  const Span span = locate(samples, t);
+  if (span.where != Where::Inside) return false;
+  if (span.exact()) {
+    *out = samples[span.upper];
+    return true;
+  }
+  *out = blend(samples[span.lower], samples[span.upper], span.fraction);
+  out->t = t;
+  return true;
+}
+
 // Linear blend, for positions, velocities and scalars.
 template <class T>
 T lerp(const T& a, const T& b, double f) {
