@@ -35,5 +35,12 @@ milepost_gtest(milepost_replay_pipeline_test
   SOURCES replay_pipeline_test.cpp
   LIBS milepost_offline milepost_sim_clip milepost_mapping milepost_mcap milepost_msgs milepost_core
   PROPERTIES RUN_SERIAL TRUE TIMEOUT 900)
+# The demo clip's and the replay test's outputs against their recorded digests (golden_digests.txt).
+milepost_gtest(milepost_golden_outputs_test
+  SOURCES golden_outputs_test.cpp
+  LIBS milepost_sim_clip milepost_mapping milepost_mcap milepost_core
+  PROPERTIES TIMEOUT 900)
+add_dependencies(milepost_golden_outputs_test milepost-offline)
+
 add_dependencies(milepost_replay_pipeline_test milepost-offline milepost-launch milepost-record milepost-replay
   milepost-lidar-localizer milepost-eskf milepost-control-ekf milepost-eval)

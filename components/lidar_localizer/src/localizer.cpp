@@ -85,7 +85,7 @@ BodyPoints every_nth(const BodyPoints& in, size_t n) {
 }  // namespace
 
 LidarLocalizer::LidarLocalizer(const LocalizerConfig& config, const mapping::TileGrid& grid, TileSource tiles)
-    : config_(config), grid_(grid), tiles_(std::move(tiles)) {
+    : config_(config), grid_(grid), tiles_(std::move(tiles)), scorer_(PoseScorer::kernel_named(config.scoring.kernel)) {
   if (!parse_mode(config.mode, &mode_)) throw std::invalid_argument("LidarLocalizer: unknown mode '" + config.mode + "'");
   PoseGrid check(config.grid, Eigen::Vector2d::Zero(), 0.0);  // throws on a bad grid
   (void)check;

@@ -240,6 +240,13 @@ bool PoseScorer::avx512_available() {
 #endif
 }
 
+PoseScorer::Kernel PoseScorer::kernel_named(const std::string& name) {
+  if (name == "auto") return Kernel::Auto;
+  if (name == "portable") return Kernel::Portable;
+  if (name == "avx512") return Kernel::Avx512;
+  throw std::invalid_argument("PoseScorer: unknown kernel '" + name + "' (auto, portable or avx512)");
+}
+
 PoseScorer::PoseScorer(Kernel kernel) : kernel_(kernel) {
   if (kernel_ == Kernel::Auto) kernel_ = avx512_available() ? Kernel::Avx512 : Kernel::Portable;
   if (kernel_ == Kernel::Avx512 && !avx512_available()) {

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace milepost::lidar_localizer {
@@ -66,6 +67,9 @@ struct ScoringConfig {
   // Translate the hypotheses along the plane of the attitude (hypothesis_slopes) instead of
   // horizontally at the optimized height, as the paper's sampling does.
   bool follow_attitude_plane = true;
+  // The cost kernels: "auto" (AVX-512 where the CPU has it), "portable" (the same results on
+  // every x86-64 CPU, for runs compared byte for byte across machines) or "avx512".
+  std::string kernel = "auto";
 
   template <typename S>
   static void describe(S& s) {
@@ -78,6 +82,8 @@ struct ScoringConfig {
     s.field("threads", &C::threads, "threads of the pose sampling").range(1, 64);
     s.field("follow_attitude_plane", &C::follow_attitude_plane,
             "hypotheses move along the plane of the optimized roll and pitch, not horizontally");
+    s.field("kernel", &C::kernel, "cost kernels: auto (AVX-512 where available), portable or avx512")
+        .one_of({"auto", "portable", "avx512"});
   }
 };
 
@@ -187,6 +193,8 @@ class PoseScorer {
  public:
   enum class Kernel { Auto, Portable, Avx512 };
   explicit PoseScorer(Kernel kernel = Kernel::Auto);
+  // "auto", "portable" or "avx512" (ScoringConfig::kernel); throws std::invalid_argument otherwise.
+  static Kernel kernel_named(const std::string& name);
   // Which kernel runs (Auto resolves to Avx512 where the CPU has it).
   Kernel kernel() const { return kernel_; }
   static bool avx512_available();
