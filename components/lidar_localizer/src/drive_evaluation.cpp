@@ -100,12 +100,12 @@ void for_each_drive_scan(const std::string& drive_mcap, const DriveEvaluationOpt
     d.prior_longitudinal = offset.longitudinal;
     d.prior_lateral = offset.lateral;
     d.prior_yaw = offset.yaw;
-    Prior truth;
-    truth.position = d.truth.position;
-    truth.roll = rpy.x();
-    truth.pitch = rpy.y();
-    truth.yaw = rpy.z();
-    d.prior = PriorNoiseSource::apply(truth, offset);
+    Prior at_truth;
+    at_truth.position = d.truth.position;
+    at_truth.roll = rpy.x();
+    at_truth.pitch = rpy.y();
+    at_truth.yaw = rpy.z();
+    d.prior = PriorNoiseSource::apply(at_truth, offset);
     // The prior says how uncertain it is, as an ESKF's would: the search window follows it.
     if (options.prior_reports_noise || options.start) {
       const PriorNoise& pn = options.noise;

@@ -1,5 +1,5 @@
 milepost_gtest(milepost_core_test
-  SOURCES config_test.cpp cli_test.cpp track_test.cpp text_test.cpp
+  SOURCES config_test.cpp cli_test.cpp track_test.cpp text_test.cpp noise_test.cpp
   LIBS milepost_core)
 
 # The contract against the IDL and the generated DDS types, the QoS and the serialization against
