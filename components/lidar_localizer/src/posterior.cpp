@@ -325,8 +325,18 @@ Posterior decide(const PoseGrid& grid, const CostVolume& costs, const PointCount
   auto off_map = [&](uint32_t unmatched, uint32_t used) {
     return used > 0 && static_cast<double>(unmatched) > config.max_unmatched_fraction * used;
   };
-  if ((use_ndt && off_map(counts.ndt_unmatched, counts.ndt)) || (use_int && off_map(counts.intensity_unmatched, counts.intensity))) {
+  // Off the map: most points fall where the map holds nothing. With both likelihoods off, the
+  // scan is outside the map: LOST. In the fusion, one off alone is a changed place, not a place
+  // beyond the map (a mown verge leaves the NDT points where the map saw grass, at the ground it
+  // never saw): the other carries the pose, its flat axes say what it does not know, and the
+  // status is DEGRADED. Taking it for LOST threw away a lateral position known to a centimetre
+  // for nine seconds of mown verge, while the ESKF drifted 0.3 m across the road.
+  const bool ndt_off = use_ndt && off_map(counts.ndt_unmatched, counts.ndt);
+  const bool intensity_off = use_int && off_map(counts.intensity_unmatched, counts.intensity);
+  if (mode == Mode::Fused ? ndt_off && intensity_off : ndt_off || intensity_off) {
     set(msg::STATUS_LOST, Reason::OutOfMap);
+  } else if (ndt_off || intensity_off) {
+    set(msg::STATUS_DEGRADED, Reason::OutOfMap);
   }
   if (mode == Mode::Fused && !post.ndt.flat && !post.intensity.flat && post.disagreement > config.disagreement_chi2) {
     // Environment changes usually fool one likelihood at a time, and the fooled one fits worse

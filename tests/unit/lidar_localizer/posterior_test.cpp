@@ -306,6 +306,34 @@ TEST(Posterior, WhenConfidentLikelihoodsDisagreeTheBetterFitDecides) {
   }
 }
 
+// Most points off the map: with both likelihoods off, the scan lies beyond the map (LOST); with
+// one off, in the fusion, the place changed (DEGRADED, the other carries the pose); a single
+// likelihood off in its own mode is LOST.
+TEST(Posterior, OneLikelihoodOffTheMapDegradesTheFusionAndBothLoseIt) {
+  const PoseGrid g = default_grid();
+  const PosteriorConfig config;
+  const uint32_t n_ndt = 5000, n_int = 30000;
+  const CostVolume c{costs(g, peak(n_ndt, config.ndt_nominal_cost_per_point, 0.0, 0.0, 0.0,
+                                   config.ndt_temperature_per_point * n_ndt, 2.0)),
+                     costs(g, peak(n_int, config.intensity_nominal_cost_per_point, 0.0, 0.0, 0.0,
+                                   config.intensity_temperature_per_point * n_int, 2.0))};
+  const uint32_t ndt_off = 4000, int_off = 25000;  // 80 % and 83 %, beyond max_unmatched_fraction
+  EXPECT_EQ(decide(g, c, PointCounts{n_ndt, n_int, 0, 0}, Mode::Fused, config).status, msg::STATUS_OK);
+  for (const PointCounts& counts : {PointCounts{n_ndt, n_int, ndt_off, 0}, PointCounts{n_ndt, n_int, 0, int_off}}) {
+    const Posterior post = decide(g, c, counts, Mode::Fused, config);
+    EXPECT_EQ(post.status, msg::STATUS_DEGRADED);
+    EXPECT_EQ(post.reason, Reason::OutOfMap) << reason_name(post.reason);
+    EXPECT_NEAR(post.chosen().estimate.y(), 0.0, 0.01);
+  }
+  const Posterior both = decide(g, c, PointCounts{n_ndt, n_int, ndt_off, int_off}, Mode::Fused, config);
+  EXPECT_EQ(both.status, msg::STATUS_LOST);
+  EXPECT_EQ(both.reason, Reason::OutOfMap) << reason_name(both.reason);
+  EXPECT_EQ(decide(g, c, PointCounts{n_ndt, n_int, ndt_off, 0}, Mode::NdtOnly, config).status, msg::STATUS_LOST);
+  EXPECT_EQ(decide(g, c, PointCounts{n_ndt, n_int, 0, int_off}, Mode::IntensityOnly, config).status, msg::STATUS_LOST);
+  // The other likelihood's off-map points do not matter in a single mode.
+  EXPECT_EQ(decide(g, c, PointCounts{n_ndt, n_int, 0, int_off}, Mode::NdtOnly, config).status, msg::STATUS_OK);
+}
+
 // The same shape fitting worse than the nominal level: tempered by (misfit)^2, so wider.
 TEST(Posterior, AWorseFitIsTemperedWider) {
   const PoseGrid g = default_grid();

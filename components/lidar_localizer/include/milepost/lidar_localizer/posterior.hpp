@@ -66,7 +66,9 @@ struct PosteriorConfig {
   double misfit_tempering_power = 2.0;
   uint32_t min_ndt_points = 300;
   uint32_t min_intensity_points = 1000;
-  double max_unmatched_fraction = 0.7;    // more points off the map at the best hypothesis: out of map
+  // More points off the map at the best hypothesis: out of map (LOST when both likelihoods of the
+  // fusion are, DEGRADED when one is).
+  double max_unmatched_fraction = 0.7;
   double flat_fraction = 0.4;             // std above this fraction of the half range: flat
   // What an uninformative axis reports: a likelihood about as flat over the window as a uniform
   // one (spread above this fraction of the half range; uniform: 0.58) says nothing about where
@@ -131,7 +133,7 @@ struct PosteriorConfig {
     s.field("misfit_tempering_power", &C::misfit_tempering_power, "tempering exponent of a worse-than-usual fit (0: off)").range(0.0, 10.0);
     s.field("min_ndt_points", &C::min_ndt_points, "fewer NDT points: LOST").range(0u, 100000u);
     s.field("min_intensity_points", &C::min_intensity_points, "fewer intensity points: LOST").range(0u, 1000000u);
-    s.field("max_unmatched_fraction", &C::max_unmatched_fraction, "share of points off the map beyond which: LOST").range(0.0, 1.0);
+    s.field("max_unmatched_fraction", &C::max_unmatched_fraction, "share of points off the map beyond which a likelihood is out of map").range(0.0, 1.0);
     s.field("flat_fraction", &C::flat_fraction, "std over half range beyond which a distribution is flat").range(0.01, 1.0);
     s.field("uninformative_fraction", &C::uninformative_fraction,
             "std over half range beyond which an axis says nothing (reports flat_*_std)").range(0.01, 1.0);
