@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -111,8 +112,17 @@ void write_golden(const std::map<std::string, std::string>& digests) {
 class GoldenOutputs : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { scratch_ = std::make_unique<::milepost::test::ScratchDir>("milepost_golden_outputs"); }
+  // The rewrite keeps the lines of clips this process did not digest (ctest runs each test in
+  // its own process).
   static void TearDownTestSuite() {
-    if (std::getenv("MILEPOST_UPDATE_GOLDEN") != nullptr) write_golden(found_);
+    if (std::getenv("MILEPOST_UPDATE_GOLDEN") != nullptr) {
+      std::map<std::string, std::string> merged;
+      for (const auto& [key, value] : read_golden()) {
+        if (digested_.count(key.substr(0, key.find('/'))) == 0) merged[key] = value;
+      }
+      for (const auto& [key, value] : found_) merged[key] = value;
+      write_golden(merged);
+    }
     scratch_.reset();
   }
 
@@ -144,6 +154,7 @@ class GoldenOutputs : public ::testing::Test {
     ASSERT_GT(pid, 0);
     ASSERT_EQ(testing::wait_exit(pid, std::chrono::seconds(600)), 0) << testing::read_file(log);
 
+    digested_.insert(name);
     std::map<std::string, std::string> now;
     for (const auto& [topic, d] : topic_digests((dir / "test.mcap").string())) now[name + "/clip/test.mcap " + topic] = d;
     for (const auto& [topic, d] : topic_digests((dir / "mapping.mcap").string())) now[name + "/clip/mapping.mcap " + topic] = d;
@@ -177,9 +188,11 @@ class GoldenOutputs : public ::testing::Test {
 
   static std::unique_ptr<::milepost::test::ScratchDir> scratch_;
   static std::map<std::string, std::string> found_;
+  static std::set<std::string> digested_;
 };
 std::unique_ptr<::milepost::test::ScratchDir> GoldenOutputs::scratch_;
 std::map<std::string, std::string> GoldenOutputs::found_;
+std::set<std::string> GoldenOutputs::digested_;
 
 // make demo's clip: repavement_dots_to_paint_1, seed 1, 400 m.
 TEST_F(GoldenOutputs, TheDemoClipItsMapAndItsRunAreWhatTheyWere) {
