@@ -6,6 +6,11 @@
 #include "milepost/common/angles.hpp"
 
 namespace milepost {
+namespace {
+
+double yaw_of_rotation(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
+
+}  // namespace
 
 void Thresholds::describe(config::Schema<Thresholds>& s) {
   s.field("lateral_m", &Thresholds::lateral_m, "a frame fails when |lateral error| exceeds this, m").range(1e-6, 100.0);
@@ -15,8 +20,7 @@ void Thresholds::describe(config::Schema<Thresholds>& s) {
 }
 
 double yaw_of(const Eigen::Quaterniond& q) {
-  const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
-  return std::atan2(r(1, 0), r(0, 0));
+  return yaw_of_rotation(q.normalized().toRotationMatrix());
 }
 
 bool PoseError::covered(double sigma_longitudinal_m, double sigma_lateral_m, double sigma_yaw_rad) const {
@@ -33,7 +37,7 @@ PoseError pose_error(const Eigen::Vector3d& truth_position, const Eigen::Quatern
   e.longitudinal_m = d.x();
   e.lateral_m = d.y();
   e.vertical_m = d.z();
-  e.yaw_rad = wrap_angle(yaw - std::atan2(r_gt(1, 0), r_gt(0, 0)));
+  e.yaw_rad = wrap_angle(yaw - yaw_of_rotation(r_gt));
   e.fails_lateral = std::fabs(e.lateral_m) > thresholds.lateral_m;
   e.fails_longitudinal = std::fabs(e.longitudinal_m) > thresholds.longitudinal_m;
   e.fails_yaw = std::fabs(e.yaw_rad) * (180.0 / M_PI) > thresholds.yaw_deg;
